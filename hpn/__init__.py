@@ -1,0 +1,43 @@
+"""hpn: Hierarchical Planning in the Now (Kaelbling & Lozano-Pérez, ICRA 2011) in a 1D kitchen.
+
+>>> from hpn import problems, KinematicKitchen, hpn
+>>> p = problems.make("cook", objects=4, cook=1, seed=0)
+>>> result = hpn(KinematicKitchen(p.state), p.goal, p.domain())
+>>> result.solved
+True
+"""
+
+from hpn import problems
+from hpn.domain import Domain
+from hpn.errors import (
+    ExecutionFault,
+    HPNError,
+    InconsistentGoal,
+    InvalidDomain,
+    InvalidProblem,
+    PlanningFailure,
+)
+from hpn.executive import HPNConfig, HPNResult, hpn
+from hpn.fluents.base import Fluent, Goal
+from hpn.fluents.kitchen import ClearX, Clean, Cooked, In, ObjLoc, Overlaps
+from hpn.geometry import Interval, swept_volume
+from hpn.hierarchy import Levels, next_level
+from hpn.operators.base import REJECT, Bindings, Choose, Operator, OperatorInstance, Pre
+from hpn.operators.kitchen import kitchen_domain
+from hpn.plan_tree import PlanRecord, PlanTree
+from hpn.planner import Plan, PlannerConfig, Step, plan
+from hpn.regression import Rejected, regress
+from hpn.state import Obj, ObjectState, State
+from hpn.world.base import World
+from hpn.world.commands import Outcome, RunCook, RunWash, Transfer
+from hpn.world.kinematic import Faults, KinematicKitchen, Nudge
+
+__all__ = [
+    "REJECT", "Bindings", "Choose", "Clean", "ClearX", "Cooked", "Domain", "ExecutionFault", "Faults",
+    "Fluent", "Goal", "HPNConfig", "HPNError", "HPNResult", "In", "InconsistentGoal", "Interval",
+    "InvalidDomain", "InvalidProblem", "KinematicKitchen", "Levels", "Nudge", "Obj", "ObjLoc",
+    "ObjectState", "Operator", "OperatorInstance", "Outcome", "Overlaps", "Plan", "PlanRecord",
+    "PlanTree", "PlannerConfig", "PlanningFailure", "Pre", "Rejected", "RunCook", "RunWash", "State",
+    "Step", "Transfer", "World", "hpn", "kitchen_domain", "next_level", "plan", "problems", "regress",
+    "swept_volume",
+]

@@ -1,0 +1,67 @@
+"""A planning domain: operators plus the domain's whole-goal consistency test."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import Any
+
+from hpn.errors import InvalidDomain
+from hpn.fluents.base import Fluent, Goal
+from hpn.operators.base import Operator
+
+#: Given the current state, build a test that returns None for a feasible set of
+#: fluents, or a sentence saying why it can never hold.
+CheckerFactory = Callable[[Any], Callable[[Iterable[Fluent]], "str | None"]]
+#: Raise InvalidProblem if a goal names things the state does not have.
+GoalValidator = Callable[[Goal, Any], None]
+
+
+@dataclass(frozen=True, eq=False)
+class Domain:
+    """Operators and the hooks the planner consults.
+
+    Parameters
+    ----------
+    name:
+        For messages.
+    operators:
+        Operator schemas; names must be unique.
+    checker:
+        Optional whole-goal feasibility test, built once per PLAN call from
+        the current state (pairwise ``contradicts`` is always applied too).
+    validate_goal:
+        Optional check that a goal only names known things.
+    """
+
+    name: str
+    operators: tuple[Operator, ...]
+    checker: CheckerFactory | None = None
+    validate_goal: GoalValidator | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "operators", tuple(self.operators))
+        if not self.operators:
+            raise InvalidDomain(f"domain {self.name!r} has no operators")
+        names: set[str] = set()
+        for op in self.operators:
+            if not isinstance(op, Operator):
+                raise InvalidDomain(f"domain {self.name!r}: {op!r} is not an Operator")
+            if op.name in names:
+                raise InvalidDomain(f"domain {self.name!r}: two operators are named {op.name!r}")
+            names.add(op.name)
+        for hook in ("checker", "validate_goal"):
+            fn = getattr(self, hook)
+            if fn is not None and not callable(fn):
+                raise InvalidDomain(f"domain {self.name!r}: {hook} must be callable")
+
+    def achievers(self, f: Fluent) -> tuple[Operator, ...]:
+        """Return the operators whose target kind matches ``f``."""
+        return tuple(op for op in self.operators if op.achieves(f))
+
+    def operator(self, name: str) -> Operator:
+        """Return the operator called ``name``."""
+        for op in self.operators:
+            if op.name == name:
+                return op
+        raise KeyError(f"domain {self.name!r} has no operator {name!r}")

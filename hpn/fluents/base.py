@@ -1,0 +1,159 @@
+"""Fluents and goals: the symbolic values HPN plans over.
+
+A fluent is a predicate on continuous arguments whose truth is computed by a
+subroutine on a world state (``holds``), never looked up in a symbolic state
+description. Two inference hooks let the planner reason about goals without a
+state: ``entails`` and ``contradicts``. Subclasses implement the one-sided
+``_entails`` / ``_contradicts``; :meth:`Fluent.contradicts` asks both sides so
+that contradiction is symmetric by construction.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field, fields
+from typing import Any, ClassVar
+
+from hpn.errors import InconsistentGoal, InvalidDomain
+
+
+class Fluent:
+    """Base class of every fluent. Subclasses are frozen, slotted dataclasses.
+
+    Class attributes
+    ----------------
+    reachievable:
+        False for fluents the planner must never re-achieve when they already
+        hold (an object's exact location, Clean, Cooked): re-achieving them is
+        how an abstract search "cheats". True fluents of other kinds can be
+        re-achieved at an extra cost (``PlannerConfig.reachieve_penalty``).
+    """
+
+    __slots__ = ()
+    reachievable: ClassVar[bool] = True
+
+    def holds(self, state: Any) -> bool:
+        """Return True if the fluent is true in ``state``."""
+        raise NotImplementedError(f"{type(self).__name__}.holds")
+
+    def violations(self, state: Any) -> int:
+        """Return how many primitive actions at least it takes to make this true (0 if it holds).
+
+        The planner's heuristic sums this over a goal; the default counts a
+        false fluent once. ``ClearX`` counts one per offending object.
+        """
+        return 0 if self.holds(state) else 1
+
+    def _entails(self, other: Fluent) -> bool:
+        return False
+
+    def _contradicts(self, other: Fluent) -> bool:
+        return False
+
+    def entails(self, other: Fluent) -> bool:
+        """Return True if every state where ``self`` holds also satisfies ``other``."""
+        return self == other or self._entails(other)
+
+    def contradicts(self, other: Fluent) -> bool:
+        """Return True if no state satisfies both ``self`` and ``other`` (symmetric)."""
+        return self._contradicts(other) or other._contradicts(self)
+
+    def objects(self) -> frozenset[str]:
+        """Return the names of the world objects this fluent mentions (for validation)."""
+        return frozenset()
+
+    def sort_key(self) -> tuple[str, str]:
+        """Return a deterministic sort key (set order must never decide a plan)."""
+        return (type(self).__name__, repr(self))
+
+
+def check_fluent_class(cls: type) -> None:
+    """Raise :class:`InvalidDomain` unless ``cls`` is a usable fluent class."""
+    if not (isinstance(cls, type) and issubclass(cls, Fluent)):
+        raise InvalidDomain(f"{cls!r} is not a Fluent subclass")
+    params = getattr(cls, "__dataclass_params__", None)
+    if params is None or not params.frozen:
+        raise InvalidDomain(f"fluent class {cls.__name__} must be a frozen dataclass")
+    if cls.holds is Fluent.holds:
+        raise InvalidDomain(f"fluent class {cls.__name__} does not implement holds(state)")
+
+
+def fluent_fields(f: Fluent) -> dict[str, Any]:
+    """Return a fluent's dataclass fields as a dict (used to bind operator targets)."""
+    return {fd.name: getattr(f, fd.name) for fd in fields(f)}  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True, slots=True)
+class Goal:
+    """A conjunction of ground fluents; a search node of the regression planner.
+
+    Goals compare and hash by content (their fluents' continuous arguments are
+    snapped at construction), so the same goal reached twice is detected.
+
+    >>> from hpn.fluents.kitchen import Clean
+    >>> from hpn.state import Obj
+    >>> Goal.of(Clean(Obj("a", 0.5))) == Goal.of(Clean(Obj("a", 0.5)))
+    True
+    """
+
+    fluents: frozenset[Fluent]
+    _sorted: tuple[Fluent, ...] = field(init=False, repr=False, compare=False, hash=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.fluents, frozenset):
+            object.__setattr__(self, "fluents", frozenset(self.fluents))
+        for f in self.fluents:
+            if not isinstance(f, Fluent):
+                raise InvalidDomain(f"goal member {f!r} is not a Fluent")
+        object.__setattr__(self, "_sorted", tuple(sorted(self.fluents, key=Fluent.sort_key)))
+
+    @classmethod
+    def of(cls, *fluents: Fluent) -> Goal:
+        """Build a goal from fluents."""
+        return cls(frozenset(fluents))
+
+    def __iter__(self) -> Iterator[Fluent]:
+        """Iterate fluents in their canonical (sorted) order."""
+        return iter(self._sorted)
+
+    def __len__(self) -> int:
+        return len(self.fluents)
+
+    def __contains__(self, f: object) -> bool:
+        return f in self.fluents
+
+    def holds(self, state: Any) -> bool:
+        """Return True if every fluent holds in ``state``."""
+        return all(f.holds(state) for f in self._sorted)
+
+    def false_in(self, state: Any) -> tuple[Fluent, ...]:
+        """Return the fluents that are false in ``state``, in canonical order."""
+        return tuple(f for f in self._sorted if not f.holds(state))
+
+    def contradiction(self) -> tuple[Fluent, Fluent] | None:
+        """Return a pair of contradicting fluents, or None if there is none."""
+        fl = self._sorted
+        for i, a in enumerate(fl):
+            for b in fl[i + 1 :]:
+                if a.contradicts(b):
+                    return (a, b)
+        return None
+
+    def check_consistent(self) -> None:
+        """Raise :class:`InconsistentGoal` naming a contradicting pair, if any."""
+        pair = self.contradiction()
+        if pair is not None:
+            raise InconsistentGoal(f"goal is contradictory: {pair[0]} contradicts {pair[1]}", pair)
+
+    def simplified(self) -> Goal:
+        """Return the goal without fluents entailed by another of its fluents."""
+        return Goal(frozenset(simplify(self._sorted)))
+
+    def __repr__(self) -> str:
+        return "{" + ", ".join(map(repr, self._sorted)) + "}"
+
+
+def simplify(fluents: Iterable[Fluent]) -> list[Fluent]:
+    """Drop every fluent entailed by another one of the collection (keeps canonical order)."""
+    fl = sorted(set(fluents), key=Fluent.sort_key)
+    return [f for f in fl if not any(g is not f and g._entails(f) for g in fl)]

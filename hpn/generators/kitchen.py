@@ -1,0 +1,166 @@
+"""Generators for the kitchen's choose variables.
+
+Each generator is a pure function of (bindings, current state, goal being
+regressed) that returns a short, deterministic list of candidate left edges,
+best first (the planner's FIFO tie-breaking turns this order into a
+preference). They never propose a place that the goal already needs for
+something else (``ClearX`` spans, other objects' ``ObjLoc``), nor one the
+object could only reach by passing another object.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from hpn.fluents.base import Goal
+from hpn.fluents.kitchen import ClearX, Clean, Cooked, In, ObjLoc, Overlaps
+from hpn.geometry import EPS, Interval, snap, swept_volume
+from hpn.operators.base import Bindings
+from hpn.state import Obj, State
+
+Pieces = list[tuple[float, float]]
+
+#: Regions nothing is parked in (they are where the work happens).
+WORK_REGIONS = ("sink", "stove")
+#: Region parked in only when nothing else is free (targets return there).
+STORAGE = "warehouse"
+
+
+def _cut(pieces: Pieces, lo: float, hi: float) -> Pieces:
+    """Remove the open interval (lo, hi) of left edges."""
+    out: Pieces = []
+    for a, b in pieces:
+        if b <= lo + EPS or a >= hi - EPS:
+            out.append((a, b))
+            continue
+        if a <= lo:
+            out.append((a, lo))
+        if b >= hi:
+            out.append((hi, b))
+    return out
+
+
+def allowed_pieces(obj: Obj, within: Interval, state: State, goal: Goal, *, free_now: bool) -> Pieces:
+    """Return the ranges of left edges for ``obj`` inside ``within`` that the goal leaves free.
+
+    With ``free_now`` also avoid every other object's current place. Positions
+    that would need ``obj`` to pass another object are removed too.
+    """
+    w = obj.width
+    pieces: Pieces = [(within.lo, within.hi - w)] if within.hi - w >= within.lo - EPS else []
+    for f in goal:
+        if isinstance(f, ClearX) and obj.name not in f.excluded:
+            pieces = _cut(pieces, f.span.lo - w, f.span.hi)
+        elif isinstance(f, Overlaps) and f.obj == obj and not f.value:
+            pieces = _cut(pieces, f.span.lo - w, f.span.hi)
+        elif isinstance(f, ObjLoc) and f.obj != obj:
+            pieces = _cut(pieces, f.loc - w, f.loc + f.obj.width)
+    if free_now:
+        for o in state.objects:
+            if o.name != obj.name:
+                pieces = _cut(pieces, o.x - w, o.hi)
+    # No passing: everything left of obj must fit to its left, and likewise right.
+    order = state.in_counter_order()
+    i = next(k for k, o in enumerate(order) if o.name == obj.name)
+    lo_bound = state.counter.lo + sum(o.width for o in order[:i])
+    hi_bound = state.counter.hi - sum(o.width for o in order[i + 1 :]) - w
+    return [(max(a, lo_bound), min(b, hi_bound)) for a, b in pieces if min(b, hi_bound) >= max(a, lo_bound) - EPS]
+
+
+def _points(pieces: Pieces, near: float) -> list[float]:
+    """Candidate points of each piece: the point nearest ``near`` and both ends."""
+    pts: list[float] = []
+    for a, b in pieces:
+        for p in (min(max(near, a), b), a, b):
+            p = snap(p)
+            if p not in pts:
+                pts.append(p)
+    return pts
+
+
+def _nearest(pieces: Pieces, near: float, exclude: float | None = None) -> list[float]:
+    pts = _points(pieces, near)
+    if exclude is not None:
+        pts = [p for p in pts if abs(p - exclude) > 1e-6]
+    return sorted(pts, key=lambda p: (abs(p - near), p))
+
+
+def locs_in_region(obj: Obj, region: Interval, state: State, goal: Goal, *, exclude_current: bool) -> list[float]:
+    """Places inside ``region``: free now first (nearest first), then ones needing clutter moved."""
+    x = state[obj.name].x
+    exclude = x if exclude_current else None
+    free = _nearest(allowed_pieces(obj, region, state, goal, free_now=True), x, exclude)
+    busy = _nearest(allowed_pieces(obj, region, state, goal, free_now=False), x, exclude)
+    return free + [p for p in busy if p not in free]
+
+
+def generate_locs_in_region(b: Bindings, state: State, goal: Goal) -> Iterable[float]:
+    """Choose ``l`` for ``In(obj, region)``: places in the region, never where it is now."""
+    return locs_in_region(b.obj, b.region, state, goal, exclude_current=True)
+
+
+def generate_start_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]:
+    """Choose ``l_start`` for PickPlace: here first, then a spot in each region.
+
+    Regions the goal implies the object must visit first (the sink when it
+    must get clean, the stove when it must get cooked) come before storage.
+    """
+    obj: Obj = b.obj
+    here = state[obj.name].x
+    out: list[float] = [] if abs(here - b.loc) <= 1e-6 else [here]
+    wanted: list[str] = []
+    if Cooked(obj) in goal and not state[obj.name].cooked:
+        wanted.append("stove")
+    if Clean(obj) in goal and not state[obj.name].clean:
+        wanted.append("sink")
+    for name in ("stove", "sink", STORAGE):
+        if name not in wanted:
+            wanted.append(name)
+    for name in wanted:
+        if name not in state.region_names:
+            continue
+        for p in locs_in_region(obj, state.region(name), state, goal, exclude_current=True):
+            if abs(p - b.loc) > 1e-6 and p not in out:
+                out.append(p)
+                break
+    return out
+
+
+def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]:
+    """Choose ``l`` for ``¬Overlaps(obj, span)``: a parking place out of the way.
+
+    Preference: no knock-on pushes (the path and the spot are free now), out
+    of storage, then farthest from where the object is (tight against the next
+    object, which keeps free counter contiguous); then places that need other
+    objects moved, nearest first. Never in the sink or on the stove.
+    """
+    obj: Obj = b.obj
+    span: Interval = b.span
+    w = obj.width
+    here = state[obj.name].x
+    goal_plus = Goal(goal.fluents | {Overlaps(obj, span, False)})
+    taboo = [state.region(n) for n in WORK_REGIONS if n in state.region_names]
+
+    def pieces(free_now: bool) -> Pieces:
+        p = allowed_pieces(obj, state.counter, state, goal_plus, free_now=free_now)
+        for r in taboo:
+            p = _cut(p, r.lo - w, r.hi)
+        return p
+
+    storage = state.region(STORAGE) if STORAGE in state.region_names else None
+
+    def in_storage(p: float) -> bool:
+        return storage is not None and storage.overlap(p, p + w) > EPS
+
+    def knock_on(p: float) -> bool:
+        sweep = swept_volume(here, p, w)
+        return any(o.name != obj.name and sweep.overlap(o.x, o.hi) > EPS for o in state.objects)
+
+    cands = _points(pieces(True), here) + _points(pieces(False), here)
+    uniq = sorted(set(cands), key=lambda p: (
+        knock_on(p),
+        in_storage(p),
+        -abs(p - here) if not knock_on(p) else abs(p - here),
+        p,
+    ))
+    return uniq

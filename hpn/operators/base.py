@@ -1,0 +1,290 @@
+"""Operator schemas: target, choose variables, leveled preconditions, regression rules.
+
+An :class:`Operator` achieves one kind of fluent (its *target*). Binding a goal
+fluent to the target gives the first variables; *choose* variables are then
+bound, in order, by generators that look at the current state and the goal
+being regressed. Each precondition carries an abstraction level: an instance
+at level ``k`` considers only preconditions of level ``<= k`` (precondition
+postponement). Operator-specific regression functions say how a goal fluent
+that the operator neither achieves nor contradicts passes through it.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from hpn.errors import InvalidDomain
+from hpn.fluents.base import Fluent, Goal, check_fluent_class, fluent_fields
+
+
+class _Reject:
+    """Sentinel a regression function returns when the goal fluent cannot survive the operator."""
+
+    _instance: _Reject | None = None
+
+    def __new__(cls) -> _Reject:
+        if cls._instance is None:
+            cls._instance = super().__new__(cls)
+        return cls._instance
+
+    def __repr__(self) -> str:
+        return "REJECT"
+
+
+#: Returned by a regression function: the operator makes the fluent false.
+REJECT = _Reject()
+
+
+@dataclass(frozen=True, slots=True)
+class Bindings:
+    """An immutable, hashable variable assignment; read values as attributes.
+
+    >>> b = Bindings.of(o="a", l=1.5)
+    >>> b.l, b["o"]
+    (1.5, 'a')
+    """
+
+    items: tuple[tuple[str, Any], ...]
+
+    @classmethod
+    def of(cls, **values: Any) -> Bindings:
+        return cls(tuple(sorted(values.items())))
+
+    def with_(self, **values: Any) -> Bindings:
+        """Return a copy with more (or replaced) variables."""
+        d = dict(self.items)
+        d.update(values)
+        return Bindings(tuple(sorted(d.items())))
+
+    def __getitem__(self, name: str) -> Any:
+        for k, v in self.items:
+            if k == name:
+                return v
+        raise KeyError(name)
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            return self[name]
+        except KeyError:
+            raise AttributeError(f"no variable {name!r} bound (have {[k for k, _ in self.items]})") from None
+
+    def __repr__(self) -> str:
+        return ", ".join(f"{k}={v!r}" for k, v in self.items)
+
+
+#: A generator: (bindings so far, current state, goal being regressed) -> candidate values.
+GeneratorFn = Callable[[Bindings, Any, Goal], Iterable[Any]]
+#: A regression function: (bindings, goal fluent) -> the fluent before, None (achieved) or REJECT.
+RegressFn = Callable[[Bindings, Fluent], "Fluent | None | _Reject"]
+
+
+def _arity_ok(fn: Callable[..., Any], n: int) -> bool:
+    try:
+        inspect.signature(fn).bind(*([None] * n))
+    except TypeError:
+        return False
+    except ValueError:  # builtins without signatures: trust them
+        return True
+    return True
+
+
+@dataclass(frozen=True, slots=True)
+class Choose:
+    """A choose variable bound from a generator's first ``limit`` candidates."""
+
+    name: str
+    generator: GeneratorFn
+    limit: int = 6
+
+
+@dataclass(frozen=True, slots=True)
+class Pre:
+    """A precondition (one fluent or several) labelled with its abstraction level."""
+
+    level: int
+    make: Callable[[Bindings], Fluent | Iterable[Fluent]]
+    name: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class Operator:
+    """An operator schema.
+
+    Parameters
+    ----------
+    name:
+        Unique name within a domain.
+    target:
+        The fluent class this operator achieves; its fields become variables.
+    choose:
+        Choose variables, bound in order by generators.
+    pre:
+        Preconditions with abstraction levels (0 is the most abstract).
+    side_effects:
+        Fluents (besides the target) made true, from the bindings.
+    cost:
+        Cost of one application (non-negative).
+    primitive:
+        Builds the world command from the bindings; ``None`` for a
+        definitional operator (executing it at its concrete level does nothing).
+    regressors:
+        Operator-specific regression functions, by goal fluent class.
+    applies:
+        Optional filter on target fluents (e.g. only ``Overlaps(..., value=False)``).
+
+    Malformed parts raise :class:`~hpn.errors.InvalidDomain` naming the part.
+    """
+
+    name: str
+    target: type[Fluent]
+    choose: tuple[Choose, ...] = ()
+    pre: tuple[Pre, ...] = ()
+    side_effects: Callable[[Bindings], Iterable[Fluent]] | None = None
+    cost: float = 1.0
+    primitive: Callable[[Bindings], Any] | None = None
+    regressors: Mapping[type[Fluent], RegressFn] = field(default_factory=dict)
+    applies: Callable[[Fluent], bool] | None = None
+
+    def __post_init__(self) -> None:
+        who = f"operator {self.name!r}"
+        if not isinstance(self.name, str) or not self.name:
+            raise InvalidDomain(f"operator name must be a non-empty string, got {self.name!r}")
+        try:
+            check_fluent_class(self.target)
+        except InvalidDomain as e:
+            raise InvalidDomain(f"{who}: target: {e}") from None
+        object.__setattr__(self, "choose", tuple(self.choose))
+        object.__setattr__(self, "pre", tuple(self.pre))
+        seen: set[str] = set()
+        for c in self.choose:
+            if not isinstance(c, Choose):
+                raise InvalidDomain(f"{who}: choose entries must be Choose(...), got {c!r}")
+            if c.name in seen:
+                raise InvalidDomain(f"{who}: choose variable {c.name!r} appears twice")
+            seen.add(c.name)
+            if not callable(c.generator) or not _arity_ok(c.generator, 3):
+                raise InvalidDomain(
+                    f"{who}: generator of choose variable {c.name!r} must be callable as "
+                    f"generator(bindings, state, goal)"
+                )
+            if not isinstance(c.limit, int) or c.limit < 1:
+                raise InvalidDomain(f"{who}: choose {c.name!r}: limit must be a positive int")
+        for i, p in enumerate(self.pre):
+            label = p.name or f"#{i}" if isinstance(p, Pre) else f"#{i}"
+            if not isinstance(p, Pre):
+                raise InvalidDomain(f"{who}: precondition {label} must be Pre(level, make), got {p!r}")
+            if not isinstance(p.level, int) or isinstance(p.level, bool) or p.level < 0:
+                raise InvalidDomain(f"{who}: precondition {label}: level must be an int >= 0, got {p.level!r}")
+            if not callable(p.make) or not _arity_ok(p.make, 1):
+                raise InvalidDomain(f"{who}: precondition {label}: make must be callable as make(bindings)")
+        if self.side_effects is not None and (not callable(self.side_effects) or not _arity_ok(self.side_effects, 1)):
+            raise InvalidDomain(f"{who}: side_effects must be callable as side_effects(bindings)")
+        if not isinstance(self.cost, (int, float)) or not math.isfinite(self.cost) or self.cost < 0:
+            raise InvalidDomain(f"{who}: cost must be a finite number >= 0, got {self.cost!r}")
+        if self.primitive is not None and (not callable(self.primitive) or not _arity_ok(self.primitive, 1)):
+            raise InvalidDomain(f"{who}: primitive must be None or callable as primitive(bindings)")
+        for cls, fn in dict(self.regressors).items():
+            try:
+                check_fluent_class(cls)
+            except InvalidDomain as e:
+                raise InvalidDomain(f"{who}: regressor key: {e}") from None
+            if not callable(fn) or not _arity_ok(fn, 2):
+                raise InvalidDomain(
+                    f"{who}: regressor for {cls.__name__} must be callable as fn(bindings, fluent)"
+                )
+        if self.applies is not None and (not callable(self.applies) or not _arity_ok(self.applies, 1)):
+            raise InvalidDomain(f"{who}: applies must be callable as applies(fluent)")
+
+    @property
+    def max_level(self) -> int:
+        """The most concrete abstraction level (the highest precondition label)."""
+        return max((p.level for p in self.pre), default=0)
+
+    def achieves(self, f: Fluent) -> bool:
+        """Return True if ``f`` is of this operator's target kind (and passes ``applies``)."""
+        return isinstance(f, self.target) and (self.applies is None or bool(self.applies(f)))
+
+    def instances(self, target: Fluent, state: Any, goal: Goal, level: int) -> Iterator[OperatorInstance]:
+        """Yield ground instances achieving ``target``, choose variables bound lazily."""
+        base = Bindings.of(**fluent_fields(target))
+        for b in self._bind(0, base, state, goal):
+            yield OperatorInstance(self, target, b, min(level, self.max_level))
+
+    def _bind(self, i: int, b: Bindings, state: Any, goal: Goal) -> Iterator[Bindings]:
+        if i == len(self.choose):
+            yield b
+            return
+        c = self.choose[i]
+        values = c.generator(b, state, goal)
+        if not isinstance(values, Iterable):
+            raise InvalidDomain(
+                f"operator {self.name!r}: generator of {c.name!r} returned {type(values).__name__}, "
+                "expected an iterable of candidate values"
+            )
+        n = 0
+        for v in values:
+            yield from self._bind(i + 1, b.with_(**{c.name: v}), state, goal)
+            n += 1
+            if n >= c.limit:
+                break
+
+
+def _as_fluents(op: Operator, what: str, made: Any) -> tuple[Fluent, ...]:
+    out = (made,) if isinstance(made, Fluent) else tuple(made)
+    for f in out:
+        if not isinstance(f, Fluent):
+            raise InvalidDomain(f"operator {op.name!r}: {what} produced {f!r}, which is not a Fluent")
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class OperatorInstance:
+    """A ground operator at an abstraction level: what PLAN puts in a plan step."""
+
+    op: Operator = field(compare=False, hash=False)
+    target: Fluent
+    bindings: Bindings
+    level: int
+    name: str = field(default="")
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "name", self.op.name)
+
+    @property
+    def is_concrete(self) -> bool:
+        """True at the operator's most concrete level."""
+        return self.level >= self.op.max_level
+
+    @property
+    def is_primitive(self) -> bool:
+        """True if executing this instance means running a world primitive."""
+        return self.is_concrete and self.op.primitive is not None
+
+    def effects(self) -> tuple[Fluent, ...]:
+        """The target and side effects."""
+        side = () if self.op.side_effects is None else _as_fluents(
+            self.op, "side_effects", self.op.side_effects(self.bindings)
+        )
+        return (self.target, *side)
+
+    def preconditions(self, level: int | None = None) -> tuple[Fluent, ...]:
+        """The preconditions with label ``<= level`` (default: this instance's level)."""
+        lvl = self.level if level is None else level
+        out: list[Fluent] = []
+        for i, p in enumerate(self.op.pre):
+            if p.level <= lvl:
+                out.extend(_as_fluents(self.op, f"precondition {p.name or i}", p.make(self.bindings)))
+        return tuple(out)
+
+    def primitive(self) -> Any:
+        """Return the world command (only for primitive instances)."""
+        if self.op.primitive is None:
+            raise InvalidDomain(f"operator {self.op.name!r} has no primitive")
+        return self.op.primitive(self.bindings)
+
+    def __repr__(self) -> str:
+        return f"{self.name}({self.bindings})@{self.level}"

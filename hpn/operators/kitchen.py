@@ -1,0 +1,145 @@
+"""The kitchen's operators (DESIGN §2): PickPlace, In, Clear, Park, Wash, Cook.
+
+Levels give the hierarchy. PickPlace plans at level 0 without its swept-volume
+precondition, which is postponed to level 1 (where the hierarchy pays; an own
+level for ``ObjLoc(o, l_start)``, which nearly always holds, would cost a PLAN
+call per move for nothing). Wash and Cook postpone being in the sink / on the
+stove to level 1. In, Clear and Park are definitional: they have no primitive
+and a single level, and executing them only checks their subgoal.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from hpn.domain import Domain
+from hpn.fluents.base import Fluent, Goal
+from hpn.fluents.kitchen import ClearX, Clean, Cooked, In, ObjLoc, Overlaps
+from hpn.fluents.ordering import OrderingChecker
+from hpn.generators.kitchen import generate_locs_in_region, generate_park_locs, generate_start_locs
+from hpn.geometry import EPS, Interval, swept_volume
+from hpn.errors import InvalidProblem
+from hpn.operators.base import REJECT, Bindings, Choose, Operator, Pre
+from hpn.state import Obj, State
+from hpn.world.commands import RunCook, RunWash, Transfer
+
+__all__ = ["kitchen_domain", "regress_clearx_through_pickplace", "validate_kitchen_goal"]
+
+
+def regress_clearx_through_pickplace(b: Bindings, f: Fluent) -> Fluent | None | object:
+    """ClearX(r, X) with o not in X, through PickPlace(o -> l_t).
+
+    If o at l_t overlaps r the step makes the fluent false (REJECT); otherwise
+    o's old place no longer matters, so before the step it is ClearX(r, X ∪ {o}).
+    """
+    assert isinstance(f, ClearX)
+    o = b.obj
+    if o.name in f.excluded:
+        return f
+    if f.span.overlap(b.loc, b.loc + o.width) > EPS:
+        return REJECT
+    return ClearX(f.span, f.excluded | {o.name})
+
+
+def _offenders(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Obj, ...]]:
+    """Choose P for Clear(r, X): the objects now in r and not in X (none: no instance)."""
+    p = ClearX(b.span, b.excluded).offenders(state)
+    return [tuple(state[n].obj for n in sorted(p))] if p else []
+
+
+def _clear_pre(b: Bindings) -> list[Fluent]:
+    """Only the objects in r now must leave it; ClearX(r, X ∪ P) keeps everyone else out."""
+    out: list[Fluent] = [ClearX(b.span, b.excluded | {o.name for o in b.offenders})]
+    out.extend(Overlaps(o, b.span, False) for o in b.offenders)
+    return out
+
+
+def kitchen_domain(state: State) -> Domain:
+    """Build the kitchen domain for the regions of ``state`` (needs ``sink`` and ``stove``).
+
+    >>> from hpn import problems
+    >>> d = kitchen_domain(problems.make("wash", seed=0).state)
+    >>> [op.name for op in d.operators]
+    ['PickPlace', 'In', 'Clear', 'Park', 'Wash', 'Cook']
+    """
+    for name in ("sink", "stove"):
+        if name not in state.region_names:
+            raise InvalidProblem(f"the kitchen needs a region named {name!r} (has {list(state.region_names)})")
+    sink, stove = state.region("sink"), state.region("stove")
+
+    pick_place = Operator(
+        name="PickPlace",
+        target=ObjLoc,
+        choose=(Choose("l_start", generate_start_locs, limit=4),),
+        pre=(
+            Pre(0, lambda b: ObjLoc(b.obj, b.l_start), "at start"),
+            Pre(1, lambda b: ClearX(swept_volume(b.l_start, b.loc, b.obj.width), {b.obj.name}), "path clear"),
+        ),
+        primitive=lambda b: Transfer(b.obj.name, b.l_start, b.loc),
+        regressors={ClearX: regress_clearx_through_pickplace},
+        cost=1.0,
+    )
+    in_region = Operator(
+        name="In",
+        target=In,
+        choose=(Choose("l", generate_locs_in_region, limit=3),),
+        pre=(Pre(0, lambda b: ObjLoc(b.obj, b.l), "placed inside"),),
+        cost=0.1,
+    )
+    clear = Operator(
+        name="Clear",
+        target=ClearX,
+        choose=(Choose("offenders", _offenders, limit=1),),
+        pre=(Pre(0, _clear_pre, "offenders out, nothing else in"),),
+        cost=0.1,
+    )
+    park = Operator(
+        name="Park",
+        target=Overlaps,
+        applies=lambda f: not f.value,  # type: ignore[attr-defined]
+        choose=(Choose("l", generate_park_locs, limit=3),),
+        pre=(Pre(0, lambda b: ObjLoc(b.obj, b.l), "parked"),),
+        cost=0.1,
+    )
+    wash = Operator(
+        name="Wash",
+        target=Clean,
+        pre=(Pre(1, lambda b: In(b.obj, sink), "in sink"),),
+        primitive=lambda b: RunWash(b.obj.name),
+    )
+    cook = Operator(
+        name="Cook",
+        target=Cooked,
+        pre=(
+            Pre(0, lambda b: Clean(b.obj), "clean"),
+            Pre(1, lambda b: In(b.obj, stove), "on stove"),
+        ),
+        primitive=lambda b: RunCook(b.obj.name),
+    )
+    return Domain(
+        "kitchen",
+        (pick_place, in_region, clear, park, wash, cook),
+        checker=OrderingChecker.for_state,
+        validate_goal=validate_kitchen_goal,
+    )
+
+
+def validate_kitchen_goal(goal: Goal, state: State) -> None:
+    """Raise InvalidProblem if a goal fluent names an unknown object or region, or a wrong width."""
+    regions = {state.region(n) for n in state.region_names}
+    for f in goal:
+        for name in sorted(f.objects()):
+            if name not in state:
+                raise InvalidProblem(
+                    f"goal fluent {f} names object {name!r}, which is not in the kitchen "
+                    f"(objects: {', '.join(state.names)})"
+                )
+        obj = getattr(f, "obj", None)
+        if obj is not None and obj.name in state and abs(obj.width - state[obj.name].width) > EPS:
+            raise InvalidProblem(f"goal fluent {f}: {obj.name} has width {state[obj.name].width:g}, not {obj.width:g}")
+        region = getattr(f, "region", None)
+        if isinstance(region, Interval) and region not in regions:
+            raise InvalidProblem(
+                f"goal fluent {f} names region {region!r}, which is not in the kitchen "
+                f"(regions: {', '.join(state.region_names)})"
+            )

@@ -1,0 +1,197 @@
+"""PLAN: A* search backwards from the goal over goals (DESIGN §2, "Planner").
+
+Nodes are goals; the successors of a goal are its pre-images under every
+instance of every operator that achieves one of its fluents; a node is a
+solution when all its fluents hold in the current state. The heuristic is the
+number of fluents false now (``Fluent.violations``: a ``ClearX`` counts each
+offending object). Ties on f are broken first-in-first-out, so generator order
+is a preference order, and fluents are expanded in canonical order, so plans
+do not depend on string hashing.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import time
+from collections import Counter
+from dataclasses import dataclass
+from typing import Any
+
+from hpn.domain import Domain
+from hpn.errors import InconsistentGoal, PlanningFailure
+from hpn.fluents.base import Fluent, Goal
+from hpn.hierarchy import Levels
+from hpn.operators.base import OperatorInstance
+from hpn.regression import Rejected, regress
+
+
+@dataclass(frozen=True, slots=True)
+class PlannerConfig:
+    """Budgets and weights of one PLAN call.
+
+    Parameters
+    ----------
+    max_expansions:
+        Node budget.
+    max_seconds:
+        Wall-clock budget (the search also stops when the space is exhausted).
+    reachieve_penalty:
+        Extra cost of achieving a fluent that already holds (only allowed for
+        fluent kinds with ``reachievable = True``).
+    """
+
+    max_expansions: int = 4000
+    max_seconds: float = 20.0
+    reachieve_penalty: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.max_expansions < 1 or self.max_seconds <= 0 or self.reachieve_penalty < 0:
+            raise ValueError(f"bad planner budgets: {self}")
+
+
+@dataclass(frozen=True, slots=True)
+class Step:
+    """One plan step: ``op`` achieves ``goal`` (g_i) from ``pre_image`` (g_{i-1})."""
+
+    op: OperatorInstance
+    goal: Goal
+    pre_image: Goal
+
+
+@dataclass(frozen=True, slots=True)
+class Plan:
+    """A plan ``[(ω1, g1), ..., (ωn, gn)]`` and what it cost to find."""
+
+    goal: Goal
+    steps: tuple[Step, ...]
+    expansions: int
+    seconds: float
+
+    def __len__(self) -> int:
+        return len(self.steps)
+
+
+@dataclass(slots=True)
+class _Node:
+    goal: Goal
+    g: float
+    h: int
+    parent: _Node | None
+    op: OperatorInstance | None
+
+
+def plan(
+    state: Any,
+    goal: Goal,
+    domain: Domain,
+    levels: Levels = Levels(),
+    config: PlannerConfig = PlannerConfig(),
+) -> Plan:
+    """Return a plan achieving ``goal`` from ``state``; raise :class:`PlanningFailure` if none.
+
+    >>> from hpn import problems, plan, kitchen_domain
+    >>> p = problems.make("wash", seed=0)
+    >>> len(plan(p.state, p.goal, kitchen_domain()).steps) > 0
+    True
+    """
+    t0 = time.perf_counter()
+    pair = goal.contradiction()
+    if pair is not None:
+        raise InconsistentGoal(f"goal is contradictory: {pair[0]} contradicts {pair[1]}", pair)
+    checker = domain.checker(state) if domain.checker is not None else None
+    if checker is not None:
+        reason = checker(goal)
+        if reason is not None:
+            raise InconsistentGoal(f"goal cannot hold in this world: {reason}", tuple(goal))
+
+    holds: dict[Fluent, bool] = {}
+    viol: dict[Fluent, int] = {}
+
+    def is_true(f: Fluent) -> bool:
+        v = holds.get(f)
+        if v is None:
+            v = holds[f] = f.holds(state)
+        return v
+
+    def h_of(g: Goal) -> int:
+        total = 0
+        for f in g.fluents:
+            v = viol.get(f)
+            if v is None:
+                v = viol[f] = f.violations(state)
+            total += v
+        return total
+
+    counter = itertools.count()
+    root = _Node(goal, 0.0, h_of(goal), None, None)
+    open_heap: list[tuple[float, int, _Node]] = [(root.h, next(counter), root)]
+    best_g: dict[Goal, float] = {goal: 0.0}
+    closed: set[Goal] = set()
+    dead_ends: Counter[str] = Counter()
+    best = root
+    expansions = 0
+    stop = "exhausted"
+    while open_heap:
+        _, _, node = heapq.heappop(open_heap)
+        if node.goal in closed:
+            continue
+        if node.h == 0 and all(is_true(f) for f in node.goal.fluents):
+            return Plan(goal, _extract(node), expansions, time.perf_counter() - t0)
+        closed.add(node.goal)
+        expansions += 1
+        if node.h < best.h:
+            best = node
+        if expansions >= config.max_expansions:
+            stop = "node budget"
+            break
+        if expansions % 32 == 0 and time.perf_counter() - t0 > config.max_seconds:
+            stop = "time budget"
+            break
+        for f in node.goal:
+            true_now = is_true(f)
+            if true_now and not f.reachievable:
+                continue
+            for op in domain.achievers(f):
+                lvl = levels.level(f, op)
+                extra = config.reachieve_penalty if true_now else 0.0
+                for inst in op.instances(f, state, node.goal, lvl):
+                    pre = regress(node.goal, inst, checker)
+                    if isinstance(pre, Rejected):
+                        dead_ends[str(pre)] += 1
+                        continue
+                    if pre in closed:
+                        continue
+                    g = node.g + op.cost + extra
+                    if g >= best_g.get(pre, float("inf")):
+                        continue
+                    best_g[pre] = g
+                    child = _Node(pre, g, h_of(pre), node, inst)
+                    heapq.heappush(open_heap, (g + child.h, next(counter), child))
+    unachieved = best.goal.false_in(state)
+    top = goal.false_in(state)
+    common = dead_ends.most_common(3)
+    why = "; ".join(f"{r} (x{n})" for r, n in common) if common else "no operator applies"
+    raise PlanningFailure(
+        f"no plan for {_short(top)} ({stop} after {expansions} expansions); "
+        f"closest pre-image still needs {_short(unachieved)}; most common dead ends: {why}",
+        unachieved=unachieved,
+        reason=stop,
+        expansions=expansions,
+        dead_ends=common,
+    )
+
+
+def _short(fluents: tuple[Fluent, ...], n: int = 4) -> str:
+    s = ", ".join(map(repr, fluents[:n]))
+    return "{" + s + (", ..." if len(fluents) > n else "") + "}"
+
+
+def _extract(node: _Node) -> tuple[Step, ...]:
+    """Walk from the solution node (holds now) to the root: step 1 first."""
+    steps = []
+    while node.parent is not None:
+        assert node.op is not None
+        steps.append(Step(node.op, node.parent.goal, node.goal))
+        node = node.parent
+    return tuple(steps)

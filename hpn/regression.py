@@ -1,0 +1,61 @@
+"""Goal regression: the pre-image of a goal under an operator instance."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+
+from hpn.fluents.base import Fluent, Goal, simplify
+from hpn.operators.base import REJECT, OperatorInstance
+
+Checker = Callable[[Iterable[Fluent]], "str | None"]
+
+
+class Rejected(str):
+    """Why a pre-image does not exist (a plain string, kept as a distinct type)."""
+
+
+def regress(goal: Goal, step: OperatorInstance, checker: Checker | None = None) -> Goal | Rejected:
+    """Return the pre-image of ``goal`` under ``step``, or a :class:`Rejected` reason.
+
+    The steps, as in DESIGN §2: reject if an effect contradicts a goal fluent;
+    drop fluents an effect entails; pass the rest through the operator's
+    regression functions (a function may reject, drop or rewrite a fluent);
+    add the preconditions at or below the instance's level; reject the result
+    if it is inconsistent (pairwise, then the domain's whole-goal ``checker``).
+    """
+    effects = step.effects()
+    regressors = step.op.regressors
+    kept: list[Fluent] = []
+    changed: list[Fluent] = []
+    for f in goal:
+        if any(e.contradicts(f) for e in effects):
+            return Rejected(f"{step.name} makes {f} false")
+        if any(e.entails(f) for e in effects):
+            continue
+        fn = regressors.get(type(f))
+        if fn is None:
+            kept.append(f)
+            continue
+        r = fn(step.bindings, f)
+        if r is REJECT:
+            return Rejected(f"{step.name} makes {f} false")
+        if r is None:
+            continue
+        if r == f:
+            kept.append(f)
+        else:
+            changed.append(r)  # type: ignore[arg-type]
+    new = changed + [p for p in step.preconditions() if p not in goal.fluents]
+    for i, a in enumerate(new):
+        for b in kept:
+            if a.contradicts(b):
+                return Rejected(f"{a} contradicts {b}")
+        for b in new[i + 1 :]:
+            if a.contradicts(b):
+                return Rejected(f"{a} contradicts {b}")
+    fluents = simplify(kept + new)
+    if checker is not None:
+        reason = checker(fluents)
+        if reason is not None:
+            return Rejected(reason)
+    return Goal(frozenset(fluents))

@@ -1,0 +1,108 @@
+"""The observed state of a 1D kitchen: plain, immutable data.
+
+A :class:`State` is what ``World.observe()`` returns and what every kitchen
+fluent is evaluated on. It is read from the world (the simulator's bodies, or
+the kinematic twin's table), never from commanded targets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from hpn.geometry import Interval, snap
+
+
+@dataclass(frozen=True, slots=True)
+class Obj:
+    """An object as fluents name it: its name and its width along the counter."""
+
+    name: str
+    width: float
+
+    def __post_init__(self) -> None:
+        if not self.name:
+            raise ValueError("object name must be non-empty")
+        w = snap(self.width)
+        if w <= 0:
+            raise ValueError(f"object {self.name!r}: width must be positive, got {self.width}")
+        object.__setattr__(self, "width", w)
+
+    def __repr__(self) -> str:
+        return self.name
+
+
+@dataclass(frozen=True, slots=True)
+class ObjectState:
+    """One object's observed state: left edge ``x``, width, and attributes."""
+
+    name: str
+    x: float
+    width: float
+    clean: bool = False
+    cooked: bool = False
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "x", snap(self.x))
+        object.__setattr__(self, "width", snap(self.width))
+
+    @property
+    def hi(self) -> float:
+        """Right edge."""
+        return self.x + self.width
+
+    @property
+    def obj(self) -> Obj:
+        """The :class:`Obj` value naming this object in fluents."""
+        return Obj(self.name, self.width)
+
+
+@dataclass(frozen=True, slots=True)
+class State:
+    """A snapshot of the kitchen: counter, named regions, objects, held object.
+
+    Objects are kept sorted by name so that equal states are equal tuples.
+    """
+
+    counter: Interval
+    regions: tuple[Interval, ...]
+    objects: tuple[ObjectState, ...]
+    held: str | None = None
+    _index: dict[str, ObjectState] = field(init=False, repr=False, compare=False, hash=False)
+    _regions: dict[str, Interval] = field(init=False, repr=False, compare=False, hash=False)
+
+    def __post_init__(self) -> None:
+        objs = tuple(sorted(self.objects, key=lambda o: o.name))
+        object.__setattr__(self, "objects", objs)
+        object.__setattr__(self, "regions", tuple(sorted(self.regions, key=lambda r: r.name)))
+        object.__setattr__(self, "_index", {o.name: o for o in objs})
+        object.__setattr__(self, "_regions", {r.name: r for r in self.regions})
+        if len(self._index) != len(objs):
+            raise ValueError("duplicate object names in state")
+
+    def __getitem__(self, name: str) -> ObjectState:
+        return self._index[name]
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._index
+
+    def region(self, name: str) -> Interval:
+        """Return the named region (KeyError if unknown)."""
+        return self._regions[name]
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Object names, sorted."""
+        return tuple(self._index)
+
+    @property
+    def region_names(self) -> tuple[str, ...]:
+        """Region names, sorted."""
+        return tuple(self._regions)
+
+    def in_counter_order(self) -> tuple[ObjectState, ...]:
+        """Objects sorted by left edge: the order that can never change (no passing)."""
+        return tuple(sorted(self.objects, key=lambda o: (o.x, o.name)))
+
+    def with_object(self, obj: ObjectState) -> State:
+        """Return a copy with one object's state replaced."""
+        return replace(self, objects=tuple(obj if o.name == obj.name else o for o in self.objects))

@@ -1,0 +1,137 @@
+"""The kinematic twin of the kitchen: exact placements, no physics, same semantics.
+
+It enforces what the physics world enforces: a transfer whose swept volume
+holds another object is a collision (reported; nothing moves), washing only
+cleans an object in the sink, cooking only cooks a clean object on the stove.
+Faults are optional and deterministic: scheduled nudges, or seeded random
+ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hpn.geometry import EPS, TOL, snap, swept_volume
+from hpn.state import ObjectState, State
+from hpn.world.base import check_layout
+from hpn.world.commands import Command, Outcome, RunCook, RunWash, Transfer
+
+
+@dataclass(frozen=True, slots=True)
+class Nudge:
+    """After primitive number ``after_step`` (1-based), push ``obj`` by ``dx`` (stopping at contact)."""
+
+    after_step: int
+    obj: str
+    dx: float
+
+
+@dataclass(frozen=True, slots=True)
+class Faults:
+    """Disturbances: scheduled nudges, plus random ones with probability ``nudge_rate`` per step."""
+
+    nudges: tuple[Nudge, ...] = ()
+    nudge_rate: float = 0.0
+    nudge_scale: float = 0.3
+    seed: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class TraceEntry:
+    """One executed command, its outcome, and the state observed after it."""
+
+    step: int
+    command: Command
+    outcome: Outcome
+    state: State
+    disturbed: tuple[str, ...] = ()
+
+
+@dataclass
+class KinematicKitchen:
+    """An idealised kitchen world implementing the :class:`~hpn.world.base.World` protocol.
+
+    >>> from hpn import problems
+    >>> w = KinematicKitchen(problems.make("wash", seed=0).state)
+    >>> w.observe().held is None
+    True
+    """
+
+    initial: State
+    faults: Faults = field(default_factory=Faults)
+    trace: list[TraceEntry] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        check_layout(self.initial)
+        self._state = self.initial
+        self._rng = np.random.default_rng(self.faults.seed)
+        self._steps = 0
+
+    def observe(self) -> State:
+        return self._state
+
+    def execute(self, command: Command) -> Outcome:
+        self._steps += 1
+        outcome = self._run(command)
+        disturbed = self._disturb()
+        self.trace.append(TraceEntry(self._steps, command, outcome, self._state, disturbed))
+        return outcome
+
+    def _run(self, command: Command) -> Outcome:
+        s = self._state
+        if isinstance(command, Transfer):
+            if command.obj not in s:
+                return Outcome(False, "unknown object", command.obj)
+            o = s[command.obj]
+            if not s.counter.contains(command.target, command.target + o.width):
+                return Outcome(False, "off counter", f"{o.name} would leave the counter")
+            sweep = swept_volume(o.x, command.target, o.width)
+            hit = tuple(p.name for p in s.objects if p.name != o.name and sweep.overlap(p.x, p.hi) > TOL + EPS)
+            if hit:
+                return Outcome(False, "collision", f"{o.name} would hit {', '.join(hit)}", hit)
+            self._state = s.with_object(ObjectState(o.name, command.target, o.width, o.clean, o.cooked))
+            return Outcome(True)
+        if isinstance(command, (RunWash, RunCook)):
+            region = s.region("sink" if isinstance(command, RunWash) else "stove")
+            inside = [o for o in s.objects if region.contains(o.x, o.hi, tol=TOL + EPS)]
+            new = s
+            for o in inside:
+                if isinstance(command, RunWash):
+                    new = new.with_object(ObjectState(o.name, o.x, o.width, True, o.cooked))
+                elif o.clean:
+                    new = new.with_object(ObjectState(o.name, o.x, o.width, o.clean, True))
+            self._state = new
+            target = s[command.obj] if command.obj in s else None
+            if target is None or target not in inside:
+                return Outcome(False, f"not in {region.name}", f"{command.obj} is not in the {region.name}")
+            if isinstance(command, RunCook) and not target.clean:
+                return Outcome(False, "not clean", f"{command.obj} is not clean; only clean objects cook")
+            return Outcome(True)
+        raise TypeError(f"unknown command {command!r}")
+
+    def _disturb(self) -> tuple[str, ...]:
+        moved = []
+        for n in self.faults.nudges:
+            if n.after_step == self._steps and n.obj in self._state:
+                self._push(n.obj, n.dx)
+                moved.append(n.obj)
+        if self.faults.nudge_rate > 0 and self._rng.random() < self.faults.nudge_rate:
+            names = self._state.names
+            name = names[int(self._rng.integers(len(names)))]
+            dx = float(self._rng.normal(0.0, self.faults.nudge_scale))
+            self._push(name, dx)
+            moved.append(name)
+        return tuple(moved)
+
+    def _push(self, name: str, dx: float) -> None:
+        """Slide an object by ``dx``, stopping at its neighbour or the counter's end."""
+        s = self._state
+        o = s[name]
+        order = s.in_counter_order()
+        i = order.index(o)
+        lo = order[i - 1].hi if i > 0 else s.counter.lo
+        hi = (order[i + 1].x if i + 1 < len(order) else s.counter.hi) - o.width
+        x = snap(min(max(o.x + dx, lo), hi))
+        self._state = s.with_object(ObjectState(o.name, x, o.width, o.clean, o.cooked))
