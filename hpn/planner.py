@@ -125,7 +125,7 @@ def plan(
 
     counter = itertools.count()
     root = _Node(goal, 0.0, h_of(goal), None, None)
-    open_heap: list[tuple[float, int, _Node]] = [(root.h, next(counter), root)]
+    open_heap: list[tuple[float, int, int, _Node]] = [(root.h, root.h, next(counter), root)]
     best_g: dict[Goal, float] = {goal: 0.0}
     closed: set[Goal] = set()
     dead_ends: Counter[str] = Counter()
@@ -133,7 +133,7 @@ def plan(
     expansions = 0
     stop = "exhausted"
     while open_heap:
-        _, _, node = heapq.heappop(open_heap)
+        node = heapq.heappop(open_heap)[-1]
         if node.goal in closed:
             continue
         if node.h == 0 and all(is_true(f) for f in node.goal.fluents):
@@ -162,12 +162,15 @@ def plan(
                         continue
                     if pre in closed:
                         continue
+                    if _dominates_ancestor(pre, node):
+                        dead_ends["achieves nothing: pre-image as strong as an earlier goal"] += 1
+                        continue
                     g = node.g + op.cost + extra
                     if g >= best_g.get(pre, float("inf")):
                         continue
                     best_g[pre] = g
                     child = _Node(pre, g, h_of(pre), node, inst)
-                    heapq.heappush(open_heap, (g + child.h, next(counter), child))
+                    heapq.heappush(open_heap, (g + child.h, child.h, next(counter), child))
     unachieved = best.goal.false_in(state)
     top = goal.false_in(state)
     common = dead_ends.most_common(3)
@@ -180,6 +183,31 @@ def plan(
         expansions=expansions,
         dead_ends=common,
     )
+
+
+def _entails_goal(a: Goal, b: Goal) -> bool:
+    """Return True if every fluent of ``b`` is entailed by some fluent of ``a``."""
+    return all(f in a.fluents or any(g._entails(f) for g in a.fluents) for f in b.fluents)
+
+
+def _dominates_ancestor(pre: Goal, node: _Node, depth: int = 4) -> bool:
+    """Return True if ``pre`` entails the goal of ``node`` or of one of its close ancestors.
+
+    Such a step sequence achieves nothing (a typical one: re-achieving a true
+    ``In(o, r)`` by moving ``o`` from where it is to elsewhere in ``r``); A*
+    finds it attractive because its pre-image holds now.
+    """
+    # The parent is skipped: a definitional step legitimately strengthens a
+    # fluent (In -> ObjLoc). Two or more steps that end as strong as where they
+    # began are dominated by planning for the earlier goal directly.
+    n: _Node | None = node.parent
+    for _ in range(depth):
+        if n is None:
+            return False
+        if len(n.goal) <= len(pre) + 1 and _entails_goal(pre, n.goal):
+            return True
+        n = n.parent
+    return False
 
 
 def _short(fluents: tuple[Fluent, ...], n: int = 4) -> str:

@@ -294,6 +294,11 @@ class Cooked(Fluent):
     def holds(self, state: State) -> bool:
         return state[self.obj.name].cooked
 
+    def violations(self, state: State) -> int:
+        # Only clean objects cook: a dirty one needs washing first.
+        o = state[self.obj.name]
+        return 0 if o.cooked else (1 if o.clean else 2)
+
     def objects(self) -> frozenset[str]:
         return frozenset((self.obj.name,))
 

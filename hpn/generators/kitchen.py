@@ -14,6 +14,7 @@ from collections.abc import Iterable
 
 from hpn.fluents.base import Goal
 from hpn.fluents.kitchen import ClearX, Clean, Cooked, In, ObjLoc, Overlaps
+from hpn.fluents.ordering import OrderingChecker
 from hpn.geometry import EPS, Interval, snap, swept_volume
 from hpn.operators.base import Bindings
 from hpn.state import Obj, State
@@ -123,7 +124,44 @@ def generate_start_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float
             if abs(p - b.loc) > 1e-6 and p not in out:
                 out.append(p)
                 break
+    for p in free_counter_spots(obj, state, goal):
+        if abs(p - b.loc) > 1e-6 and p not in out:
+            out.append(p)
+    # Prefer starts compatible with the work the goal still needs (objects to be
+    # cooked on the stove, washed in the sink): a stable sort keeps the rest in order.
+    pending = anticipated(state, goal)
+    if pending:
+        check = OrderingChecker.for_state(state)
+        out.sort(key=lambda p: check([*pending, ObjLoc(obj, p)]) is not None)
     return out
+
+
+def anticipated(state: State, goal: Goal) -> list[In]:
+    """The placements the goal's unfinished work will need: cooking on the stove, washing in the sink."""
+    out: list[In] = []
+    for f in goal:
+        if isinstance(f, Cooked) and not state[f.obj.name].cooked and "stove" in state.region_names:
+            if state[f.obj.name].clean or Clean(f.obj) not in goal:
+                out.append(In(f.obj, state.region("stove")))
+        elif isinstance(f, Clean) and not state[f.obj.name].clean and "sink" in state.region_names:
+            out.append(In(f.obj, state.region("sink")))
+    return out[:1]
+
+
+def free_counter_spots(obj: Obj, state: State, goal: Goal) -> list[float]:
+    """Out-of-the-way places on free counter: the far end of each stretch outside every region.
+
+    "Far" is away from the sink and stove; an object parked there, packed
+    against its neighbours, leaves the most room for the work in between.
+    """
+    w = obj.width
+    pieces = allowed_pieces(obj, state.counter, state, goal, free_now=False)
+    for r in state.regions:
+        pieces = _cut(pieces, r.lo - w, r.hi)
+    work = [state.region(n) for n in WORK_REGIONS if n in state.region_names]
+    centre = sum((r.lo + r.hi) / 2 for r in work) / len(work) if work else state.counter.lo
+    spots = [snap(a if abs(a - centre) > abs(b - centre) else b) for a, b in pieces]
+    return sorted(set(spots), key=lambda p: (-abs(p - centre), p))
 
 
 def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]:

@@ -70,7 +70,7 @@ def kitchen_domain(state: State) -> Domain:
     pick_place = Operator(
         name="PickPlace",
         target=ObjLoc,
-        choose=(Choose("l_start", generate_start_locs, limit=4),),
+        choose=(Choose("l_start", generate_start_locs, limit=6),),
         pre=(
             Pre(0, lambda b: ObjLoc(b.obj, b.l_start), "at start"),
             Pre(1, lambda b: ClearX(swept_volume(b.l_start, b.loc, b.obj.width), {b.obj.name}), "path clear"),
