@@ -229,3 +229,8 @@ def make(name: str, *, objects: int | None = None, cook: int | None = None, seed
             raise InvalidProblem(f"problem {name!r} takes no 'cook' parameter")
         kwargs["cook"] = cook
     return PROBLEMS[name](**kwargs)
+
+
+# Re-exported so that a problem's goal can be written with one import.
+__all__ = ["Problem", "PROBLEMS", "make", "names", "cook", "wash", "wash_all", "pack", "swap",
+           "In", "Clean", "Cooked", "ObjLoc", "Interval", "kitchen_domain"]

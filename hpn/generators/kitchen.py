@@ -101,10 +101,15 @@ def generate_locs_in_region(b: Bindings, state: State, goal: Goal) -> Iterable[f
 
 
 def generate_start_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]:
-    """Choose ``l_start`` for PickPlace: here first, then a spot in each region.
+    """Choose ``l_start`` for PickPlace: here first; elsewhere only when the goal needs it.
 
-    Regions the goal implies the object must visit first (the sink when it
-    must get clean, the stove when it must get cooked) come before storage.
+    A start other than the object's current place is offered in two cases:
+    the goal implies the object must first visit a region (the sink when it
+    must get clean, the stove when it must get cooked), or staying here is
+    incompatible with the rest of the goal (the object must make way first
+    and come back). Offering other starts freely lets abstract plans hide a
+    move's swept volume in a level-0 step before it (a "ladder" of short
+    moves) — the cheat that dominated planning time and plan length.
     """
     obj: Obj = b.obj
     here = state[obj.name].x
@@ -114,9 +119,11 @@ def generate_start_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float
         wanted.append("stove")
     if Clean(obj) in goal and not state[obj.name].clean:
         wanted.append("sink")
-    for name in ("stove", "sink", STORAGE):
-        if name not in wanted:
-            wanted.append(name)
+    blocked = _here_blocked(obj, here, state, goal)
+    if blocked:
+        for name in ("stove", "sink", STORAGE):
+            if name not in wanted:
+                wanted.append(name)
     for name in wanted:
         if name not in state.region_names:
             continue
@@ -124,9 +131,10 @@ def generate_start_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float
             if abs(p - b.loc) > 1e-6 and p not in out:
                 out.append(p)
                 break
-    for p in free_counter_spots(obj, state, goal):
-        if abs(p - b.loc) > 1e-6 and p not in out:
-            out.append(p)
+    if blocked:
+        for p in free_counter_spots(obj, state, goal):
+            if abs(p - b.loc) > 1e-6 and p not in out:
+                out.append(p)
     # Prefer starts compatible with the work the goal still needs (objects to be
     # cooked on the stove, washed in the sink): a stable sort keeps the rest in order.
     pending = anticipated(state, goal)
@@ -134,6 +142,28 @@ def generate_start_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float
         check = OrderingChecker.for_state(state)
         out.sort(key=lambda p: check([*pending, ObjLoc(obj, p)]) is not None)
     return out
+
+
+def _here_blocked(obj: Obj, here: float, state: State, goal: Goal) -> bool:
+    """Return True if ``obj`` staying where it is contradicts the goal's other objects.
+
+    Fluents about ``obj`` itself are what the move achieves, and ``ClearX``
+    spans ignore the mover's old place (it regresses to ``ClearX(r, X ∪ {obj})``),
+    so only other objects' placements can make "start here" impossible.
+    """
+    stay = ObjLoc(obj, here)
+    rest: list = []
+    for f in goal:
+        if isinstance(f, ClearX):
+            rest.append(ClearX(f.span, f.excluded | {obj.name}))
+        elif obj.name not in f.objects():
+            rest.append(f)
+    if any(stay.contradicts(f) for f in rest):
+        return True
+    # The work still pending (another object's visit to the sink or stove) counts too:
+    # the need to make way appears deeper in the regression than the current goal.
+    pending = [f for f in anticipated(state, goal) if f.obj != obj]
+    return OrderingChecker.for_state(state)([*rest, *pending, stay]) is not None
 
 
 def anticipated(state: State, goal: Goal) -> list[In]:

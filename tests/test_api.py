@@ -1,0 +1,164 @@
+"""The public API: a new domain written with it, construction-time validation, the CLIs."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import pytest
+
+import hpn as H
+from hpn import REJECT, Choose, Domain, Fluent, Goal, InvalidDomain, Operator, Pre, bench
+from hpn.__main__ import main as demo_main
+
+
+# A thermostat: the temperature rises one degree per primitive "heat".
+@dataclass(frozen=True, slots=True)
+class AtLeast(Fluent):
+    t: float
+
+    def holds(self, state: dict) -> bool:
+        return state["temp"] >= self.t - 1e-9
+
+    def _entails(self, other: Fluent) -> bool:
+        return isinstance(other, AtLeast) and other.t <= self.t
+
+    def _contradicts(self, other: Fluent) -> bool:
+        return isinstance(other, AtMost) and other.t < self.t
+
+
+@dataclass(frozen=True, slots=True)
+class AtMost(Fluent):
+    t: float
+
+    def holds(self, state: dict) -> bool:
+        return state["temp"] <= self.t + 1e-9
+
+
+def _below(b: H.Bindings, f: Fluent) -> Fluent | object:
+    """AtMost(u) through heating to t: still true before if t <= u, impossible after otherwise."""
+    assert isinstance(f, AtMost)
+    return f if b.t <= f.t else REJECT
+
+
+def _from(b: H.Bindings, state: dict, goal: Goal) -> list[float]:
+    return [b.t - 1.0]
+
+
+HEAT = Operator(
+    name="Heat",
+    target=AtLeast,
+    choose=(Choose("start", _from, limit=1),),
+    pre=(Pre(1, lambda b: AtLeast(b.start), "warm enough"),),
+    primitive=lambda b: ("heat", b.start),
+    regressors={AtMost: _below},
+)
+
+
+class Stove:
+    def __init__(self) -> None:
+        self.temp = 0.0
+        self.log: list[tuple] = []
+
+    def observe(self) -> dict:
+        return {"temp": self.temp}
+
+    def execute(self, command: tuple) -> H.Outcome:
+        self.log.append(command)
+        if self.temp >= command[1] - 1e-9:
+            self.temp += 1.0
+        return H.Outcome(True)
+
+
+def test_a_new_domain_is_solved_by_the_same_executive() -> None:
+    world = Stove()
+    r = H.hpn(world, Goal.of(AtLeast(3.0), AtMost(5.0)), Domain("thermo", (HEAT,)))
+    assert r.solved
+    assert world.temp == 3.0
+    assert len(world.log) == r.primitive_steps == 3
+    # The hierarchy: the top plan postpones "warm enough"; each refinement adds one level.
+    assert r.tree.records[0].steps == ("Heat(start=2.0, t=3.0)@0",)
+    assert max(x.depth for x in r.tree.records) >= 2
+
+
+def test_a_new_domain_refuses_a_contradictory_goal() -> None:
+    with pytest.raises(H.InconsistentGoal, match="contradicts"):
+        H.hpn(Stove(), Goal.of(AtLeast(3.0), AtMost(2.0)), Domain("thermo", (HEAT,)))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"name": ""}, "non-empty string"),
+        ({"target": int}, "'Heat': target: .*not a Fluent subclass"),
+        ({"choose": (Choose("start", lambda b: [1.0]),)}, "generator of choose variable 'start'"),
+        ({"choose": (Choose("start", _from, limit=0),)}, "'start': limit must be a positive int"),
+        ({"pre": (Pre(-1, lambda b: AtLeast(0.0), "warm"),)}, "precondition warm: level must be an int >= 0"),
+        ({"pre": ("AtLeast(1)",)}, "must be Pre\\(level, make\\)"),
+        ({"cost": float("nan")}, "cost must be a finite number"),
+        ({"primitive": "heat"}, "primitive must be None or callable"),
+        ({"regressors": {AtMost: lambda f: f}}, "regressor for AtMost must be callable as fn\\(bindings, fluent\\)"),
+    ],
+)
+def test_malformed_operators_fail_at_construction_naming_the_part(kwargs: dict, message: str) -> None:
+    base = dict(name="Heat", target=AtLeast, choose=(Choose("start", _from),),
+                pre=(Pre(1, lambda b: AtLeast(b.start), "warm"),), primitive=lambda b: ("heat",))
+    with pytest.raises(InvalidDomain, match=message):
+        Operator(**{**base, **kwargs})
+
+
+def test_malformed_domains_and_fluent_classes_fail_at_construction() -> None:
+    with pytest.raises(InvalidDomain, match="two operators are named 'Heat'"):
+        Domain("thermo", (HEAT, HEAT))
+    with pytest.raises(InvalidDomain, match="has no operators"):
+        Domain("thermo", ())
+
+    class Loose(Fluent):  # not a dataclass
+        def holds(self, state: dict) -> bool:
+            return True
+
+    with pytest.raises(InvalidDomain, match="Loose must be a frozen dataclass"):
+        Operator(name="X", target=Loose)
+
+
+def test_a_generator_returning_a_non_iterable_is_named() -> None:
+    bad = Operator(name="Heat", target=AtLeast, choose=(Choose("start", lambda b, s, g: 3.0),))
+    with pytest.raises(InvalidDomain, match="generator of 'start' returned float"):
+        H.plan({"temp": 0.0}, Goal.of(AtLeast(1.0)), Domain("thermo", (bad,)))
+
+
+def test_public_names_are_importable() -> None:
+    for name in H.__all__:
+        assert hasattr(H, name), name
+
+
+def test_bench_json_rows(capsys: pytest.CaptureFixture[str]) -> None:
+    assert bench.main(["--problem", "cook", "--objects", "4", "--cook", "1", "--seeds", "0-1",
+                       "--mode", "both", "--flat-nodes", "200", "--json"]) == 0
+    rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert len(rows) == 4
+    keys = {"problem", "objects", "cook", "seed", "mode", "solved", "plans", "longest_plan",
+            "primitive_steps", "expansions", "plan_seconds"}
+    assert all(keys <= row.keys() for row in rows)
+    hier = [r for r in rows if r["mode"] == "hierarchical"]
+    flat = [r for r in rows if r["mode"] == "flat"]
+    assert all(r["solved"] for r in hier)
+    assert all(not r["solved"] and r["expansions"] <= 200 for r in flat)  # budget reported, not hung
+
+
+def test_bench_swap_row_names_the_ordering(capsys: pytest.CaptureFixture[str]) -> None:
+    bench.main(["--problem", "swap", "--json"])
+    row = json.loads(capsys.readouterr().out.splitlines()[0])
+    assert not row["solved"] and "never pass" in row["note"]
+
+
+def test_demo_prints_tree_and_checked_final_state(capsys: pytest.CaptureFixture[str]) -> None:
+    assert demo_main(["wash", "--seed", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "plan tree" in out and "[0] plan" in out
+    assert "ok   Clean(t0)" in out and "solved:" in out
+
+
+def test_demo_reports_a_refused_problem(capsys: pytest.CaptureFixture[str]) -> None:
+    assert demo_main(["swap"]) == 2
+    assert "never pass" in capsys.readouterr().err

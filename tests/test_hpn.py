@@ -1,0 +1,157 @@
+"""HPN end to end in the kinematic world: every plan found is executed and its goal checked."""
+
+from __future__ import annotations
+
+import pytest
+
+from hpn import (
+    Cooked,
+    Faults,
+    Goal,
+    HPNConfig,
+    InconsistentGoal,
+    InvalidProblem,
+    KinematicKitchen,
+    Levels,
+    Nudge,
+    Obj,
+    PlannerConfig,
+    PlanningFailure,
+    hpn,
+    plan,
+    problems,
+)
+from hpn.state import ObjectState
+
+FEASIBLE = [
+    ("wash", {}),
+    ("wash", {"objects": 5, "seed": 3}),
+    ("wash_all", {}),
+    ("pack", {}),
+    ("pack", {"objects": 4, "seed": 1}),
+    ("cook", {"objects": 4, "cook": 1}),
+    ("cook", {"objects": 6, "cook": 3}),
+    ("cook", {"objects": 6, "cook": 2, "seed": 2}),
+    ("cook", {"objects": 6, "cook": 3, "seed": 4}),
+]
+
+
+def run(p, config: HPNConfig = HPNConfig(), faults: Faults = Faults()):
+    world = KinematicKitchen(p.state, faults)
+    r = hpn(world, p.goal, p.domain(), config)
+    return r, world
+
+
+@pytest.mark.parametrize(("name", "kw"), FEASIBLE)
+def test_feasible_problems_are_solved(name: str, kw: dict) -> None:
+    p = problems.make(name, **kw)
+    r, world = run(p)
+    assert r.solved, r.failure
+    final = world.observe()
+    for f in p.goal:
+        assert f.holds(final), f"{f} false in the final observed state"
+    assert all(e.outcome.ok for e in world.trace), "a primitive was refused: HPN planned a collision"
+    assert r.primitive_steps == len(world.trace)
+
+
+def test_plan_found_by_plan_executes_at_concrete_level() -> None:
+    p = problems.make("wash", seed=0)
+    flat = plan(p.state, p.goal, p.domain(), Levels(flat=True), PlannerConfig(max_expansions=20000))
+    world = KinematicKitchen(p.state)
+    for step in flat.steps:
+        assert step.op.is_concrete
+        assert step.pre_image.holds(world.observe())
+        if step.op.is_primitive:
+            assert world.execute(step.op.primitive()).ok
+        assert step.goal.holds(world.observe())
+    assert p.goal.holds(world.observe())
+
+
+def test_same_seed_same_plan_and_trajectory() -> None:
+    p = problems.make("cook", objects=6, cook=3, seed=4)
+    (r1, w1), (r2, w2) = run(p), run(p)
+    assert [x.steps for x in r1.tree.records] == [x.steps for x in r2.tree.records]
+    assert [e.state for e in w1.trace] == [e.state for e in w2.trace]
+
+
+def test_hierarchy_is_real_flat_expands_ten_times_more() -> None:
+    p = problems.make("cook", objects=4, cook=1, seed=0)
+    hier, _ = run(p)
+    flat_cfg = HPNConfig(planner=PlannerConfig(max_expansions=3000), flat=True)
+    flat, _ = run(p, flat_cfg)
+    assert hier.solved
+    # Flat either solves with >= 10x the expansions or exhausts a budget that is >= 10x.
+    assert flat.expansions >= 10 * hier.expansions
+
+
+def test_recovery_from_a_nudge() -> None:
+    p = problems.make("cook", objects=4, cook=1, seed=0)
+    clean, clean_world = run(p)
+    stove = p.region("stove")
+    # The step after which t0 first sits on the stove, read off the undisturbed run.
+    k = next(e.step for e in clean_world.trace if stove.contains(e.state["t0"].x, e.state["t0"].hi))
+    # Push it off the stove before it is cooked: the next step's pre-image no longer holds.
+    faults = Faults(nudges=(Nudge(after_step=k, obj="t0", dx=-(stove.length + 0.05)),))
+    r, world = run(p, faults=faults)
+    assert world.trace[k - 1].disturbed == ("t0",)
+    assert not stove.contains(world.trace[k - 1].state["t0"].x, world.trace[k - 1].state["t0"].hi)
+    assert r.solved, r.failure
+    assert p.goal.holds(world.observe())
+    assert all(e.outcome.ok for e in world.trace)
+    assert r.primitive_steps > clean.primitive_steps  # the object had to be put back
+    assert r.plan_calls > clean.plan_calls  # ... which took new PLAN calls
+
+
+def test_random_nudges_are_survived() -> None:
+    p = problems.make("wash", objects=4, seed=1)
+    r, world = run(p, faults=Faults(nudge_rate=0.3, nudge_scale=0.3, seed=7))
+    assert r.solved, r.failure
+    assert p.goal.holds(world.observe())
+
+
+def test_swap_is_refused_fast_naming_the_order() -> None:
+    p = problems.make("swap")
+    with pytest.raises(InconsistentGoal, match="never pass"):
+        run(p)
+
+
+def test_contradictory_goal_is_refused() -> None:
+    p = problems.make("wash")
+    t0 = p.obj("t0")
+    goal = Goal.of(problems.In(t0, p.region("sink")), problems.In(t0, p.region("stove")))
+    with pytest.raises(InconsistentGoal, match="contradicts"):
+        hpn(KinematicKitchen(p.state), goal, p.domain())
+
+
+def test_unknown_object_or_region_is_refused() -> None:
+    p = problems.make("wash")
+    with pytest.raises(InvalidProblem, match="'ghost'"):
+        hpn(KinematicKitchen(p.state), Goal.of(Cooked(Obj("ghost", 0.5))), p.domain())
+    with pytest.raises(InvalidProblem, match="no region 'oven'"):
+        p.region("oven")
+    bogus = problems.Interval(0.0, 1.0, "oven")
+    with pytest.raises(InvalidProblem, match="oven"):
+        hpn(KinematicKitchen(p.state), Goal.of(problems.In(p.obj("t0"), bogus)), p.domain())
+
+
+def test_object_wider_than_the_stove_fails_quickly_naming_it() -> None:
+    p = problems.make("wash", objects=2)
+    stove = p.region("stove")
+    # Already clean, so the stove (not the equally wide sink) is what cannot be reached.
+    big = ObjectState("big", p.state.counter.hi - stove.length - 0.3, stove.length + 0.2, clean=True)
+    state = p.state.with_object(big) if "big" in p.state else type(p.state)(
+        p.state.counter, p.state.regions, (*p.state.objects, big))
+    r = hpn(KinematicKitchen(state), Goal.of(Cooked(big.obj)), problems.kitchen_domain(state))
+    assert not r.solved
+    assert Cooked(big.obj) in r.unachieved
+    assert "big" in r.failure and "stove" in r.failure
+    assert r.plan_calls < 20
+
+
+def test_planner_budget_gives_structured_failure() -> None:
+    p = problems.make("cook", objects=6, cook=3)
+    with pytest.raises(PlanningFailure) as e:
+        plan(p.state, p.goal, p.domain(), Levels(flat=True), PlannerConfig(max_expansions=50))
+    assert e.value.reason == "node budget"
+    assert e.value.expansions == 50
+    assert e.value.unachieved
