@@ -124,9 +124,11 @@ def plan(
         return total
 
     counter = itertools.count()
-    root = _Node(goal, 0.0, h_of(goal), None, None)
+    # Regression keeps goals free of fluents entailed by others; start that way.
+    root = _Node(goal.simplified(), 0.0, 0, None, None)
+    root.h = h_of(root.goal)
     open_heap: list[tuple[float, int, int, _Node]] = [(root.h, root.h, next(counter), root)]
-    best_g: dict[Goal, float] = {goal: 0.0}
+    best_g: dict[Goal, float] = {root.goal: 0.0}
     closed: set[Goal] = set()
     dead_ends: Counter[str] = Counter()
     best = root

@@ -25,6 +25,7 @@ def regress(goal: Goal, step: OperatorInstance, checker: Checker | None = None) 
     """
     effects = step.effects()
     regressors = step.op.regressors
+    disturbs = None if step.is_concrete else step.op.disturbs
     kept: list[Fluent] = []
     changed: list[Fluent] = []
     for f in goal:
@@ -32,6 +33,8 @@ def regress(goal: Goal, step: OperatorInstance, checker: Checker | None = None) 
             return Rejected(f"{step.name} makes {f} false")
         if any(e.entails(f) for e in effects):
             continue
+        if disturbs is not None and disturbs(step.bindings, f):
+            return Rejected(f"{step.name} at level {step.level} may disturb {f}")
         fn = regressors.get(type(f))
         if fn is None:
             kept.append(f)
@@ -53,7 +56,10 @@ def regress(goal: Goal, step: OperatorInstance, checker: Checker | None = None) 
         for b in new[i + 1 :]:
             if a.contradicts(b):
                 return Rejected(f"{a} contradicts {b}")
-    fluents = simplify(kept + new)
+    # ``kept`` comes from a simplified goal: only pairs involving a new fluent can entail.
+    new = [a for a in new if not any(b._entails(a) for b in kept)]
+    kept = [b for b in kept if not any(a._entails(b) for a in new)]
+    fluents = kept + simplify(new) if len(new) > 1 else kept + new
     if checker is not None:
         reason = checker(fluents)
         if reason is not None:

@@ -33,6 +33,8 @@ FEASIBLE = [
     ("cook", {"objects": 6, "cook": 3}),
     ("cook", {"objects": 6, "cook": 2, "seed": 2}),
     ("cook", {"objects": 6, "cook": 3, "seed": 4}),
+    ("cook", {"objects": 8, "cook": 2, "seed": 1}),
+    ("cook", {"objects": 10, "cook": 5}),
 ]
 
 

@@ -135,6 +135,13 @@ class Operator:
         Operator-specific regression functions, by goal fluent class.
     applies:
         Optional filter on target fluents (e.g. only ``Overlaps(..., value=False)``).
+    disturbs:
+        The unknown side effects of an *abstract* instance: ``disturbs(b, f)``
+        is True when achieving the instance's postponed preconditions may make
+        goal fluent ``f`` false (washing an object means carrying it to the
+        sink, which moves it and whatever is in its way). Regression rejects an
+        abstract instance if the goal needs such a fluent to survive it, so the
+        plan achieves that fluent afterwards. Concrete instances are exact.
 
     Malformed parts raise :class:`~hpn.errors.InvalidDomain` naming the part.
     """
@@ -148,6 +155,7 @@ class Operator:
     primitive: Callable[[Bindings], Any] | None = None
     regressors: Mapping[type[Fluent], RegressFn] = field(default_factory=dict)
     applies: Callable[[Fluent], bool] | None = None
+    disturbs: Callable[[Bindings, Fluent], bool] | None = None
 
     def __post_init__(self) -> None:
         who = f"operator {self.name!r}"
@@ -198,6 +206,8 @@ class Operator:
                 )
         if self.applies is not None and (not callable(self.applies) or not _arity_ok(self.applies, 1)):
             raise InvalidDomain(f"{who}: applies must be callable as applies(fluent)")
+        if self.disturbs is not None and (not callable(self.disturbs) or not _arity_ok(self.disturbs, 2)):
+            raise InvalidDomain(f"{who}: disturbs must be callable as disturbs(bindings, fluent)")
 
     @property
     def max_level(self) -> int:

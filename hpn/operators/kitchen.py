@@ -54,6 +54,11 @@ def _clear_pre(b: Bindings) -> list[Fluent]:
     return out
 
 
+def _moves_things(b: Bindings, f: Fluent) -> bool:
+    """Refining an abstract Wash/Cook carries objects around: placements may not survive it."""
+    return isinstance(f, (ObjLoc, In, Overlaps, ClearX))
+
+
 def kitchen_domain(state: State) -> Domain:
     """Build the kitchen domain for the regions of ``state`` (needs ``sink`` and ``stove``).
 
@@ -83,7 +88,7 @@ def kitchen_domain(state: State) -> Domain:
         name="In",
         target=In,
         choose=(Choose("l", generate_locs_in_region, limit=3),),
-        pre=(Pre(0, lambda b: ObjLoc(b.obj, b.l), "placed inside"),),
+        pre=(Pre(1, lambda b: ObjLoc(b.obj, b.l), "placed inside"),),
         cost=0.1,
     )
     clear = Operator(
@@ -106,6 +111,7 @@ def kitchen_domain(state: State) -> Domain:
         target=Clean,
         pre=(Pre(1, lambda b: In(b.obj, sink), "in sink"),),
         primitive=lambda b: RunWash(b.obj.name),
+        disturbs=_moves_things,
     )
     cook = Operator(
         name="Cook",
@@ -115,6 +121,7 @@ def kitchen_domain(state: State) -> Domain:
             Pre(1, lambda b: In(b.obj, stove), "on stove"),
         ),
         primitive=lambda b: RunCook(b.obj.name),
+        disturbs=_moves_things,
     )
     return Domain(
         "kitchen",
