@@ -20,10 +20,10 @@ from typing import Any
 
 from hpn.domain import Domain
 from hpn.errors import InconsistentGoal, PlanningFailure
-from hpn.fluents.base import Fluent, Goal
+from hpn.fluents.base import Fluent, Goal, fluent_fields
 from hpn.hierarchy import Levels
-from hpn.operators.base import OperatorInstance
-from hpn.regression import Rejected, regress
+from hpn.operators.base import Bindings, OperatorInstance
+from hpn.regression import Rejected, inconsistency, pre_image
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,9 +76,10 @@ class Plan:
 class _Node:
     goal: Goal
     g: float
-    h: int
+    h: float
     parent: _Node | None
     op: OperatorInstance | None
+    new: tuple[Fluent, ...] = ()  # fluents not yet checked for consistency
 
 
 def plan(
@@ -114,14 +115,44 @@ def plan(
             v = holds[f] = f.holds(state)
         return v
 
-    def h_of(g: Goal) -> int:
-        total = 0
+    def h_of(g: Goal) -> float:
+        total: float = 0
+        false_now: list[Fluent] = []
         for f in g.fluents:
             v = viol.get(f)
             if v is None:
                 v = viol[f] = f.violations(state)
             total += v
+            if v:
+                false_now.append(f)
+        if config.reachieve_penalty and false_now:
+            # True fluents that every way of achieving a false one disturbs will have
+            # to be re-achieved: count their penalty now, not when it is paid (otherwise
+            # A* enumerates every subset of re-achievements before going on).
+            for f in g.fluents:
+                if not viol[f] and f.reachievable and any(_doomed(x, f) for x in false_now):
+                    total += config.reachieve_penalty + _cheapest(f)
         return total
+
+    doomed: dict[tuple[Fluent, Fluent], bool] = {}
+
+    def _cheapest(f: Fluent) -> float:
+        return min((op.cost for op in domain.achievers(f)), default=0.0)
+
+    def _doomed(x: Fluent, f: Fluent) -> bool:
+        """Return True if every achiever of ``x`` (at its level) disturbs ``f``."""
+        key = (x, f)
+        v = doomed.get(key)
+        if v is None:
+            ops = domain.achievers(x)
+            v = bool(ops) and all(
+                op.disturbs is not None
+                and levels.level(x, op) < op.max_level
+                and op.disturbs(Bindings.of(**fluent_fields(x)), f)
+                for op in ops
+            )
+            doomed[key] = v
+        return v
 
     counter = itertools.count()
     # Regression keeps goals free of fluents entailed by others; start that way.
@@ -138,6 +169,13 @@ def plan(
         node = heapq.heappop(open_heap)[-1]
         if node.goal in closed:
             continue
+        if node.new:
+            # Lazy successor evaluation: consistency is checked when a node is chosen.
+            why = inconsistency(node.goal, node.new, checker)
+            if why is not None:
+                dead_ends[str(why)] += 1
+                closed.add(node.goal)
+                continue
         if node.h == 0 and all(is_true(f) for f in node.goal.fluents):
             return Plan(goal, _extract(node), expansions, time.perf_counter() - t0)
         closed.add(node.goal)
@@ -158,10 +196,11 @@ def plan(
                 lvl = levels.level(f, op)
                 extra = config.reachieve_penalty if true_now else 0.0
                 for inst in op.instances(f, state, node.goal, lvl):
-                    pre = regress(node.goal, inst, checker)
-                    if isinstance(pre, Rejected):
-                        dead_ends[str(pre)] += 1
+                    r = pre_image(node.goal, inst)
+                    if isinstance(r, Rejected):
+                        dead_ends[str(r)] += 1
                         continue
+                    pre, new = r
                     if pre in closed:
                         continue
                     if _dominates_ancestor(pre, node):
@@ -171,7 +210,7 @@ def plan(
                     if g >= best_g.get(pre, float("inf")):
                         continue
                     best_g[pre] = g
-                    child = _Node(pre, g, h_of(pre), node, inst)
+                    child = _Node(pre, g, h_of(pre), node, inst, new)
                     heapq.heappush(open_heap, (g + child.h, child.h, next(counter), child))
     unachieved = best.goal.false_in(state)
     top = goal.false_in(state)

@@ -23,6 +23,20 @@ def regress(goal: Goal, step: OperatorInstance, checker: Checker | None = None) 
     add the preconditions at or below the instance's level; reject the result
     if it is inconsistent (pairwise, then the domain's whole-goal ``checker``).
     """
+    r = pre_image(goal, step)
+    if isinstance(r, Rejected):
+        return r
+    pre, new = r
+    why = inconsistency(pre, new, checker)
+    return pre if why is None else why
+
+
+def pre_image(goal: Goal, step: OperatorInstance) -> tuple[Goal, tuple[Fluent, ...]] | Rejected:
+    """The first part of :func:`regress`: the pre-image and its new fluents, not yet checked for consistency.
+
+    The planner checks consistency (:func:`inconsistency`) only for the nodes
+    it expands, which is most of the saving of lazy successor evaluation.
+    """
     effects = step.effects()
     regressors = step.op.regressors
     disturbs = None if step.is_concrete else step.op.disturbs
@@ -49,19 +63,22 @@ def regress(goal: Goal, step: OperatorInstance, checker: Checker | None = None) 
         else:
             changed.append(r)  # type: ignore[arg-type]
     new = changed + [p for p in step.preconditions() if p not in goal.fluents]
-    for i, a in enumerate(new):
-        for b in kept:
-            if a.contradicts(b):
-                return Rejected(f"{a} contradicts {b}")
-        for b in new[i + 1 :]:
-            if a.contradicts(b):
-                return Rejected(f"{a} contradicts {b}")
     # ``kept`` comes from a simplified goal: only pairs involving a new fluent can entail.
     new = [a for a in new if not any(b._entails(a) for b in kept)]
     kept = [b for b in kept if not any(a._entails(b) for a in new)]
-    fluents = kept + simplify(new) if len(new) > 1 else kept + new
-    if checker is not None:
-        reason = checker(fluents)
+    if len(new) > 1:
+        new = simplify(new)
+    return Goal(frozenset(kept + new)), tuple(new)
+
+
+def inconsistency(pre: Goal, new: tuple[Fluent, ...], checker: Checker | None = None) -> Rejected | None:
+    """Why the pre-image ``pre`` (whose fluents other than ``new`` are consistent) cannot hold, or None."""
+    for i, a in enumerate(new):
+        for b in pre:  # canonical order: the reason must not depend on hashing
+            if b is not a and b not in new[:i] and a.contradicts(b):
+                return Rejected(f"{a} contradicts {b}")
+    if checker is not None and new:
+        reason = checker(pre.fluents)
         if reason is not None:
             return Rejected(reason)
-    return Goal(frozenset(fluents))
+    return None

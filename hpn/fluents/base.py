@@ -10,6 +10,7 @@ that contradiction is symmetric by construction.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar
@@ -64,7 +65,13 @@ class Fluent:
 
     def sort_key(self) -> tuple[str, str]:
         """Return a deterministic sort key (set order must never decide a plan)."""
-        return (type(self).__name__, repr(self))
+        return _sort_key(self)
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def _sort_key(f: Fluent) -> tuple[str, str]:
+    # Cached: goals are sorted on construction, and repr formats floats.
+    return (type(f).__name__, repr(f))
 
 
 def check_fluent_class(cls: type) -> None:
@@ -97,7 +104,7 @@ class Goal:
     """
 
     fluents: frozenset[Fluent]
-    _sorted: tuple[Fluent, ...] = field(init=False, repr=False, compare=False, hash=False)
+    _order: tuple[Fluent, ...] | None = field(init=False, repr=False, compare=False, hash=False, default=None)
 
     def __post_init__(self) -> None:
         if not isinstance(self.fluents, frozenset):
@@ -105,7 +112,15 @@ class Goal:
         for f in self.fluents:
             if not isinstance(f, Fluent):
                 raise InvalidDomain(f"goal member {f!r} is not a Fluent")
-        object.__setattr__(self, "_sorted", tuple(sorted(self.fluents, key=Fluent.sort_key)))
+
+    @property
+    def _sorted(self) -> tuple[Fluent, ...]:
+        # Sorted on first use: the planner builds many goals it never iterates.
+        order = self._order
+        if order is None:
+            order = tuple(sorted(self.fluents, key=Fluent.sort_key))
+            object.__setattr__(self, "_order", order)
+        return order
 
     @classmethod
     def of(cls, *fluents: Fluent) -> Goal:

@@ -83,7 +83,7 @@ class OrderingChecker:
         for o in state.in_counter_order():
             w = o.width
             allowed: Pieces = ((counter.lo, counter.hi - w),)
-            mine = sorted(per_obj.get(o.name, ()), key=Fluent.sort_key)
+            mine = per_obj.get(o.name, ())  # the intersection does not depend on order
             for f in mine:
                 if isinstance(f, ObjLoc):
                     allowed = _intersect(allowed, f.loc, f.loc)

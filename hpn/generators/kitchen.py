@@ -224,11 +224,9 @@ def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]
         sweep = swept_volume(here, p, w)
         return any(o.name != obj.name and sweep.overlap(o.x, o.hi) > EPS for o in state.objects)
 
+    def preference(p: float) -> tuple[bool, bool, float, float]:
+        k = knock_on(p)
+        return (k, in_storage(p), abs(p - here) if k else -abs(p - here), p)
+
     cands = _points(pieces(True), here) + _points(pieces(False), here)
-    uniq = sorted(set(cands), key=lambda p: (
-        knock_on(p),
-        in_storage(p),
-        -abs(p - here) if not knock_on(p) else abs(p - here),
-        p,
-    ))
-    return uniq
+    return sorted(set(cands), key=preference)
