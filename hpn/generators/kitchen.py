@@ -199,8 +199,10 @@ def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]
 
     Preference: no knock-on pushes (the path and the spot are free now), out
     of storage, then farthest from where the object is (tight against the next
-    object, which keeps free counter contiguous); then places that need other
-    objects moved, nearest first. Never in the sink or on the stove.
+    object, less room for the objects in between, which keeps free counter
+    contiguous and lets independently planned parkings pack without
+    colliding); then, in the same order, places that need other objects
+    moved. Never in the sink or on the stove.
     """
     obj: Obj = b.obj
     span: Interval = b.span
@@ -226,7 +228,33 @@ def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]
 
     def preference(p: float) -> tuple[bool, bool, float, float]:
         k = knock_on(p)
-        return (k, in_storage(p), abs(p - here) if k else -abs(p - here), p)
+        return (k, in_storage(p), -abs(p - here), p)
 
-    cands = _points(pieces(True), here) + _points(pieces(False), here)
+    cands = _park_points(pieces(True), obj, here, state) + _park_points(pieces(False), obj, here, state)
     return sorted(set(cands), key=preference)
+
+
+def _park_points(pieces: Pieces, obj: Obj, here: float, state: State) -> list[float]:
+    """Candidate parking spots of each piece: nearest to ``here``, and the far end less a reserve.
+
+    The objects between ``obj`` and the far end of a piece cannot be passed,
+    so if they must make way too (typically they are the other offenders of
+    the same ``Clear``) they will be packed there beside it: the far spot
+    leaves room for them. Without the reserve, two objects whose parking is
+    planned independently (each in the other's regression past) would be
+    sent to the same far spot.
+    """
+    pts: list[float] = []
+    for a, b in pieces:
+        near = min(max(here, a), b)
+        if a >= here:
+            reserve = sum(o.width for o in state.objects if o.name != obj.name and here < o.x < b + obj.width)
+            far = b - reserve
+        else:
+            reserve = sum(o.width for o in state.objects if o.name != obj.name and a < o.hi and o.x < here)
+            far = a + reserve
+        for p in (near, far):
+            p = snap(p)
+            if a - EPS <= p <= b + EPS and p not in pts:
+                pts.append(p)
+    return pts
