@@ -60,10 +60,10 @@ def main(argv: list[str] | None = None) -> int:
         print("\nplan tree (each PLAN call, indented under the step it refines):")
         print(r.tree.outline())
         print("\nprimitives executed:")
-        for e in world.trace:
-            note = "" if e.outcome.ok else f"  <- {e.outcome.fault}: {e.outcome.detail}"
-            moved = f"  [disturbed: {', '.join(e.disturbed)}]" if e.disturbed else ""
-            print(f"  {e.step:3d}. {e.command}{note}{moved}")
+        for t in world.trace:
+            note = "" if t.outcome.ok else f"  <- {t.outcome.fault}: {t.outcome.detail}"
+            moved = f"  [disturbed: {', '.join(t.disturbed)}]" if t.disturbed else ""
+            print(f"  {t.step:3d}. {t.command}{note}{moved}")
     final = world.observe()
     print("\nfinal state:")
     for o in final.in_counter_order():

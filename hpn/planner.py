@@ -158,7 +158,7 @@ def plan(
     # Regression keeps goals free of fluents entailed by others; start that way.
     root = _Node(goal.simplified(), 0.0, 0, None, None)
     root.h = h_of(root.goal)
-    open_heap: list[tuple[float, int, int, _Node]] = [(root.h, root.h, next(counter), root)]
+    open_heap: list[tuple[float, float, int, _Node]] = [(root.h, root.h, next(counter), root)]
     best_g: dict[Goal, float] = {root.goal: 0.0}
     closed: set[Goal] = set()
     dead_ends: Counter[str] = Counter()
@@ -171,9 +171,9 @@ def plan(
             continue
         if node.new:
             # Lazy successor evaluation: consistency is checked when a node is chosen.
-            why = inconsistency(node.goal, node.new, checker)
-            if why is not None:
-                dead_ends[str(why)] += 1
+            bad = inconsistency(node.goal, node.new, checker)
+            if bad is not None:
+                dead_ends[str(bad)] += 1
                 closed.add(node.goal)
                 continue
         if node.h == 0 and all(is_true(f) for f in node.goal.fluents):

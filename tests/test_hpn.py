@@ -157,3 +157,15 @@ def test_planner_budget_gives_structured_failure() -> None:
     assert e.value.reason == "node budget"
     assert e.value.expansions == 50
     assert e.value.unachieved
+
+
+@pytest.mark.slow
+def test_cook_20_10_within_the_step_target() -> None:
+    p = problems.make("cook", objects=20, cook=10, seed=0)
+    r, world = run(p)
+    assert r.solved, r.failure
+    assert p.goal.holds(world.observe())
+    assert all(e.outcome.ok for e in world.trace)
+    # DESIGN §2b: a lower bound is ~5 steps per cooked object plus the clutter; the target is 150.
+    assert r.primitive_steps <= 150
+    assert r.expansions <= 1000

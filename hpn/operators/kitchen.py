@@ -19,14 +19,14 @@ from hpn.fluents.ordering import OrderingChecker
 from hpn.generators.kitchen import generate_locs_in_region, generate_park_locs, generate_start_locs
 from hpn.geometry import EPS, Interval, swept_volume
 from hpn.errors import InvalidProblem
-from hpn.operators.base import REJECT, Bindings, Choose, Operator, Pre
+from hpn.operators.base import REJECT, Bindings, Choose, Operator, Pre, _Reject
 from hpn.state import Obj, State
 from hpn.world.commands import RunCook, RunWash, Transfer
 
 __all__ = ["kitchen_domain", "regress_clearx_through_pickplace", "validate_kitchen_goal"]
 
 
-def regress_clearx_through_pickplace(b: Bindings, f: Fluent) -> Fluent | None | object:
+def regress_clearx_through_pickplace(b: Bindings, f: Fluent) -> Fluent | None | _Reject:
     """ClearX(r, X) with o not in X, through PickPlace(o -> l_t).
 
     If o at l_t overlaps r the step makes the fluent false (REJECT); otherwise
@@ -78,7 +78,7 @@ def kitchen_domain(state: State) -> Domain:
         choose=(Choose("l_start", generate_start_locs, limit=6),),
         pre=(
             Pre(0, lambda b: ObjLoc(b.obj, b.l_start), "at start"),
-            Pre(1, lambda b: ClearX(swept_volume(b.l_start, b.loc, b.obj.width), {b.obj.name}), "path clear"),
+            Pre(1, lambda b: ClearX(swept_volume(b.l_start, b.loc, b.obj.width), frozenset({b.obj.name})), "path clear"),
         ),
         primitive=lambda b: Transfer(b.obj.name, b.l_start, b.loc),
         regressors={ClearX: regress_clearx_through_pickplace},
