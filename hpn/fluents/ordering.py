@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from hpn.fluents.base import Fluent
 from hpn.fluents.kitchen import SEP, ClearX, In, ObjLoc, Overlaps
-from hpn.geometry import EPS
+from hpn.geometry import EPS, TOL
 from hpn.state import State
 
 Pieces = tuple[tuple[float, float], ...]
@@ -94,18 +94,21 @@ class OrderingChecker:
                     if f.value:
                         allowed = _intersect(allowed, s.lo - w + SEP, s.hi - SEP)
                     else:
-                        allowed = _remove(allowed, s.lo - w, s.hi)
+                        allowed = _remove(allowed, s.lo - w + TOL, s.hi - TOL)
             relevant = list(mine)
             for c in clears:
                 if o.name not in c.excluded:
                     before = allowed
-                    allowed = _remove(allowed, c.span.lo - w, c.span.hi)
+                    allowed = _remove(allowed, c.span.lo - w + TOL, c.span.hi - TOL)
                     if allowed != before:
                         relevant.append(c)
             if not allowed:
                 names = " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))
                 return f"no place on the counter for {o.name} (width {w:g}) satisfies {names}"
-            x = next((max(a, prev_end) for a, b in allowed if b >= prev_end - EPS), None)
+            # Neighbours may touch within the worlds' tolerance (an observed position
+            # carries placement error; the kinematic twin refuses overlaps > TOL).
+            lo = prev_end - TOL if left else prev_end
+            x = next((max(a, lo) for a, b in allowed if b >= lo - EPS), None)
             if x is None:
                 names = " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))
                 return (

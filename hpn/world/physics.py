@@ -1,0 +1,413 @@
+"""The pymunk kitchen: primitives run as controllers on a 2-D rigid-body simulation.
+
+A side view: x along the counter, y up. The counter is a static floor with
+end walls; low wall cabinets hang just above the objects, so an object can be
+lifted only a little (``lift``) and carried *along* the counter, never over
+another object. Objects are boxes (width from the problem, one height, mass
+from a density unless given). The gripper is a kinematic body without a
+shape (a hand reaching in from the front); grasping pins the object to it
+with a pivot and a gear joint.
+
+Primitives are controllers stepping the simulation at a fixed time step:
+
+* ``Transfer``: approach above the object, grasp, lift, carry at bounded
+  speed, lower, release, wait for everything to come to rest. Contacts of the
+  carried box with other boxes during the carry are reported as a
+  ``"collision"`` fault naming them (the other box really gets shoved).
+* ``RunWash`` / ``RunCook``: run the sink / heat the stove for a while; only
+  objects lying in the sink get clean, only clean objects on the stove cook.
+
+``observe()`` reads the :class:`~hpn.state.State` from the bodies (intervals
+from actual positions), never from commanded targets. Disturbances are
+seeded and off by default. This module is the only one that imports pymunk.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import pymunk
+
+from hpn.errors import InvalidProblem
+from hpn.geometry import TOL
+from hpn.state import ObjectState, State
+from hpn.world.base import check_layout
+from hpn.world.commands import Command, Outcome, RunCook, RunWash, Transfer
+from hpn.world.kinematic import TraceEntry
+from hpn.world.trace import BodyPose, Frame
+
+_OBJECT = 1  # collision type of the boxes
+#: Each box's collision shape is this much narrower than its interval on each side.
+_SKIN = 2.5e-3
+
+
+@dataclass(frozen=True, slots=True)
+class PhysicsConfig:
+    """Simulation and controller parameters (SI-like units: m, s, kg).
+
+    Parameters
+    ----------
+    dt:
+        Fixed physics time step.
+    height:
+        Height of every box.
+    density:
+        Mass per unit area of a box (mass = density * width * height) unless
+        ``masses`` gives it.
+    lift:
+        How high a carried box is lifted (well below ``height``: boxes cannot pass).
+    carry_speed, approach_speed, accel:
+        Bounded gripper speeds while carrying and while moving empty, and the
+        deceleration with which it brakes before a goal.
+    friction:
+        Friction of boxes and counter.
+    settle_speed, max_settle:
+        "At rest" means every box slower than ``settle_speed``; waiting stops
+        after ``max_settle`` seconds regardless.
+    wash_seconds, cook_seconds:
+        How long the sink runs and the stove heats.
+    frame_rate:
+        Trace frames per simulated second (0: no frames).
+    start_tol:
+        How far an object may be from a transfer's expected start before the
+        transfer is refused as "not where expected".
+    """
+
+    dt: float = 1.0 / 120.0
+    height: float = 0.25
+    density: float = 40.0
+    lift: float = 0.03
+    carry_speed: float = 1.5
+    approach_speed: float = 4.0
+    accel: float = 6.0
+    friction: float = 0.9
+    settle_speed: float = 1e-3
+    max_settle: float = 2.0
+    wash_seconds: float = 1.0
+    cook_seconds: float = 1.5
+    frame_rate: float = 10.0
+    start_tol: float = 0.05
+
+    def __post_init__(self) -> None:
+        for name in ("dt", "height", "density", "lift", "carry_speed", "approach_speed", "max_settle"):
+            if not getattr(self, name) > 0:
+                raise InvalidProblem(f"physics config: {name} must be positive, got {getattr(self, name)!r}")
+        if self.lift >= self.height:
+            raise InvalidProblem("physics config: lift must be below the box height (boxes must not pass)")
+
+
+@dataclass(frozen=True, slots=True)
+class Disturbances:
+    """Seeded disturbances of the physics world (all off by default).
+
+    Parameters
+    ----------
+    place_noise:
+        Standard deviation (m) of the error of each placement.
+    nudge_rate:
+        Probability, after each primitive, that a random box is shoved.
+    nudge_speed:
+        Speed (m/s) given to a shoved box (it slides, and may push its neighbour).
+    slip_rate:
+        Probability that a grasp slips (the transfer fails, nothing moves).
+    seed:
+        Seed of the disturbance random stream.
+    """
+
+    place_noise: float = 0.0
+    nudge_rate: float = 0.0
+    nudge_speed: float = 0.5
+    slip_rate: float = 0.0
+    seed: int = 0
+
+    @classmethod
+    def default(cls, seed: int = 0) -> Disturbances:
+        """The documented default profile: 5 mm placement noise, a shove after 15% of
+        primitives (0.6 m/s), 5% grasp slips."""
+        return cls(place_noise=0.005, nudge_rate=0.15, nudge_speed=0.6, slip_rate=0.05, seed=seed)
+
+    @property
+    def active(self) -> bool:
+        return self.place_noise > 0 or self.nudge_rate > 0 or self.slip_rate > 0
+
+
+@dataclass
+class PhysicsKitchen:
+    """The simulated kitchen, implementing the :class:`~hpn.world.base.World` protocol.
+
+    >>> from hpn import problems
+    >>> w = PhysicsKitchen(problems.make("wash", seed=0).state)
+    >>> abs(w.observe()["t0"].x - problems.make("wash", seed=0).state["t0"].x) < 1e-3
+    True
+    """
+
+    initial: State
+    config: PhysicsConfig = field(default_factory=PhysicsConfig)
+    disturb: Disturbances = field(default_factory=Disturbances)
+    masses: Mapping[str, float] | None = None
+    trace: list[TraceEntry] = field(default_factory=list)
+    frames: list[Frame] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        check_layout(self.initial)
+        for name, m in dict(self.masses or {}).items():
+            if name not in self.initial:
+                raise InvalidProblem(f"mass given for unknown object {name!r}")
+            if not (isinstance(m, (int, float)) and math.isfinite(m) and m > 0):
+                raise InvalidProblem(f"object {name!r} has non-positive mass {m!r}")
+        self._rng = random.Random(self.disturb.seed)
+        self._attrs = {o.name: (o.clean, o.cooked) for o in self.initial.objects}
+        self._steps = 0
+        self._t = 0.0
+        self._next_frame = 0.0
+        self._label = ""
+        self._held: str | None = None
+        self.wall_seconds = 0.0
+        self._build()
+
+    # ------------------------------------------------------------------ setup
+    def _build(self) -> None:
+        cfg, s = self.config, self.initial
+        space = pymunk.Space()
+        space.gravity = (0.0, -9.81)
+        space.iterations = 20
+        space.collision_slop = 1e-4
+        space.idle_speed_threshold = 0.0
+        lo, hi = s.counter.lo, s.counter.hi
+        static = space.static_body
+        self._cabinet_y = cfg.height + cfg.lift + 0.04
+        segments = [
+            pymunk.Segment(static, (lo - 1.0, 0.0), (hi + 1.0, 0.0), 0.0),  # counter top
+            # End walls, inset by the boxes' skin so that a box's true interval stays on the counter.
+            pymunk.Segment(static, (lo + _SKIN, 0.0), (lo + _SKIN, self._cabinet_y), 0.0),
+            pymunk.Segment(static, (hi - _SKIN, 0.0), (hi - _SKIN, self._cabinet_y), 0.0),
+            pymunk.Segment(static, (lo, self._cabinet_y), (hi, self._cabinet_y), 0.0),  # cabinets
+        ]
+        for seg in segments:
+            seg.friction = cfg.friction
+            seg.elasticity = 0.0
+        space.add(*segments)
+        self._bodies: dict[str, pymunk.Body] = {}
+        self._widths: dict[str, float] = {}
+        masses = dict(self.masses or {})
+        for o in s.objects:
+            m = masses.get(o.name, cfg.density * o.width * cfg.height)
+            # The collision box is a skin narrower on each side so that boxes placed
+            # side by side (within placement accuracy) do not rub; observed intervals use the true width.
+            w = o.width - 2 * _SKIN
+            body = pymunk.Body(m, pymunk.moment_for_box(m, (w, cfg.height)))
+            body.position = (o.x + o.width / 2, cfg.height / 2)
+            shape = pymunk.Poly.create_box(body, (w, cfg.height), 0.0)
+            shape.friction = cfg.friction
+            shape.elasticity = 0.0
+            shape.collision_type = _OBJECT
+            space.add(body, shape)
+            self._bodies[o.name] = body
+            self._widths[o.name] = o.width
+        self._names_by_body = {id(b): n for n, b in self._bodies.items()}
+        self._gripper = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        self._gripper.position = (lo + 0.1, self._cabinet_y - 0.01)
+        space.add(self._gripper)
+        self._space = space
+        self._settle()
+        self._frame(force=True)
+
+    # ------------------------------------------------------------- protocol
+    def observe(self) -> State:
+        """Read the state from the bodies: actual positions, never commanded ones."""
+        objs = []
+        for name, body in self._bodies.items():
+            w = self._widths[name]
+            clean, cooked = self._attrs[name]
+            objs.append(ObjectState(name, float(body.position.x) - w / 2, w, clean, cooked))
+        return State(self.initial.counter, self.initial.regions, tuple(objs), self._held)
+
+    def annotate(self, label: str) -> None:
+        """Say what is running (the executive calls this before each primitive); shown in frames."""
+        self._label = label
+
+    def execute(self, command: Command) -> Outcome:
+        """Run one primitive to completion, then apply any disturbance, and record it."""
+        t0 = time.perf_counter()
+        self._steps += 1
+        if not self._label:
+            self._label = repr(command)
+        if isinstance(command, Transfer):
+            outcome = self._transfer(command)
+        elif isinstance(command, (RunWash, RunCook)):
+            outcome = self._process(command)
+        else:
+            raise TypeError(f"unknown command {command!r}")
+        disturbed = self._disturb()
+        self.trace.append(TraceEntry(self._steps, command, outcome, self.observe(), disturbed))
+        self._label = ""
+        self.wall_seconds += time.perf_counter() - t0
+        return outcome
+
+    @property
+    def sim_seconds(self) -> float:
+        """Simulated time so far."""
+        return self._t
+
+    # ------------------------------------------------------------ primitives
+    def _transfer(self, cmd: Transfer) -> Outcome:
+        cfg = self.config
+        if cmd.obj not in self._bodies:
+            return Outcome(False, "unknown object", cmd.obj)
+        body = self._bodies[cmd.obj]
+        w = self._widths[cmd.obj]
+        c = self.initial.counter
+        if not (c.lo - 1e-9 <= cmd.target and cmd.target + w <= c.hi + 1e-9):
+            return Outcome(False, "off counter", f"{cmd.obj} would leave the counter")
+        x_now = float(body.position.x) - w / 2
+        if abs(x_now - cmd.start) > cfg.start_tol:
+            return Outcome(False, "not where expected",
+                           f"{cmd.obj} is at {x_now:.4f}, the transfer expected {cmd.start:.4f}")
+        rest_y = cfg.height / 2
+        self._move_gripper((float(body.position.x), rest_y), cfg.approach_speed)
+        if self.disturb.slip_rate > 0 and self._rng.random() < self.disturb.slip_rate:
+            self._move_gripper((float(body.position.x), self._cabinet_y - 0.01), cfg.approach_speed)
+            return Outcome(False, "grasp slipped", f"the grasp on {cmd.obj} slipped")
+        target = cmd.target
+        if self.disturb.place_noise > 0:
+            target += self._rng.gauss(0.0, self.disturb.place_noise)
+            target = min(max(target, c.lo), c.hi - w)
+        # Grasp: pin the box to the gripper at its centre, and keep it upright.
+        self._gripper.position = body.position
+        pivot = pymunk.PivotJoint(self._gripper, body, (0.0, 0.0), (0.0, 0.0))
+        gear = pymunk.GearJoint(self._gripper, body, 0.0, 1.0)
+        body.angle = 0.0
+        self._space.add(pivot, gear)
+        self._held = cmd.obj
+        contacts: list[str] = []
+        try:
+            self._move_gripper((float(body.position.x), rest_y + cfg.lift), cfg.approach_speed)
+            self._move_gripper((target + w / 2, rest_y + cfg.lift), cfg.carry_speed, watch=body, contacts=contacts)
+            self._hold(body)
+            self._move_gripper((target + w / 2, rest_y + 5e-4), cfg.approach_speed)
+            self._hold(body)
+        finally:
+            self._space.remove(pivot, gear)
+            self._held = None
+        self._move_gripper((target + w / 2, self._cabinet_y - 0.01), cfg.approach_speed, settle_others=True)
+        self._settle()
+        if contacts:
+            names = ", ".join(contacts)
+            return Outcome(False, "collision", f"{cmd.obj} hit {names} while being carried", tuple(contacts))
+        return Outcome(True)
+
+    def _process(self, cmd: RunWash | RunCook) -> Outcome:
+        cfg = self.config
+        washing = isinstance(cmd, RunWash)
+        region = self.initial.region("sink" if washing else "stove")
+        self._run(cfg.wash_seconds if washing else cfg.cook_seconds)
+        state = self.observe()
+        inside = {o.name for o in state.objects if region.contains(o.x, o.hi, tol=TOL)}
+        for name in sorted(inside):
+            clean, cooked = self._attrs[name]
+            if washing:
+                self._attrs[name] = (True, cooked)
+            elif clean:
+                self._attrs[name] = (clean, True)
+        if cmd.obj not in self._bodies or cmd.obj not in inside:
+            return Outcome(False, f"not in {region.name}", f"{cmd.obj} is not in the {region.name}")
+        if not washing and not self._attrs[cmd.obj][0]:
+            return Outcome(False, "not clean", f"{cmd.obj} is not clean; only clean objects cook")
+        return Outcome(True)
+
+    def _disturb(self) -> tuple[str, ...]:
+        d = self.disturb
+        if d.nudge_rate <= 0 or self._rng.random() >= d.nudge_rate:
+            return ()
+        names = sorted(self._bodies)
+        name = names[self._rng.randrange(len(names))]
+        sign = 1.0 if self._rng.random() < 0.5 else -1.0
+        body = self._bodies[name]
+        body.velocity = (sign * d.nudge_speed, 0.0)
+        self._settle()
+        return (name,)
+
+    # ------------------------------------------------------------ stepping
+    def _step(self) -> None:
+        self._space.step(self.config.dt)
+        self._t += self.config.dt
+        self._frame()
+
+    def _run(self, seconds: float) -> None:
+        for _ in range(max(1, round(seconds / self.config.dt))):
+            self._step()
+
+    def _move_gripper(self, goal: tuple[float, float], speed: float, *, watch: pymunk.Body | None = None,
+                      contacts: list[str] | None = None, settle_others: bool = False) -> None:
+        """Drive the kinematic gripper to ``goal`` in a straight line at ``speed``."""
+        g = self._gripper
+        dt = self.config.dt
+        while True:
+            dx, dy = goal[0] - g.position.x, goal[1] - g.position.y
+            dist = math.hypot(dx, dy)
+            if dist <= speed * dt:
+                g.velocity = (dx / dt, dy / dt)
+                self._step()
+                g.velocity = (0.0, 0.0)
+                g.position = goal
+                break
+            v = min(speed, math.sqrt(2.0 * self.config.accel * dist))  # brake before the goal
+            g.velocity = (dx / dist * v, dy / dist * v)
+            self._step()
+            if watch is not None and contacts is not None:
+                self._contacts(watch, contacts)
+        if watch is not None and contacts is not None:
+            self._contacts(watch, contacts)
+        if settle_others:
+            g.velocity = (0.0, 0.0)
+
+    def _hold(self, body: pymunk.Body) -> None:
+        """Keep the gripper still until the held box has caught up with it."""
+        g = self._gripper
+        for _ in range(round(0.5 / self.config.dt)):
+            self._step()
+            if (body.position - g.position).length < 1e-4 and body.velocity.length < self.config.settle_speed:
+                return
+
+    def _contacts(self, body: pymunk.Body, out: list[str]) -> None:
+        def seen(arb: pymunk.Arbiter) -> None:
+            for shape in arb.shapes:
+                other = self._names_by_body.get(id(shape.body))
+                if other is not None and shape.body is not body and other not in out:
+                    out.append(other)
+
+        body.each_arbiter(seen)
+
+    def _settle(self) -> None:
+        """Step until every box is at rest (or ``max_settle`` seconds pass)."""
+        cfg = self.config
+        limit = self._t + cfg.max_settle
+        min_steps = 3
+        while True:
+            self._step()
+            min_steps -= 1
+            if min_steps <= 0 and all(
+                abs(b.velocity.x) < cfg.settle_speed and abs(b.velocity.y) < cfg.settle_speed
+                and abs(b.angular_velocity) < cfg.settle_speed
+                for b in self._bodies.values()
+            ):
+                return
+            if self._t >= limit:
+                return
+
+    def _frame(self, force: bool = False) -> None:
+        rate = self.config.frame_rate
+        if rate <= 0 or (not force and self._t + 1e-12 < self._next_frame):
+            return
+        self._next_frame = self._t + 1.0 / rate
+        bodies = tuple(
+            BodyPose(n, float(b.position.x), float(b.position.y), float(b.angle), self._widths[n],
+                     self.config.height, *self._attrs[n])
+            for n, b in self._bodies.items()
+        )
+        g = self._gripper.position
+        self.frames.append(Frame(self._t, self._steps, self._label, bodies, (float(g.x), float(g.y)), self._held))
