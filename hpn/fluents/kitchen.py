@@ -21,6 +21,9 @@ __all__ = ["ObjLoc", "In", "Overlaps", "ClearX", "Clean", "Cooked", "overlap_ran
 
 #: Symbolic separation at which two placements can no longer be confused by ``holds``.
 SEP = 2 * TOL
+#: Overlap with a span that ``ClearX`` and ``¬Overlaps`` ignore: boxes resting side by
+#: side in a physical world touch, and their observed intervals overlap by contact error.
+CLEAR = SEP
 
 
 def overlap_range(x_lo: float, x_hi: float, width: float, span: Interval) -> tuple[float, float]:
@@ -99,9 +102,9 @@ class ObjLoc(Fluent):
             return not _fits_beside(other.obj.width, rng, self.lo, self.hi)
         if isinstance(other, Overlaps) and other.obj == self.obj:
             ov = other.span.overlap(self.lo, self.hi)
-            return ov <= EPS if other.value else ov > SEP + EPS
+            return ov <= EPS if other.value else ov > CLEAR + TOL + EPS
         if isinstance(other, ClearX) and self.obj.name not in other.excluded:
-            return other.span.overlap(self.lo, self.hi) > SEP + EPS
+            return other.span.overlap(self.lo, self.hi) > CLEAR + TOL + EPS
         return False
 
     def objects(self) -> frozenset[str]:
@@ -165,10 +168,10 @@ class In(Fluent):
             return not (a_left or b_left)
         if isinstance(other, Overlaps) and other.obj == self.obj:
             lo, hi = overlap_range(rng[0], rng[1], self.obj.width, other.span)
-            return hi <= EPS if other.value else lo > SEP + EPS
+            return hi <= EPS if other.value else lo > CLEAR + TOL + EPS
         if isinstance(other, ClearX) and self.obj.name not in other.excluded:
             lo, _ = overlap_range(rng[0], rng[1], self.obj.width, other.span)
-            return lo > SEP + EPS
+            return lo > CLEAR + TOL + EPS
         return False
 
     def objects(self) -> frozenset[str]:
@@ -192,7 +195,7 @@ class Overlaps(Fluent):
     def holds(self, state: State) -> bool:
         o = state[self.obj.name]
         ov = self.span.overlap(o.x, o.hi)
-        return ov > TOL if self.value else ov <= TOL + EPS
+        return ov > CLEAR if self.value else ov <= CLEAR + EPS
 
     def _entails(self, other: Fluent) -> bool:
         if not isinstance(other, Overlaps) or other.obj != self.obj or other.value != self.value:
@@ -235,7 +238,7 @@ class ClearX(Fluent):
         return [
             o.name
             for o in state.objects
-            if o.name not in self.excluded and self.span.overlap(o.x, o.hi) > TOL + EPS
+            if o.name not in self.excluded and self.span.overlap(o.x, o.hi) > CLEAR + EPS
         ]
 
     def holds(self, state: State) -> bool:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from hpn.fluents.base import Fluent
 from hpn.fluents.kitchen import SEP, ClearX, In, ObjLoc, Overlaps
-from hpn.geometry import EPS, TOL
+from hpn.geometry import EPS
 from hpn.state import State
 
 Pieces = tuple[tuple[float, float], ...]
@@ -86,7 +86,7 @@ class OrderingChecker:
             mine = per_obj.get(o.name, ())  # the intersection does not depend on order
             for f in mine:
                 if isinstance(f, ObjLoc):
-                    allowed = _intersect(allowed, f.loc, f.loc)
+                    allowed = _intersect(allowed, f.loc - SEP / 2, f.loc + SEP / 2)  # as ObjLoc.contradicts
                 elif isinstance(f, In):
                     allowed = _intersect(allowed, f.region.lo, f.region.hi - w)
                 elif isinstance(f, Overlaps):
@@ -94,20 +94,20 @@ class OrderingChecker:
                     if f.value:
                         allowed = _intersect(allowed, s.lo - w + SEP, s.hi - SEP)
                     else:
-                        allowed = _remove(allowed, s.lo - w + TOL, s.hi - TOL)
+                        allowed = _remove(allowed, s.lo - w + SEP, s.hi - SEP)
             relevant = list(mine)
             for c in clears:
                 if o.name not in c.excluded:
                     before = allowed
-                    allowed = _remove(allowed, c.span.lo - w + TOL, c.span.hi - TOL)
+                    allowed = _remove(allowed, c.span.lo - w + SEP, c.span.hi - SEP)
                     if allowed != before:
                         relevant.append(c)
             if not allowed:
                 names = " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))
                 return f"no place on the counter for {o.name} (width {w:g}) satisfies {names}"
-            # Neighbours may touch within the worlds' tolerance (an observed position
-            # carries placement error; the kinematic twin refuses overlaps > TOL).
-            lo = prev_end - TOL if left else prev_end
+            # Neighbours may overlap as much as two ObjLoc fluents may without
+            # contradicting (SEP): observed positions carry placement and contact error.
+            lo = prev_end - SEP if left else prev_end
             x = next((max(a, lo) for a, b in allowed if b >= lo - EPS), None)
             if x is None:
                 names = " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))
