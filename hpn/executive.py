@@ -176,6 +176,8 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
                 return err
             k, raise_step = k - 1, frame.parent_step
 
+    # Worlds that record frames may take a label for what is running (optional).
+    annotate = getattr(world, "annotate", None)
     err = open_frame(goal, root_levels, None, None, "plan")
     if err is not None:
         return fail(str(err), goal)
@@ -204,6 +206,8 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
         frame.attempts[j] = frame.attempts.get(j, 0) + 1
         step = steps[j]
         if step.op.is_primitive:
+            if annotate is not None:
+                annotate(f"{step.op!r} [plan {frame.record}, step {j + 1}/{len(steps)}, depth {frame.depth}]")
             world.execute(step.op.primitive())
             steps_run += 1
             state = world.observe()

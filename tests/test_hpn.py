@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from cases import FEASIBLE
 from hpn import (
     Cooked,
     Faults,
@@ -23,19 +24,6 @@ from hpn import (
 )
 from hpn.state import ObjectState
 
-FEASIBLE = [
-    ("wash", {}),
-    ("wash", {"objects": 5, "seed": 3}),
-    ("wash_all", {}),
-    ("pack", {}),
-    ("pack", {"objects": 4, "seed": 1}),
-    ("cook", {"objects": 4, "cook": 1}),
-    ("cook", {"objects": 6, "cook": 3}),
-    ("cook", {"objects": 6, "cook": 2, "seed": 2}),
-    ("cook", {"objects": 6, "cook": 3, "seed": 4}),
-    ("cook", {"objects": 8, "cook": 2, "seed": 1}),
-    ("cook", {"objects": 10, "cook": 5}),
-]
 
 
 def run(p, config: HPNConfig = HPNConfig(), faults: Faults = Faults()):
