@@ -31,12 +31,12 @@ from hpn.state import Obj, ObjectState, State
 from hpn.world.base import World
 from hpn.world.commands import Outcome, RunCook, RunWash, Transfer
 from hpn.world.kinematic import Faults, KinematicKitchen, Nudge
-from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen
+from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen, Shove
 from hpn.world.trace import BodyPose, Frame, load_frames, save_frames
 
 __all__ = [
     "REJECT", "Bindings", "BodyPose", "Choose", "Disturbances", "Frame", "PhysicsConfig", "PhysicsKitchen",
-    "load_frames", "save_frames", "Clean", "ClearX", "Cooked", "Domain", "ExecutionFault", "Faults",
+    "Shove", "load_frames", "save_frames", "Clean", "ClearX", "Cooked", "Domain", "ExecutionFault", "Faults",
     "Fluent", "Goal", "HPNConfig", "HPNError", "HPNResult", "In", "InconsistentGoal", "Interval",
     "InvalidDomain", "InvalidProblem", "KinematicKitchen", "Levels", "Nudge", "Obj", "ObjLoc",
     "ObjectState", "Operator", "OperatorInstance", "Outcome", "Overlaps", "Plan", "PlanRecord",

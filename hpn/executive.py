@@ -137,7 +137,7 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
                                 (), e.expansions, time.perf_counter() - t0, False, str(e)))
             return e
         tree.add(PlanRecord(len(tree), parent, parent_step, depth, kind, g, _levels_summary(levels),
-                            tuple(repr(s.op) for s in p.steps), p.expansions, p.seconds, True))
+                            tuple(repr(s.op) for s in p.steps), p.expansions, p.seconds, True, why.pop(0) if why else ""))
         return p
 
     def open_frame(g: Goal, levels: Levels, parent: _Frame | None, parent_step: int | None,
@@ -169,6 +169,9 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
             if raise_step is not None and not levels.flat:
                 op = frame.plan.steps[raise_step].op
                 levels = next_level(levels, op)
+            why[:] = [f"plan {frame.record} could not go on" + (
+                f" (step {raise_step + 1} failed; its target is now planned one level more concretely)"
+                if raise_step is not None else "")]
             err = open_frame(frame.goal, levels, parent, frame.parent_step, "replan")
             if err is None:
                 return None
@@ -178,6 +181,7 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
 
     # Worlds that record frames may take a label for what is running (optional).
     annotate = getattr(world, "annotate", None)
+    why: list[str] = []  # the reason the next PLAN call is a replan, if it is one
     err = open_frame(goal, root_levels, None, None, "plan")
     if err is not None:
         return fail(str(err), goal)
@@ -198,6 +202,7 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
             k = len(stack) - 1
             if j is None and k > 0:
                 stack.pop()  # the parent re-refines its step from the new state
+                why[:] = [f"the state left the envelope of plan {frame.record} after primitive {steps_run}"]
                 continue
             err = replan(k, j)
             if err is not None:
@@ -207,12 +212,14 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
         step = steps[j]
         if step.op.is_primitive:
             if annotate is not None:
-                annotate(f"{step.op!r} [plan {frame.record}, step {j + 1}/{len(steps)}, depth {frame.depth}]")
+                pending = step.goal.false_in(state) or tuple(step.goal)
+                annotate(f"{step.op!r}  [plan {frame.record}, step {j + 1}/{len(steps)}, depth {frame.depth}]\n"
+                         f"subgoal: {', '.join(map(repr, pending[:3]))}{' ...' if len(pending) > 3 else ''}")
             world.execute(step.op.primitive())
             steps_run += 1
             state = world.observe()
         elif not step.op.is_concrete:
-            err = open_frame(step.goal, next_level(frame.levels, step.op), frame, j, "plan")
+            err = open_frame(step.goal, next_level(frame.levels, step.op), frame, j, "replan" if why else "plan")
             if err is not None:
                 err = replan(len(stack) - 1, j)
                 if err is not None:

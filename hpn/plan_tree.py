@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
+from typing import Any
 
 import networkx as nx
 
@@ -67,7 +69,80 @@ class PlanTree:
             if len(goal) > max_goal_chars:
                 goal = goal[: max_goal_chars - 3] + "..."
             status = f"{len(r.steps)} steps, {r.expansions} expanded" if r.ok else f"FAILED: {r.reason}"
+            if r.ok and r.reason:
+                status += f"; because {r.reason}"
             lines.append(f"{pad}[{r.id}] {r.kind} {goal} ({status})")
             for i, s in enumerate(r.steps):
                 lines.append(f"{pad}    {i + 1}. {s}")
         return "\n".join(lines)
+
+    def draw(self, ax: Any = None, *, max_label: int = 38) -> Any:
+        """Draw the tree with matplotlib (no graphviz): PLAN calls as boxes, their steps beneath.
+
+        Plan calls are coloured by kind and outcome (green ok, orange replan,
+        purple fallback, red failed); failed calls show the start of their
+        reason. Returns the axes.
+        """
+        import matplotlib.pyplot as plt
+
+        g = self.to_networkx()
+        if ax is None:
+            _, ax = plt.subplots(figsize=(max(8.0, 0.5 * len(self.records) + 4), 6))
+        pos = _tree_layout(g)
+        colours = {"plan": "#b8e186", "replan": "#fdb863", "fallback": "#c2a5cf"}
+        for u, v in g.edges:
+            (x0, y0), (x1, y1) = pos[u], pos[v]
+            ax.plot([x0, x1], [y0, y1], color="#999999", lw=0.8, zorder=1)
+        for n, (x, y) in pos.items():
+            d = g.nodes[n]
+            if n[0] == "plan":
+                ok = d["ok"]
+                text = f"#{n[1]} {d['kind']}" + ("" if ok else f"\nFAILED: {d['reason'][:max_label]}")
+                fc = colours.get(d["kind"], "#dddddd") if ok else "#f4a582"
+                ax.text(x, y, text, ha="center", va="center", fontsize=7, zorder=3,
+                        bbox={"boxstyle": "round", "fc": fc, "ec": "#444444", "lw": 0.6})
+            else:
+                label = f"{n[2] + 1}. {_short_step(d['label'])}"
+                ax.text(x, y, label if len(label) <= max_label else label[: max_label - 3] + "...",
+                        ha="center", va="center", fontsize=6, rotation=90, zorder=2,
+                        bbox={"boxstyle": "square", "fc": "white", "ec": "#bbbbbb", "lw": 0.4})
+        ax.set_axis_off()
+        xs = [p[0] for p in pos.values()] or [0.0]
+        ys = [p[1] for p in pos.values()] or [0.0]
+        ax.set_xlim(min(xs) - 1, max(xs) + 1)
+        ax.set_ylim(min(ys) - 1, max(ys) + 1)
+        return ax
+
+
+def _short_step(text: str) -> str:
+    """``PickPlace(l_start=.., loc=8.4, obj=t0)@1`` -> ``PickPlace t0 @1``."""
+    name = text.split("(", 1)[0]
+    m = re.search(r"obj=([^,)]+)", text)
+    lvl = re.search(r"@(\d+)$", text)
+    return f"{name}{' ' + m.group(1) if m else ''}{' @' + lvl.group(1) if lvl else ''}"
+
+
+def _tree_layout(g: nx.DiGraph) -> dict[Any, tuple[float, float]]:
+    """Top-down layout of a forest: leaves left to right in call order, parents centred over children."""
+    roots = [n for n in g.nodes if g.in_degree(n) == 0]
+    pos: dict[Any, tuple[float, float]] = {}
+    next_x = [0.0]
+
+    def order(n: Any) -> list[Any]:
+        kids = list(g.successors(n))
+        return sorted(kids, key=lambda k: (k[0] != "step", k[1], k[2] if len(k) > 2 else 0))
+
+    def place(n: Any, depth: int) -> float:
+        kids = order(n)
+        if not kids:
+            x = next_x[0]
+            next_x[0] += 1.0
+        else:
+            xs = [place(k, depth + 1) for k in kids]
+            x = (min(xs) + max(xs)) / 2
+        pos[n] = (x, -2.0 * depth)
+        return x
+
+    for r in sorted(roots, key=lambda k: k[1]):
+        place(r, 0)
+    return pos

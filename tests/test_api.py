@@ -9,7 +9,7 @@ import pytest
 
 import hpn as H
 from hpn import REJECT, Choose, Domain, Fluent, Goal, InvalidDomain, Operator, Pre, bench
-from hpn.__main__ import main as demo_main
+from hpn.cli import main as cli_main
 
 
 # A thermostat: the temperature rises one degree per primitive "heat".
@@ -153,12 +153,20 @@ def test_bench_swap_row_names_the_ordering(capsys: pytest.CaptureFixture[str]) -
 
 
 def test_demo_prints_tree_and_checked_final_state(capsys: pytest.CaptureFixture[str]) -> None:
-    assert demo_main(["wash", "--seed", "0"]) == 0
+    assert cli_main(["demo", "wash", "--seed", "0", "--world", "kinematic"]) == 0
     out = capsys.readouterr().out
     assert "plan tree" in out and "[0] plan" in out
     assert "ok   Clean(t0)" in out and "solved:" in out
 
 
 def test_demo_reports_a_refused_problem(capsys: pytest.CaptureFixture[str]) -> None:
-    assert demo_main(["swap"]) == 2
+    assert cli_main(["demo", "swap"]) == 2
     assert "never pass" in capsys.readouterr().err
+
+
+def test_cli_lists_problems_and_refuses_bad_output_names(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli_main(["problems"]) == 0
+    out = capsys.readouterr().out
+    assert all(name in out for name in H.problems.names())
+    assert cli_main(["demo", "wash", "--out", "movie.avi"]) == 2
+    assert "use a .gif or .mp4" in capsys.readouterr().err

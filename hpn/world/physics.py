@@ -103,6 +103,15 @@ class PhysicsConfig:
 
 
 @dataclass(frozen=True, slots=True)
+class Shove:
+    """After primitive number ``after_step`` (1-based), give ``obj`` a horizontal ``speed`` (m/s)."""
+
+    after_step: int
+    obj: str
+    speed: float
+
+
+@dataclass(frozen=True, slots=True)
 class Disturbances:
     """Seeded disturbances of the physics world (all off by default).
 
@@ -116,10 +125,13 @@ class Disturbances:
         Speed (m/s) given to a shoved box (it slides, and may push its neighbour).
     slip_rate:
         Probability that a grasp slips (the transfer fails, nothing moves).
+    shoves:
+        Scheduled shoves (deterministic, e.g. for a demo of recovery).
     seed:
         Seed of the disturbance random stream.
     """
 
+    shoves: tuple[Shove, ...] = ()
     place_noise: float = 0.0
     nudge_rate: float = 0.0
     nudge_speed: float = 0.5
@@ -134,7 +146,7 @@ class Disturbances:
 
     @property
     def active(self) -> bool:
-        return self.place_noise > 0 or self.nudge_rate > 0 or self.slip_rate > 0
+        return bool(self.shoves) or self.place_noise > 0 or self.nudge_rate > 0 or self.slip_rate > 0
 
 
 @dataclass
@@ -331,6 +343,12 @@ class PhysicsKitchen:
 
     def _disturb(self) -> tuple[str, ...]:
         d = self.disturb
+        planned = [sh for sh in d.shoves if sh.after_step == self._steps and sh.obj in self._bodies]
+        if planned:
+            for sh in planned:
+                self._bodies[sh.obj].velocity = (sh.speed, 0.0)
+            self._settle()
+            return tuple(sh.obj for sh in planned)
         if d.nudge_rate <= 0 or self._rng.random() >= d.nudge_rate:
             return ()
         names = sorted(self._bodies)

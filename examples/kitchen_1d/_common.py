@@ -1,0 +1,33 @@
+"""What the scripted demos share: run HPN in physics, print the outline, write the movie and the tree."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+
+from hpn import Disturbances, PhysicsKitchen, hpn  # noqa: E402
+from hpn.executive import HPNResult  # noqa: E402
+from hpn.problems import Problem  # noqa: E402
+from hpn.replay import save_movie  # noqa: E402
+
+
+def run_and_replay(p: Problem, out: Path, stem: str, disturb: Disturbances = Disturbances(),
+                   max_frames: int = 240) -> tuple[HPNResult, PhysicsKitchen]:
+    """Solve ``p`` in the physics kitchen; write ``stem.gif`` and ``stem_tree.png`` into ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    world = PhysicsKitchen(p.state, disturb=disturb)
+    result = hpn(world, p.goal, p.domain())
+    print(result.tree.outline())
+    print(f"{'solved' if result.solved else 'NOT solved'} in {result.primitive_steps} primitive steps, "
+          f"{result.plan_calls} PLAN calls, {result.replans} replans")
+    movie = save_movie(out / f"{stem}.gif", world.frames, world.initial, max_frames=max_frames)
+    ax = result.tree.draw()
+    ax.figure.savefig(out / f"{stem}_tree.png", dpi=90, bbox_inches="tight")
+    plt.close(ax.figure)
+    print(f"wrote {movie} and {out / f'{stem}_tree.png'}")
+    return result, world

@@ -1,0 +1,23 @@
+"""Cook four of eight objects and store them again, with clutter on the stove, in the sink and on the path.
+
+    python examples/kitchen_1d/cook_cluttered.py [OUT_DIR]
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from _common import run_and_replay
+
+from hpn import problems
+
+
+def main(out: str = "demo_out", max_frames: int = 240) -> bool:
+    p = problems.make("cook", objects=8, cook=4, seed=0)
+    result, _ = run_and_replay(p, Path(out), "cook_cluttered", max_frames=max_frames)
+    return result.solved
+
+
+if __name__ == "__main__":
+    sys.exit(0 if main(*sys.argv[1:2]) else 1)

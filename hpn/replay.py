@@ -1,0 +1,224 @@
+"""Replay a recorded trace as matplotlib frames: PNG, GIF (Pillow), MP4 (ffmpeg), inline HTML.
+
+Works on plain :class:`~hpn.world.trace.Frame` data (saved traces replay
+without pymunk). Each picture shows the counter, the labelled regions, the
+boxes coloured by state (dirty / clean / cooked) with their names, the
+gripper and the box it holds, and a caption: simulated time, the running
+primitive, its level and plan step, and the subgoal it serves.
+
+>>> import matplotlib; matplotlib.use("Agg")
+>>> from hpn import problems, PhysicsKitchen
+>>> w = PhysicsKitchen(problems.make("wash", seed=0).state)
+>>> fig = draw_frame(w.frames[0], w.initial)
+>>> fig.get_size_inches().tolist()
+[12.0, 3.2]
+"""
+
+from __future__ import annotations
+
+import shutil
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless: never open a window
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.animation import FFMpegWriter, FuncAnimation  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
+from PIL import Image  # noqa: E402
+
+from hpn.state import State  # noqa: E402
+from hpn.world.trace import Frame  # noqa: E402
+
+#: Fill colours of boxes by state, and of regions by name.
+STATE_COLOURS = {"dirty": "#a0785a", "clean": "#7ec8e3", "cooked": "#f28e2b"}
+REGION_COLOURS = {"warehouse": "#c9c9c9", "sink": "#9ecae1", "stove": "#fc9272"}
+FIGSIZE = (12.0, 3.2)
+DPI = 100
+
+
+def box_state(clean: bool, cooked: bool) -> str:
+    """The colour key of a box: cooked, else clean, else dirty."""
+    return "cooked" if cooked else "clean" if clean else "dirty"
+
+
+class Scene:
+    """A figure whose artists are updated frame by frame (fast for animations)."""
+
+    def __init__(self, layout: State, frames: Sequence[Frame]) -> None:
+        self.layout = layout
+        self.fig: Figure = plt.figure(figsize=FIGSIZE, dpi=DPI)
+        ax = self.ax = self.fig.add_axes((0.02, 0.17, 0.96, 0.55))
+        c = layout.counter
+        height = max((b.height for f in frames[:1] for b in f.bodies), default=0.25)
+        self.height = height
+        ax.set_xlim(c.lo - 0.1, c.hi + 0.1)
+        ax.set_ylim(-0.12, height * 1.9)
+        ax.set_aspect("auto")
+        ax.set_yticks([])
+        ax.set_xlabel("x along the counter (m)")
+        for side in ("top", "right", "left"):
+            ax.spines[side].set_visible(False)
+        for r in layout.regions:
+            ax.add_patch(Rectangle((r.lo, -0.1), r.length, 0.1, color=REGION_COLOURS.get(r.name, "#dddddd"), lw=0))
+            ax.text((r.lo + r.hi) / 2, -0.05, r.name, ha="center", va="center", fontsize=9)
+        ax.plot([c.lo, c.hi], [0, 0], color="black", lw=2)
+        cab = height * 1.5
+        ax.fill_between([c.lo, c.hi], cab, height * 1.9, color="#8c6d46", alpha=0.35, lw=0)
+        ax.text(c.lo + 0.05, height * 1.7, "wall cabinets", fontsize=8, va="center", color="#5a4630")
+        self.boxes: dict[str, Rectangle] = {}
+        self.names: dict[str, matplotlib.text.Text] = {}
+        for b in frames[0].bodies if frames else ():
+            rect = Rectangle((b.x - b.width / 2, b.y - b.height / 2), b.width, b.height, ec="black", lw=1)
+            ax.add_patch(rect)
+            self.boxes[b.name] = rect
+            self.names[b.name] = ax.text(b.x, b.y, b.name, ha="center", va="center", fontsize=9)
+        (self.gripper,) = ax.plot([], [], color="#333333", lw=3, solid_capstyle="round")
+        self.caption = self.fig.text(0.02, 0.97, "", va="top", ha="left", fontsize=10, family="monospace")
+        keys = [Rectangle((0, 0), 1, 1, color=col) for col in STATE_COLOURS.values()]
+        ax.legend(keys, list(STATE_COLOURS), loc="upper right", fontsize=8, ncol=3, frameon=False,
+                  bbox_to_anchor=(1.0, 1.32))
+
+    def show(self, frame: Frame) -> list[object]:
+        """Move the artists to ``frame``; returns them (for blitting animations)."""
+        for b in frame.bodies:
+            rect = self.boxes[b.name]
+            rect.set_xy((b.x - b.width / 2, b.y - b.height / 2))
+            rect.set_facecolor(STATE_COLOURS[box_state(b.clean, b.cooked)])
+            held = frame.held == b.name
+            rect.set_linewidth(2.5 if held else 1.0)
+            rect.set_edgecolor("#d62728" if held else "black")
+            self.names[b.name].set_position((b.x, b.y))
+        gx, gy = frame.gripper
+        top = self.height * 1.5
+        self.gripper.set_data([gx, gx], [max(gy, 0.0) + self.height / 2 if frame.held else gy, top])
+        self.caption.set_text(caption(frame))
+        return [*self.boxes.values(), *self.names.values(), self.gripper, self.caption]
+
+    def pixels(self, frames: Sequence[Frame]) -> Iterator[np.ndarray]:
+        """Yield each frame as RGB pixels, drawing the static background only once (blitting)."""
+        dynamic = [*self.boxes.values(), *self.names.values(), self.gripper, self.caption]
+        for a in dynamic:
+            a.set_animated(True)
+        canvas = self.fig.canvas
+        canvas.draw()
+        background = canvas.copy_from_bbox(self.fig.bbox)
+        for f in frames:
+            canvas.restore_region(background)
+            self.show(f)
+            for a in dynamic[:-1]:
+                self.ax.draw_artist(a)
+            self.fig.draw_artist(self.caption)
+            yield np.asarray(canvas.buffer_rgba())[..., :3].copy()
+        for a in dynamic:
+            a.set_animated(False)
+
+    def close(self) -> None:
+        plt.close(self.fig)
+
+
+def caption(frame: Frame) -> str:
+    """The caption text of a frame: time, primitive number and what is running."""
+    lines = (frame.label or "idle").split("\n")
+    head = f"t = {frame.t:6.1f} s   primitive {frame.step}: {lines[0]}"
+    rest = [ln if len(ln) <= 140 else ln[:137] + "..." for ln in lines[1:]]
+    return "\n".join([head if len(head) <= 140 else head[:137] + "...", *rest])
+
+
+def draw_frame(frame: Frame, layout: State) -> Figure:
+    """Return a figure showing one frame (close it with ``plt.close(fig)``)."""
+    scene = Scene(layout, [frame])
+    scene.show(frame)
+    return scene.fig
+
+
+def render(frame: Frame, layout: State) -> np.ndarray:
+    """Return one frame as an RGB image array (height × width × 3)."""
+    fig = draw_frame(frame, layout)
+    fig.canvas.draw()
+    img = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+    plt.close(fig)
+    return img
+
+
+def save_png(path: str | Path, frame: Frame, layout: State) -> Path:
+    """Write one frame as a PNG."""
+    fig = draw_frame(frame, layout)
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return Path(path)
+
+
+def pick(frames: Sequence[Frame], max_frames: int) -> list[Frame]:
+    """Evenly subsample to at most ``max_frames``, always keeping the first and the last."""
+    if len(frames) <= max_frames:
+        return list(frames)
+    idx = np.unique(np.linspace(0, len(frames) - 1, max_frames).round().astype(int))
+    return [frames[i] for i in idx]
+
+
+def animation(frames: Sequence[Frame], layout: State, fps: float = 15.0) -> tuple[FuncAnimation, Scene]:
+    """A matplotlib animation of the frames (and its scene, to close afterwards)."""
+    if not frames:
+        raise ValueError("no frames to animate (was the world run with frame_rate=0?)")
+    scene = Scene(layout, frames)
+    anim = FuncAnimation(scene.fig, lambda i: scene.show(frames[i]), frames=len(frames),
+                         interval=1000.0 / fps, blit=False)
+    return anim, scene
+
+
+def save_movie(path: str | Path, frames: Sequence[Frame], layout: State, *, fps: float = 15.0,
+               max_frames: int = 240) -> Path:
+    """Write a GIF (Pillow) or an MP4 (ffmpeg) of the whole episode, chosen by the suffix.
+
+    Long episodes are evenly subsampled to ``max_frames`` (first and last kept).
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise ValueError(f"cannot write {path.name}: use a .gif or .mp4 file name")
+    if suffix == ".mp4" and shutil.which("ffmpeg") is None:
+        raise RuntimeError("writing MP4 needs ffmpeg on the PATH, which this machine does not have; "
+                           "write a .gif instead (Pillow is enough)")
+    chosen = pick(frames, max_frames)
+    if not chosen:
+        raise ValueError("no frames to write (was the world run with frame_rate=0?)")
+    if suffix == ".mp4":
+        anim, scene = animation(chosen, layout, fps)
+        try:
+            anim.save(path, writer=FFMpegWriter(fps=fps), dpi=DPI)
+        finally:
+            scene.close()
+        return path
+    # GIF: draw each frame on one canvas and hand the pixels to Pillow (much faster
+    # than re-saving the figure per frame).
+    scene = Scene(layout, chosen)
+    try:
+        pixels = list(scene.pixels(chosen))
+    finally:
+        scene.close()
+    # One palette for the whole movie, from the first, middle and last frames and the
+    # state colours (so that colours appearing later are in it), then no dithering.
+    swatch = np.zeros((8, pixels[0].shape[1], 3), dtype=np.uint8)
+    for i, col in enumerate(STATE_COLOURS.values()):
+        swatch[:, i * 40:(i + 1) * 40] = [int(col[k:k + 2], 16) for k in (1, 3, 5)]
+    sample = np.vstack([pixels[0], pixels[len(pixels) // 2], pixels[-1], swatch])
+    palette = Image.fromarray(sample).quantize(colors=64, method=Image.Quantize.MEDIANCUT)
+    images = [Image.fromarray(px).quantize(palette=palette, dither=Image.Dither.NONE) for px in pixels]
+    durations = [round(1000.0 / fps)] * len(images)
+    durations[-1] = 2000  # linger on the final state
+    images[0].save(path, save_all=True, append_images=images[1:], duration=durations, loop=0, optimize=False)
+    return path
+
+
+def html_animation(frames: Sequence[Frame], layout: State, *, fps: float = 15.0, max_frames: int = 150) -> str:
+    """An inline HTML/JavaScript animation (for notebooks: ``IPython.display.HTML(...)``)."""
+    anim, scene = animation(pick(frames, max_frames), layout, fps)
+    try:
+        return str(anim.to_jshtml(fps=fps, default_mode="once"))
+    finally:
+        scene.close()
