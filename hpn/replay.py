@@ -27,6 +27,8 @@ matplotlib.use("Agg")  # headless: never open a window
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.animation import FFMpegWriter, FuncAnimation  # noqa: E402
+from matplotlib.artist import Artist  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 from PIL import Image  # noqa: E402
@@ -83,7 +85,7 @@ class Scene:
         ax.legend(keys, list(STATE_COLOURS), loc="upper right", fontsize=8, ncol=3, frameon=False,
                   bbox_to_anchor=(1.0, 1.32))
 
-    def show(self, frame: Frame) -> list[object]:
+    def show(self, frame: Frame) -> list[Artist]:
         """Move the artists to ``frame``; returns them (for blitting animations)."""
         for b in frame.bodies:
             rect = self.boxes[b.name]
@@ -104,7 +106,7 @@ class Scene:
         dynamic = [*self.boxes.values(), *self.names.values(), self.gripper, self.caption]
         for a in dynamic:
             a.set_animated(True)
-        canvas = self.fig.canvas
+        canvas: FigureCanvasAgg = self.fig.canvas  # type: ignore[assignment]
         canvas.draw()
         background = canvas.copy_from_bbox(self.fig.bbox)
         for f in frames:
@@ -139,8 +141,9 @@ def draw_frame(frame: Frame, layout: State) -> Figure:
 def render(frame: Frame, layout: State) -> np.ndarray:
     """Return one frame as an RGB image array (height × width × 3)."""
     fig = draw_frame(frame, layout)
-    fig.canvas.draw()
-    img = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+    canvas: FigureCanvasAgg = fig.canvas  # type: ignore[assignment]
+    canvas.draw()
+    img = np.asarray(canvas.buffer_rgba())[..., :3].copy()
     plt.close(fig)
     return img
 
@@ -190,7 +193,7 @@ def save_movie(path: str | Path, frames: Sequence[Frame], layout: State, *, fps:
     if suffix == ".mp4":
         anim, scene = animation(chosen, layout, fps)
         try:
-            anim.save(path, writer=FFMpegWriter(fps=fps), dpi=DPI)
+            anim.save(path, writer=FFMpegWriter(fps=round(fps)), dpi=DPI)
         finally:
             scene.close()
         return path
@@ -219,6 +222,6 @@ def html_animation(frames: Sequence[Frame], layout: State, *, fps: float = 15.0,
     """An inline HTML/JavaScript animation (for notebooks: ``IPython.display.HTML(...)``)."""
     anim, scene = animation(pick(frames, max_frames), layout, fps)
     try:
-        return str(anim.to_jshtml(fps=fps, default_mode="once"))
+        return str(anim.to_jshtml(fps=round(fps), default_mode="once"))
     finally:
         scene.close()
