@@ -86,6 +86,7 @@ def demo(args: argparse.Namespace) -> int:
     if args.out is not None and isinstance(world, PhysicsKitchen):
         from hpn.replay import save_movie
 
+        world.mark("goal reached: every goal fluent holds" if r.solved else f"stopped: {r.failure[:120]}")
         try:
             path = save_movie(args.out, world.frames, world.initial)
         except RuntimeError as e:  # e.g. MP4 without ffmpeg

@@ -25,6 +25,7 @@ def run_and_replay(p: Problem, out: Path, stem: str, disturb: Disturbances = Dis
     print(result.tree.outline())
     print(f"{'solved' if result.solved else 'NOT solved'} in {result.primitive_steps} primitive steps, "
           f"{result.plan_calls} PLAN calls, {result.replans} replans")
+    world.mark("goal reached: every goal fluent holds" if result.solved else f"stopped: {result.failure[:120]}")
     movie = save_movie(out / f"{stem}.gif", world.frames, world.initial, max_frames=max_frames)
     ax = result.tree.draw()
     ax.figure.savefig(out / f"{stem}_tree.png", dpi=90, bbox_inches="tight")

@@ -267,6 +267,12 @@ class PhysicsKitchen:
         self.wall_seconds += time.perf_counter() - t0
         return outcome
 
+    def mark(self, label: str) -> None:
+        """Record a frame now with ``label`` as its caption (e.g. "goal reached" at the end)."""
+        self._label = label
+        self._frame(force=True)
+        self._label = ""
+
     @property
     def sim_seconds(self) -> float:
         """Simulated time so far."""
