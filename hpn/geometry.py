@@ -9,7 +9,7 @@ detection in the planner.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 #: Decimal places kept by :func:`snap`.
 SNAP_DIGITS = 6
@@ -43,6 +43,7 @@ class Interval:
     lo: float
     hi: float
     name: str = ""
+    _hash: int = field(init=False, repr=False, compare=False, default=0)
 
     def __post_init__(self) -> None:
         lo, hi = snap(self.lo), snap(self.hi)
@@ -50,6 +51,10 @@ class Interval:
             raise ValueError(f"interval {self.name or ''}[{lo}, {hi}] has hi < lo")
         object.__setattr__(self, "lo", lo)
         object.__setattr__(self, "hi", hi)
+        object.__setattr__(self, "_hash", hash((lo, hi, self.name)))
+
+    def __hash__(self) -> int:  # cached: intervals are hashed inside every fluent, at every search node
+        return self._hash
 
     @property
     def length(self) -> float:

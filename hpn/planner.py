@@ -196,7 +196,7 @@ def plan(
                 lvl = levels.level(f, op)
                 extra = config.reachieve_penalty if true_now else 0.0
                 for inst in op.instances(f, state, node.goal, lvl):
-                    r = pre_image(node.goal, inst)
+                    r = pre_image(node.goal, inst, canonical=True)
                     if isinstance(r, Rejected):
                         dead_ends[str(r)] += 1
                         continue
@@ -227,8 +227,16 @@ def plan(
 
 
 def _entails_goal(a: Goal, b: Goal) -> bool:
-    """Return True if every fluent of ``b`` is entailed by some fluent of ``a``."""
-    return all(f in a.fluents or any(g._entails(f) for g in a.fluents) for f in b.fluents)
+    """Return True if every fluent of ``b`` is entailed by some fluent of ``a``.
+
+    Search goals are simplified, so a fluent the two share cannot entail
+    another fluent of ``b``: only ``a``'s own fluents need be tried.
+    """
+    missing = b.fluents - a.fluents
+    if not missing:
+        return True
+    extra = a.fluents - b.fluents
+    return all(any(g._entails(f) for g in extra) for f in missing)
 
 
 def _dominates_ancestor(pre: Goal, node: _Node, depth: int = 4) -> bool:

@@ -31,22 +31,31 @@ def regress(goal: Goal, step: OperatorInstance, checker: Checker | None = None) 
     return pre if why is None else why
 
 
-def pre_image(goal: Goal, step: OperatorInstance) -> tuple[Goal, tuple[Fluent, ...]] | Rejected:
+def pre_image(goal: Goal, step: OperatorInstance, *, canonical: bool = False) -> tuple[Goal, tuple[Fluent, ...]] | Rejected:
     """The first part of :func:`regress`: the pre-image and its new fluents, not yet checked for consistency.
 
     The planner checks consistency (:func:`inconsistency`) only for the nodes
     it expands, which is most of the saving of lazy successor evaluation.
+    ``canonical=True`` promises that ``goal`` is consistent and simplified (no
+    fluent entails another): then an instance whose only effect is its target,
+    a member of the goal, can contradict or entail no other goal fluent, and
+    those checks are skipped.
     """
     effects = step.effects()
     regressors = step.op.regressors
     disturbs = None if step.is_concrete else step.op.disturbs
+    only_target = canonical and len(effects) == 1 and step.target in goal.fluents
     kept: list[Fluent] = []
     changed: list[Fluent] = []
     for f in goal:
-        if any(e.contradicts(f) for e in effects):
-            return Rejected(f"{step.name} makes {f} false")
-        if any(e.entails(f) for e in effects):
-            continue
+        if only_target:
+            if f == step.target:
+                continue
+        else:
+            if any(e.contradicts(f) for e in effects):
+                return Rejected(f"{step.name} makes {f} false")
+            if any(e.entails(f) for e in effects):
+                continue
         if disturbs is not None and disturbs(step.bindings, f):
             return Rejected(f"{step.name} at level {step.level} may disturb {f}")
         fn = regressors.get(type(f))

@@ -18,6 +18,7 @@ class Obj:
 
     name: str
     width: float
+    _hash: int = field(init=False, repr=False, compare=False, default=0)
 
     def __post_init__(self) -> None:
         if not self.name:
@@ -26,6 +27,10 @@ class Obj:
         if w <= 0:
             raise ValueError(f"object {self.name!r}: width must be positive, got {self.width}")
         object.__setattr__(self, "width", w)
+        object.__setattr__(self, "_hash", hash((self.name, w)))
+
+    def __hash__(self) -> int:  # cached: objects are hashed inside every fluent, at every search node
+        return self._hash
 
     def __repr__(self) -> str:
         return self.name
@@ -69,6 +74,7 @@ class State:
     held: str | None = None
     _index: dict[str, ObjectState] = field(init=False, repr=False, compare=False, hash=False)
     _regions: dict[str, Interval] = field(init=False, repr=False, compare=False, hash=False)
+    _order: tuple[ObjectState, ...] = field(init=False, repr=False, compare=False, hash=False)
 
     def __post_init__(self) -> None:
         objs = tuple(sorted(self.objects, key=lambda o: o.name))
@@ -76,6 +82,7 @@ class State:
         object.__setattr__(self, "regions", tuple(sorted(self.regions, key=lambda r: r.name)))
         object.__setattr__(self, "_index", {o.name: o for o in objs})
         object.__setattr__(self, "_regions", {r.name: r for r in self.regions})
+        object.__setattr__(self, "_order", tuple(sorted(objs, key=lambda o: (o.x, o.name))))
         if len(self._index) != len(objs):
             raise ValueError("duplicate object names in state")
 
@@ -101,7 +108,7 @@ class State:
 
     def in_counter_order(self) -> tuple[ObjectState, ...]:
         """Objects sorted by left edge: the order that can never change (no passing)."""
-        return tuple(sorted(self.objects, key=lambda o: (o.x, o.name)))
+        return self._order
 
     def with_object(self, obj: ObjectState) -> State:
         """Return a copy with one object's state replaced."""

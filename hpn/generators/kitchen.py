@@ -57,15 +57,22 @@ def allowed_pieces(obj: Obj, within: Interval, state: State, goal: Goal, *, free
         elif isinstance(f, ObjLoc) and f.obj != obj:
             pieces = _cut(pieces, f.loc - w, f.loc + f.obj.width)
     if free_now:
-        for o in state.objects:
-            if o.name != obj.name:
-                pieces = _cut(pieces, o.x - w, o.hi)
+        pieces = free_of_others(pieces, obj, state)
     # No passing: everything left of obj must fit to its left, and likewise right.
     order = state.in_counter_order()
     i = next(k for k, o in enumerate(order) if o.name == obj.name)
     lo_bound = state.counter.lo + sum(o.width for o in order[:i])
     hi_bound = state.counter.hi - sum(o.width for o in order[i + 1 :]) - w
     return [(max(a, lo_bound), min(b, hi_bound)) for a, b in pieces if min(b, hi_bound) >= max(a, lo_bound) - EPS]
+
+
+def free_of_others(pieces: Pieces, obj: Obj, state: State) -> Pieces:
+    """Remove the left edges at which ``obj`` would overlap another object's current place."""
+    w = obj.width
+    for o in state.objects:
+        if o.name != obj.name:
+            pieces = _cut(pieces, o.x - w, o.hi)
+    return pieces
 
 
 def _points(pieces: Pieces, near: float) -> list[float]:
@@ -90,8 +97,9 @@ def locs_in_region(obj: Obj, region: Interval, state: State, goal: Goal, *, excl
     """Places inside ``region``: free now first (nearest first), then ones needing clutter moved."""
     x = state[obj.name].x
     exclude = x if exclude_current else None
-    free = _nearest(allowed_pieces(obj, region, state, goal, free_now=True), x, exclude)
-    busy = _nearest(allowed_pieces(obj, region, state, goal, free_now=False), x, exclude)
+    pieces = allowed_pieces(obj, region, state, goal, free_now=False)
+    free = _nearest(free_of_others(pieces, obj, state), x, exclude)
+    busy = _nearest(pieces, x, exclude)
     return free + [p for p in busy if p not in free]
 
 
@@ -211,11 +219,9 @@ def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]
     goal_plus = Goal(goal.fluents | {Overlaps(obj, span, False)})
     taboo = [state.region(n) for n in WORK_REGIONS if n in state.region_names]
 
-    def pieces(free_now: bool) -> Pieces:
-        p = allowed_pieces(obj, state.counter, state, goal_plus, free_now=free_now)
-        for r in taboo:
-            p = _cut(p, r.lo - w, r.hi)
-        return p
+    busy = allowed_pieces(obj, state.counter, state, goal_plus, free_now=False)
+    for r in taboo:
+        busy = _cut(busy, r.lo - w, r.hi)
 
     storage = state.region(STORAGE) if STORAGE in state.region_names else None
 
@@ -230,7 +236,8 @@ def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]
         k = knock_on(p)
         return (k, in_storage(p), -abs(p - here), p)
 
-    cands = _park_points(pieces(True), obj, here, state) + _park_points(pieces(False), obj, here, state)
+    free = free_of_others(busy, obj, state)
+    cands = _park_points(free, obj, here, state) + _park_points(busy, obj, here, state)
     return sorted(set(cands), key=preference)
 
 
