@@ -122,7 +122,8 @@ def format_table(rows: Sequence[Row]) -> str:
         (r.problem, "-" if r.objects is None else str(r.objects), "-" if r.cook is None else str(r.cook),
          str(r.seed), r.mode + (" open-loop" if r.open_loop else ""), "yes" if r.solved else "NO", str(r.plans),
          str(r.longest_plan), str(r.primitive_steps), str(r.expansions), f"{r.plan_seconds:.2f}",
-         str(r.replans), f"{r.sim_seconds:.0f}", f"{r.real_time_factor:.0f}" if r.real_time_factor else "-")
+         str(r.replans), f"{r.sim_seconds:.0f}" if r.sim_seconds else "-",
+         f"{r.real_time_factor:.0f}" if r.real_time_factor else "-")
         for r in rows
     ]
     widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h) for i, h in enumerate(head)]

@@ -129,7 +129,9 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv and argv[0] == "bench":
+    if not argv or argv[0] not in ("demo", "problems", "bench", "-h", "--help"):
+        argv.insert(0, "demo")  # ``hpn`` alone (or ``hpn wash ...``) means ``hpn demo``
+    if argv[0] == "bench":
         from hpn import bench
 
         rest = argv[1:]
