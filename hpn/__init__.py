@@ -18,7 +18,7 @@ from hpn.errors import (
     PlanningFailure,
 )
 from hpn.executive import HPNConfig, HPNResult, hpn
-from hpn.fluents.base import Fluent, Goal
+from hpn.fluents.base import Fluent, Goal, fluent_class
 from hpn.fluents.kitchen import ClearX, Clean, Cooked, In, ObjLoc, Overlaps
 from hpn.geometry import Interval, swept_volume
 from hpn.hierarchy import Levels, next_level
@@ -41,6 +41,6 @@ __all__ = [
     "InvalidDomain", "InvalidProblem", "KinematicKitchen", "Levels", "Nudge", "Obj", "ObjLoc",
     "ObjectState", "Operator", "OperatorInstance", "Outcome", "Overlaps", "Plan", "PlanRecord",
     "PlanTree", "PlannerConfig", "PlanningFailure", "Pre", "Rejected", "RunCook", "RunWash", "State",
-    "Step", "Transfer", "World", "hpn", "kitchen_domain", "next_level", "plan", "problems", "regress",
+    "Step", "Transfer", "World", "fluent_class", "hpn", "kitchen_domain", "next_level", "plan", "problems", "regress",
     "swept_volume",
 ]

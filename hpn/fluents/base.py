@@ -13,7 +13,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, fields
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar, dataclass_transform
 
 from hpn.errors import InconsistentGoal, InvalidDomain
 
@@ -74,6 +74,9 @@ def _sort_key(f: Fluent) -> tuple[str, str]:
     return (type(f).__name__, repr(f))
 
 
+F = TypeVar("F", bound=Fluent)
+
+
 def check_fluent_class(cls: type) -> None:
     """Raise :class:`InvalidDomain` unless ``cls`` is a usable fluent class."""
     if not (isinstance(cls, type) and issubclass(cls, Fluent)):
@@ -87,7 +90,38 @@ def check_fluent_class(cls: type) -> None:
 
 def fluent_fields(f: Fluent) -> dict[str, Any]:
     """Return a fluent's dataclass fields as a dict (used to bind operator targets)."""
-    return {fd.name: getattr(f, fd.name) for fd in fields(f)}  # type: ignore[arg-type]
+    return {fd.name: getattr(f, fd.name) for fd in fields(f) if fd.init}  # type: ignore[arg-type]
+
+
+@dataclass_transform(frozen_default=True, field_specifiers=(field,))
+def fluent_class(cls: type[F]) -> type[F]:
+    """Class decorator: a frozen, slotted dataclass fluent whose hash is computed once.
+
+    Equivalent to ``@dataclass(frozen=True, slots=True)`` except for speed: the
+    planner hashes every fluent of every goal it builds, and a dataclass
+    recomputes its hash from its fields each time. A plain frozen dataclass is
+    a valid fluent too.
+    """
+    notes = dict(cls.__dict__.get("__annotations__", {}))
+    notes["_hash"] = "int"
+    cls.__annotations__ = notes
+    cls._hash = field(init=False, repr=False, compare=False, default=0)  # type: ignore[attr-defined]
+    user_post = cls.__dict__.get("__post_init__")
+    names: list[str] = []
+
+    def __post_init__(self: Any) -> None:
+        if user_post is not None:
+            user_post(self)
+        object.__setattr__(self, "_hash", hash((type(self).__name__, *(getattr(self, n) for n in names))))
+
+    def __hash__(self: Any) -> int:
+        return int(self._hash)
+
+    cls.__post_init__ = __post_init__  # type: ignore[attr-defined]
+    cls.__hash__ = __hash__  # type: ignore[method-assign]
+    made = dataclass(frozen=True, slots=True)(cls)
+    names.extend(fd.name for fd in fields(made) if fd.compare)  # type: ignore[arg-type]
+    return made
 
 
 @dataclass(frozen=True, slots=True)

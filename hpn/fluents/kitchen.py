@@ -10,10 +10,9 @@ state (whose objects never overlap) satisfies both.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import ClassVar
 
-from hpn.fluents.base import Fluent
+from hpn.fluents.base import Fluent, fluent_class
 from hpn.geometry import EPS, TOL, Interval, snap
 from hpn.state import Obj, State
 
@@ -54,7 +53,7 @@ def _check(obj: object, span: object, who: str) -> None:
         raise TypeError(f"{who}: expected an Interval, got {span!r}")
 
 
-@dataclass(frozen=True, slots=True)
+@fluent_class
 class ObjLoc(Fluent):
     """The left edge of ``obj`` is at ``loc``."""
 
@@ -121,7 +120,7 @@ def _fits_beside(width: float, rng: tuple[float, float], lo: float, hi: float) -
     return left_ok or right_ok
 
 
-@dataclass(frozen=True, slots=True)
+@fluent_class
 class In(Fluent):
     """``obj`` lies entirely inside ``region``."""
 
@@ -181,7 +180,7 @@ class In(Fluent):
         return f"In({self.obj}, {self.region!r})"
 
 
-@dataclass(frozen=True, slots=True)
+@fluent_class
 class Overlaps(Fluent):
     """``obj`` overlaps ``span`` (``value=True``) or keeps out of it (``value=False``)."""
 
@@ -220,7 +219,7 @@ class Overlaps(Fluent):
         return f"{'' if self.value else '¬'}Overlaps({self.obj}, {self.span!r})"
 
 
-@dataclass(frozen=True, slots=True)
+@fluent_class
 class ClearX(Fluent):
     """No object outside ``excluded`` overlaps ``span``."""
 
@@ -264,7 +263,7 @@ class ClearX(Fluent):
         return f"ClearX({self.span!r}, {{{', '.join(sorted(self.excluded))}}})"
 
 
-@dataclass(frozen=True, slots=True)
+@fluent_class
 class Clean(Fluent):
     """``obj`` has been washed."""
 
@@ -284,7 +283,7 @@ class Clean(Fluent):
         return f"Clean({self.obj})"
 
 
-@dataclass(frozen=True, slots=True)
+@fluent_class
 class Cooked(Fluent):
     """``obj`` has been cooked."""
 
