@@ -4,7 +4,9 @@ Nodes are goals; the successors of a goal are its pre-images under every
 instance of every operator that achieves one of its fluents; a node is a
 solution when all its fluents hold in the current state. The heuristic is the
 number of fluents false now (``Fluent.violations``: a ``ClearX`` counts each
-offending object). Ties on f are broken first-in-first-out, so generator order
+offending object), plus the re-achievement cost of true fluents that every
+achiever of a false one would disturb (``Operator.disturbs``). Ties on f go to
+the lower h, then first-in-first-out, so generator order
 is a preference order, and fluents are expanded in canonical order, so plans
 do not depend on string hashing.
 """
