@@ -128,7 +128,7 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
     stack: list[_Frame] = []
 
     def call_plan(g: Goal, levels: Levels, parent: int | None, parent_step: int | None,
-                  depth: int, kind: str, cfg: PlannerConfig) -> Plan | PlanningFailure:
+                  depth: int, kind: str, cfg: PlannerConfig, why: str) -> Plan | PlanningFailure:
         t0 = time.perf_counter()
         try:
             p = plan(state, g, domain, levels, cfg)
@@ -137,18 +137,22 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
                                 (), e.expansions, time.perf_counter() - t0, False, str(e)))
             return e
         tree.add(PlanRecord(len(tree), parent, parent_step, depth, kind, g, _levels_summary(levels),
-                            tuple(repr(s.op) for s in p.steps), p.expansions, p.seconds, True, why.pop(0) if why else ""))
+                            tuple(repr(s.op) for s in p.steps), p.expansions, p.seconds, True, why))
         return p
 
     def open_frame(g: Goal, levels: Levels, parent: _Frame | None, parent_step: int | None,
-                   kind: str) -> PlanningFailure | None:
-        """PLAN for ``g`` and push the frame; on failure try the flat fallback."""
+                   kind: str, why: str = "") -> PlanningFailure | None:
+        """PLAN for ``g`` and push the frame; on failure try the flat fallback.
+
+        ``why`` says why this call is a replan (recorded in the plan tree).
+        """
         depth = 0 if parent is None else parent.depth + 1
         pid = None if parent is None else parent.record
-        p = call_plan(g, levels, pid, parent_step, depth, kind, config.planner)
+        p = call_plan(g, levels, pid, parent_step, depth, kind, config.planner, why)
         if isinstance(p, PlanningFailure) and not levels.flat:
             flat = Levels(flat=True)
-            q = call_plan(g, flat, pid, parent_step, depth, "fallback", config.fallback)
+            q = call_plan(g, flat, pid, parent_step, depth, "fallback", config.fallback,
+                          f"refining at levels failed: {p.reason}")
             if not isinstance(q, PlanningFailure):
                 p, levels = q, flat
         if isinstance(p, PlanningFailure):
@@ -169,10 +173,10 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
             if raise_step is not None and not levels.flat:
                 op = frame.plan.steps[raise_step].op
                 levels = next_level(levels, op)
-            why[:] = [f"plan {frame.record} could not go on" + (
+            why = f"plan {frame.record} could not go on" + (
                 f" (step {raise_step + 1} failed; its target is now planned one level more concretely)"
-                if raise_step is not None else "")]
-            err = open_frame(frame.goal, levels, parent, frame.parent_step, "replan")
+                if raise_step is not None else "")
+            err = open_frame(frame.goal, levels, parent, frame.parent_step, "replan", why)
             if err is None:
                 return None
             if k == 0:
@@ -181,7 +185,7 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
 
     # Worlds that record frames may take a label for what is running (optional).
     annotate = getattr(world, "annotate", None)
-    why: list[str] = []  # the reason the next PLAN call is a replan, if it is one
+    left_envelope = ""  # set when a frame was popped: the parent's next refinement is a replan
     err = open_frame(goal, root_levels, None, None, "plan")
     if err is not None:
         return fail(str(err), goal)
@@ -202,7 +206,7 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
             k = len(stack) - 1
             if j is None and k > 0:
                 stack.pop()  # the parent re-refines its step from the new state
-                why[:] = [f"the state left the envelope of plan {frame.record} after primitive {steps_run}"]
+                left_envelope = f"the state left the envelope of plan {frame.record} after primitive {steps_run}"
                 continue
             err = replan(k, j)
             if err is not None:
@@ -218,8 +222,11 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
             world.execute(step.op.primitive())
             steps_run += 1
             state = world.observe()
+            left_envelope = ""
         elif not step.op.is_concrete:
-            err = open_frame(step.goal, next_level(frame.levels, step.op), frame, j, "replan" if why else "plan")
+            kind = "replan" if left_envelope else "plan"
+            err = open_frame(step.goal, next_level(frame.levels, step.op), frame, j, kind, left_envelope)
+            left_envelope = ""
             if err is not None:
                 err = replan(len(stack) - 1, j)
                 if err is not None:
