@@ -20,9 +20,10 @@ __all__ = ["ObjLoc", "In", "Overlaps", "ClearX", "Clean", "Cooked", "overlap_ran
 
 #: Symbolic separation at which two placements can no longer be confused by ``holds``.
 SEP = 2 * TOL
-#: Overlap with a span that ``ClearX`` and ``¬Overlaps`` ignore: boxes resting side by
-#: side in a physical world touch, and their observed intervals overlap by contact error.
-CLEAR = SEP
+#: Overlap that placements tolerate: ``ClearX`` and ``¬Overlaps`` ignore it, and two objects
+#: overlapping by less do not contradict. Boxes resting side by side in a physical world
+#: touch, and after a shove their observed intervals overlap by contact error (seen: ~3 mm).
+CLEAR = 2 * SEP
 
 
 def overlap_range(x_lo: float, x_hi: float, width: float, span: Interval) -> tuple[float, float]:
@@ -84,14 +85,14 @@ class ObjLoc(Fluent):
             return other.region.contains(self.lo, self.hi)
         if isinstance(other, Overlaps):
             ov = other.span.overlap(self.lo, self.hi)
-            return ov > 2 * SEP if other.value else ov <= EPS
+            return ov > CLEAR + TOL if other.value else ov <= EPS
         return False
 
     def _contradicts(self, other: Fluent) -> bool:
         if isinstance(other, ObjLoc):
             if other.obj == self.obj:
                 return abs(other.loc - self.loc) > SEP
-            return max(0.0, min(self.hi, other.hi) - max(self.lo, other.lo)) > SEP
+            return max(0.0, min(self.hi, other.hi) - max(self.lo, other.lo)) > CLEAR
         if isinstance(other, In):
             if other.obj == self.obj:
                 return not other.region.contains(self.lo, self.hi, tol=SEP)
@@ -115,8 +116,8 @@ class ObjLoc(Fluent):
 
 def _fits_beside(width: float, rng: tuple[float, float], lo: float, hi: float) -> bool:
     """Return True if an object of ``width`` with left edge in ``rng`` can avoid ``[lo, hi]``."""
-    left_ok = rng[0] + width <= lo + SEP
-    right_ok = rng[1] >= hi - SEP
+    left_ok = rng[0] + width <= lo + CLEAR
+    right_ok = rng[1] >= hi - CLEAR
     return left_ok or right_ok
 
 
@@ -147,7 +148,7 @@ class In(Fluent):
             return other.region.contains(self.region.lo, self.region.hi)
         if isinstance(other, Overlaps):
             lo, hi = overlap_range(rng[0], rng[1], self.obj.width, other.span)
-            return lo > 2 * SEP if other.value else hi <= EPS
+            return lo > CLEAR + TOL if other.value else hi <= EPS
         return False
 
     def _contradicts(self, other: Fluent) -> bool:
@@ -162,8 +163,8 @@ class In(Fluent):
                 return (min(rng[1], other_rng[1]) - max(rng[0], other_rng[0])) < -SEP
             # some placement of each, one left of the other
             wa, wb = self.obj.width, other.obj.width
-            a_left = rng[0] + wa <= other_rng[1] + SEP
-            b_left = other_rng[0] + wb <= rng[1] + SEP
+            a_left = rng[0] + wa <= other_rng[1] + CLEAR
+            b_left = other_rng[0] + wb <= rng[1] + CLEAR
             return not (a_left or b_left)
         if isinstance(other, Overlaps) and other.obj == self.obj:
             lo, hi = overlap_range(rng[0], rng[1], self.obj.width, other.span)

@@ -17,7 +17,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from hpn.fluents.base import Fluent
-from hpn.fluents.kitchen import SEP, ClearX, In, ObjLoc, Overlaps
+from hpn.fluents.kitchen import CLEAR, SEP, ClearX, In, ObjLoc, Overlaps
 from hpn.geometry import EPS
 from hpn.state import State
 
@@ -92,22 +92,22 @@ class OrderingChecker:
                 elif isinstance(f, Overlaps):
                     s = f.span
                     if f.value:
-                        allowed = _intersect(allowed, s.lo - w + SEP, s.hi - SEP)
+                        allowed = _intersect(allowed, s.lo - w + CLEAR, s.hi - CLEAR)
                     else:
-                        allowed = _remove(allowed, s.lo - w + SEP, s.hi - SEP)
+                        allowed = _remove(allowed, s.lo - w + CLEAR, s.hi - CLEAR)
             relevant = list(mine)
             for c in clears:
                 if o.name not in c.excluded:
                     before = allowed
-                    allowed = _remove(allowed, c.span.lo - w + SEP, c.span.hi - SEP)
+                    allowed = _remove(allowed, c.span.lo - w + CLEAR, c.span.hi - CLEAR)
                     if allowed != before:
                         relevant.append(c)
             if not allowed:
                 names = " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))
                 return f"no place on the counter for {o.name} (width {w:g}) satisfies {names}"
             # Neighbours may overlap as much as two ObjLoc fluents may without
-            # contradicting (SEP): observed positions carry placement and contact error.
-            lo = prev_end - SEP if left else prev_end
+            # contradicting (CLEAR): observed positions carry placement and contact error.
+            lo = prev_end - CLEAR if left else prev_end
             x = next((max(a, lo) for a, b in allowed if b >= lo - EPS), None)
             if x is None:
                 names = " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))

@@ -25,6 +25,9 @@ Pieces = list[tuple[float, float]]
 WORK_REGIONS = ("sink", "stove")
 #: Region parked in only when nothing else is free (targets return there).
 STORAGE = "warehouse"
+#: Clearance left between a parked object and its neighbours (a physical robot does not
+#: place boxes touching; contact error then never adds up to an overlap).
+PARK_GAP = 4e-3
 
 
 def _cut(pieces: Pieces, lo: float, hi: float) -> Pieces:
@@ -247,19 +250,33 @@ def _park_points(pieces: Pieces, obj: Obj, here: float, state: State) -> list[fl
     The objects between ``obj`` and the far end of a piece cannot be passed,
     so if they must make way too (typically they are the other offenders of
     the same ``Clear``) they will be packed there beside it: the far spot
-    leaves room for them. Without the reserve, two objects whose parking is
+    leaves room for them (the no-passing bounds already do at the counter's
+    ends), with ``PARK_GAP`` clearance between neighbours. Without the reserve, two objects whose parking is
     planned independently (each in the other's regression past) would be
     sent to the same far spot.
     """
     pts: list[float] = []
+    w = obj.width
+    others = [o for o in state.objects if o.name != obj.name]
+    # The no-passing bounds already leave room for every object beyond obj at the counter's ends.
+    hi_bound = state.counter.hi - sum(o.width for o in others if o.x > here) - w
+    lo_bound = state.counter.lo + sum(o.width for o in others if o.x < here)
+    n_right = sum(1 for o in others if o.x > here)
+    n_left = len(others) - n_right
     for a, b in pieces:
         near = min(max(here, a), b)
         if a >= here:
-            reserve = sum(o.width for o in state.objects if o.name != obj.name and here < o.x < b + obj.width)
-            far = b - reserve
+            if b >= hi_bound - EPS:
+                far = b - PARK_GAP * n_right
+            else:
+                between = [o for o in others if here < o.x < b + w]
+                far = b - sum(o.width for o in between) - PARK_GAP * (len(between) + 1)
         else:
-            reserve = sum(o.width for o in state.objects if o.name != obj.name and a < o.hi and o.x < here)
-            far = a + reserve
+            if a <= lo_bound + EPS:
+                far = a + PARK_GAP * n_left
+            else:
+                between = [o for o in others if a < o.hi and o.x < here]
+                far = a + sum(o.width for o in between) + PARK_GAP * (len(between) + 1)
         for p in (near, far):
             p = snap(p)
             if a - EPS <= p <= b + EPS and p not in pts:
