@@ -72,6 +72,9 @@ def pre_image(goal: Goal, step: OperatorInstance, *, canonical: bool = False) ->
         else:
             changed.append(r)  # type: ignore[arg-type]
     new = changed + [p for p in step.preconditions() if p not in goal.fluents]
+    if not canonical:
+        fluents = simplify(kept + new)
+        return Goal(frozenset(fluents)), tuple(f for f in fluents if f not in goal.fluents)
     # ``kept`` comes from a simplified goal: only pairs involving a new fluent can entail.
     new = [a for a in new if not any(b._entails(a) for b in kept)]
     kept = [b for b in kept if not any(a._entails(b) for a in new)]

@@ -44,11 +44,11 @@ def _cut(pieces: Pieces, lo: float, hi: float) -> Pieces:
     return out
 
 
-def allowed_pieces(obj: Obj, within: Interval, state: State, goal: Goal, *, free_now: bool) -> Pieces:
+def allowed_pieces(obj: Obj, within: Interval, state: State, goal: Goal) -> Pieces:
     """Return the ranges of left edges for ``obj`` inside ``within`` that the goal leaves free.
 
-    With ``free_now`` also avoid every other object's current place. Positions
-    that would need ``obj`` to pass another object are removed too.
+    Positions that would need ``obj`` to pass another object are removed too;
+    :func:`free_of_others` also removes other objects' current places.
     """
     w = obj.width
     pieces: Pieces = [(within.lo, within.hi - w)] if within.hi - w >= within.lo - EPS else []
@@ -59,8 +59,6 @@ def allowed_pieces(obj: Obj, within: Interval, state: State, goal: Goal, *, free
             pieces = _cut(pieces, f.span.lo - w, f.span.hi)
         elif isinstance(f, ObjLoc) and f.obj != obj:
             pieces = _cut(pieces, f.loc - w, f.loc + f.obj.width)
-    if free_now:
-        pieces = free_of_others(pieces, obj, state)
     # No passing: everything left of obj must fit to its left, and likewise right.
     order = state.in_counter_order()
     i = next(k for k, o in enumerate(order) if o.name == obj.name)
@@ -100,7 +98,7 @@ def locs_in_region(obj: Obj, region: Interval, state: State, goal: Goal, *, excl
     """Places inside ``region``: free now first (nearest first), then ones needing clutter moved."""
     x = state[obj.name].x
     exclude = x if exclude_current else None
-    pieces = allowed_pieces(obj, region, state, goal, free_now=False)
+    pieces = allowed_pieces(obj, region, state, goal)
     free = _nearest(free_of_others(pieces, obj, state), x, exclude)
     busy = _nearest(pieces, x, exclude)
     return free + [p for p in busy if p not in free]
@@ -130,7 +128,8 @@ def generate_start_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float
         wanted.append("stove")
     if Clean(obj) in goal and not state[obj.name].clean:
         wanted.append("sink")
-    blocked = _here_blocked(obj, here, state, goal)
+    pending = anticipated(state, goal)
+    blocked = _here_blocked(obj, here, state, goal, pending)
     if blocked:
         for name in ("stove", "sink", STORAGE):
             if name not in wanted:
@@ -148,14 +147,13 @@ def generate_start_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float
                 out.append(p)
     # Prefer starts compatible with the work the goal still needs (objects to be
     # cooked on the stove, washed in the sink): a stable sort keeps the rest in order.
-    pending = anticipated(state, goal)
     if pending:
         check = OrderingChecker.for_state(state)
         out.sort(key=lambda p: check([*pending, ObjLoc(obj, p)]) is not None)
     return out
 
 
-def _here_blocked(obj: Obj, here: float, state: State, goal: Goal) -> bool:
+def _here_blocked(obj: Obj, here: float, state: State, goal: Goal, pending: list[In]) -> bool:
     """Return True if ``obj`` staying where it is contradicts the goal's other objects.
 
     Fluents about ``obj`` itself are what the move achieves, and ``ClearX``
@@ -173,8 +171,8 @@ def _here_blocked(obj: Obj, here: float, state: State, goal: Goal) -> bool:
         return True
     # The work still pending (another object's visit to the sink or stove) counts too:
     # the need to make way appears deeper in the regression than the current goal.
-    pending = [f for f in anticipated(state, goal) if f.obj != obj]
-    return OrderingChecker.for_state(state)([*rest, *pending, stay]) is not None
+    others = [f for f in pending if f.obj != obj]
+    return OrderingChecker.for_state(state)([*rest, *others, stay]) is not None
 
 
 def anticipated(state: State, goal: Goal) -> list[In]:
@@ -196,7 +194,7 @@ def free_counter_spots(obj: Obj, state: State, goal: Goal) -> list[float]:
     against its neighbours, leaves the most room for the work in between.
     """
     w = obj.width
-    pieces = allowed_pieces(obj, state.counter, state, goal, free_now=False)
+    pieces = allowed_pieces(obj, state.counter, state, goal)
     for r in state.regions:
         pieces = _cut(pieces, r.lo - w, r.hi)
     work = [state.region(n) for n in WORK_REGIONS if n in state.region_names]
@@ -222,7 +220,7 @@ def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]
     goal_plus = Goal(goal.fluents | {Overlaps(obj, span, False)})
     taboo = [state.region(n) for n in WORK_REGIONS if n in state.region_names]
 
-    busy = allowed_pieces(obj, state.counter, state, goal_plus, free_now=False)
+    busy = allowed_pieces(obj, state.counter, state, goal_plus)
     for r in taboo:
         busy = _cut(busy, r.lo - w, r.hi)
 

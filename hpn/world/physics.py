@@ -319,7 +319,7 @@ class PhysicsKitchen:
         finally:
             self._space.remove(pivot, gear)
             self._held = None
-        self._move_gripper((target + w / 2, self._cabinet_y - 0.01), cfg.approach_speed, settle_others=True)
+        self._move_gripper((target + w / 2, self._cabinet_y - 0.01), cfg.approach_speed)
         self._settle()
         # A touch that moved nothing (boxes resting side by side) is not a collision.
         contacts = [n for n in contacts if abs(float(self._bodies[n].position.x) - before[n]) > _SHOVED]
@@ -376,7 +376,7 @@ class PhysicsKitchen:
             self._step()
 
     def _move_gripper(self, goal: tuple[float, float], speed: float, *, watch: pymunk.Body | None = None,
-                      contacts: list[str] | None = None, settle_others: bool = False) -> None:
+                      contacts: list[str] | None = None) -> None:
         """Drive the kinematic gripper to ``goal`` in a straight line at ``speed``."""
         g = self._gripper
         dt = self.config.dt
@@ -396,8 +396,6 @@ class PhysicsKitchen:
                 self._contacts(watch, contacts)
         if watch is not None and contacts is not None:
             self._contacts(watch, contacts)
-        if settle_others:
-            g.velocity = (0.0, 0.0)
 
     def _hold(self, body: pymunk.Body) -> None:
         """Keep the gripper still until the held box has caught up with it."""
