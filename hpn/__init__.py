@@ -13,8 +13,11 @@ from hpn.errors import (
     ExecutionFault,
     HPNError,
     InconsistentGoal,
+    InvalidConfig,
     InvalidDomain,
+    InvalidInput,
     InvalidProblem,
+    InvalidTrace,
     PlanningFailure,
 )
 from hpn.executive import HPNConfig, HPNResult, hpn
@@ -38,7 +41,7 @@ __all__ = [
     "REJECT", "Bindings", "BodyPose", "Choose", "Disturbances", "Frame", "PhysicsConfig", "PhysicsKitchen",
     "Shove", "load_frames", "save_frames", "Clean", "ClearX", "Cooked", "Domain", "ExecutionFault", "Faults",
     "Fluent", "Goal", "HPNConfig", "HPNError", "HPNResult", "In", "InconsistentGoal", "Interval",
-    "InvalidDomain", "InvalidProblem", "KinematicKitchen", "Levels", "Nudge", "Obj", "ObjLoc",
+    "InvalidConfig", "InvalidDomain", "InvalidInput", "InvalidProblem", "InvalidTrace", "KinematicKitchen", "Levels", "Nudge", "Obj", "ObjLoc",
     "ObjectState", "Operator", "OperatorInstance", "Outcome", "Overlaps", "Plan", "PlanRecord",
     "PlanTree", "PlannerConfig", "PlanningFailure", "Pre", "Rejected", "RunCook", "RunWash", "State",
     "Step", "Transfer", "World", "fluent_class", "hpn", "kitchen_domain", "next_level", "plan", "problems", "regress",

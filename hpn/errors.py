@@ -3,11 +3,18 @@
 ::
 
     HPNError
-    ├── InvalidDomain        a malformed fluent, operator, generator or domain (raised at construction)
-    ├── InvalidProblem       a bad kitchen specification or a goal naming unknown objects/regions
-    │   └── InconsistentGoal a goal that contradicts itself or cannot be realised in this world
+    ├── InvalidInput (also a ValueError)   malformed input, refused before any work is done
+    │   ├── InvalidDomain        a malformed fluent, operator, generator or domain, or a callback
+    │   │                        that returned the wrong thing (the message names the operator and part)
+    │   ├── InvalidProblem       a bad world specification or a goal naming unknown objects/regions
+    │   │   └── InconsistentGoal a goal that contradicts itself or cannot be realised in this world
+    │   ├── InvalidConfig        a configuration value out of range (planner, HPN, physics, faults, CLI)
+    │   └── InvalidTrace         a frames file that is not what :func:`~hpn.world.trace.save_frames` writes
     ├── PlanningFailure      PLAN found no plan within its budget (carries the unachieved fluents)
-    └── ExecutionFault       a primitive could not be executed as commanded
+    └── ExecutionFault       a primitive could not be executed as commanded, or raised
+
+The rule: malformed input raises an :class:`InvalidInput` subclass naming the
+argument, before any work is done. ``except ValueError`` catches them all.
 """
 
 from __future__ import annotations
@@ -23,12 +30,24 @@ class HPNError(Exception):
     """Base class of every error raised by hpn."""
 
 
-class InvalidDomain(HPNError):
+class InvalidInput(HPNError, ValueError):
+    """Malformed input (a domain, problem, configuration or file); the message names the argument."""
+
+
+class InvalidDomain(InvalidInput):
     """A fluent, operator, generator or domain is malformed; the message names the part."""
 
 
-class InvalidProblem(HPNError):
+class InvalidProblem(InvalidInput):
     """A world specification or goal is malformed; the message names the object or region."""
+
+
+class InvalidConfig(InvalidInput):
+    """A configuration value (planner, HPN, physics, disturbances, CLI flag) is out of range."""
+
+
+class InvalidTrace(InvalidInput):
+    """A frames file is malformed (wrong types, non-finite numbers, missing fields)."""
 
 
 class InconsistentGoal(InvalidProblem):
