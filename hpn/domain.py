@@ -32,15 +32,29 @@ class Domain:
         the current state (pairwise ``contradicts`` is always applied too).
     validate_goal:
         Optional check that a goal only names known things.
+    explain:
+        Optional interpretation of a refused primitive:
+        ``explain(instance, outcome, state)`` returns None (nothing to
+        learn), a Fluent, or a collection of Fluents that the ground
+        instance needs and that the state lacked (say ``Unlocked(door)``
+        when the world reported "jammed"). They become extra preconditions
+        of that instance for the rest of the run, so the planner achieves
+        them before trying it again; with nothing new to learn a failing
+        instance is retried, then excluded (:mod:`hpn.memory`).
     """
 
     name: str
     operators: tuple[Operator, ...]
     checker: CheckerFactory | None = None
     validate_goal: GoalValidator | None = None
+    explain: Callable[[Any, Any, Any], Any] | None = None
 
     def __post_init__(self) -> None:
+        if isinstance(self.operators, Operator) or not isinstance(self.operators, Iterable):
+            raise InvalidDomain(f"domain {self.name!r}: operators must be a sequence of Operators, got {self.operators!r}")
         object.__setattr__(self, "operators", tuple(self.operators))
+        if not isinstance(self.name, str) or not self.name:
+            raise InvalidDomain(f"domain name must be a non-empty string, got {self.name!r}")
         if not self.operators:
             raise InvalidDomain(f"domain {self.name!r} has no operators")
         names: set[str] = set()
@@ -50,7 +64,7 @@ class Domain:
             if op.name in names:
                 raise InvalidDomain(f"domain {self.name!r}: two operators are named {op.name!r}")
             names.add(op.name)
-        for hook in ("checker", "validate_goal"):
+        for hook in ("checker", "validate_goal", "explain"):
             fn = getattr(self, hook)
             if fn is not None and not callable(fn):
                 raise InvalidDomain(f"domain {self.name!r}: {hook} must be callable")

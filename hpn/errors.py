@@ -20,14 +20,21 @@ argument, before any work is done. ``except ValueError`` catches them all.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from hpn.fluents.base import Fluent
 
 
 class HPNError(Exception):
-    """Base class of every error raised by hpn."""
+    """Base class of every error raised by hpn.
+
+    ``result`` is the partial :class:`~hpn.executive.HPNResult` (plan tree,
+    primitives run, last observed state) when the error ended an HPN run,
+    else None.
+    """
+
+    result: Any = None
 
 
 class InvalidInput(HPNError, ValueError):
@@ -91,4 +98,11 @@ class PlanningFailure(HPNError):
 
 
 class ExecutionFault(HPNError):
-    """A primitive was refused by the world (raised only when a caller asks for strictness)."""
+    """The world broke its protocol while a primitive ran.
+
+    Raised by :func:`~hpn.hpn` when a primitive's command cannot be built,
+    when ``World.execute`` raises (the original exception is the
+    ``__cause__``), or when it returns something other than an ``Outcome``.
+    A refusal (``Outcome(ok=False)``) is not a fault: HPN learns from it.
+    ``result`` carries the partial run.
+    """

@@ -14,21 +14,35 @@ abstract step). Two things the 2011 pseudo-code leaves out are added:
   flat (the serializability fallback, with a small budget); if that fails
   too, the parent replans with the failed step's target at a more concrete
   level (replanning at the same levels would repeat the same failure).
+  Failures are remembered (:mod:`hpn.memory`): a primitive the world keeps
+  refusing has its binding excluded, a refinement that failed excludes its
+  abstract instance, and the frame above replans without them; when nothing
+  is left the run ends quoting the world's reason and naming the step.
+
+Budgets hold: the whole run stops at ``max_seconds`` (each PLAN call gets at
+most the time left), ``max_plan_calls`` or ``max_primitive_steps``. A world
+whose ``execute`` raises or returns something other than an
+:class:`~hpn.world.commands.Outcome` ends the run with an
+:class:`~hpn.errors.ExecutionFault` that carries the partial result.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
+from hpn.checks import check_int, check_real
 from hpn.domain import Domain
-from hpn.errors import PlanningFailure
-from hpn.fluents.base import Fluent, Goal
+from hpn.errors import ExecutionFault, HPNError, InvalidConfig, InvalidDomain, InvalidProblem, PlanningFailure
+from hpn.fluents.base import Fluent, Goal, as_goal, check_evaluable
 from hpn.hierarchy import Levels, next_level
+from hpn.memory import Failure, Memory
+from hpn.operators.base import OperatorInstance
 from hpn.plan_tree import PlanRecord, PlanTree
 from hpn.planner import Plan, PlannerConfig, plan
 from hpn.world.base import World
+from hpn.world.commands import Outcome
 
 
 @dataclass(frozen=True, slots=True)
@@ -45,8 +59,13 @@ class HPNConfig:
         Plan every operator at its most concrete level from the start (no hierarchy).
     max_plan_calls, max_primitive_steps:
         Bounds on the whole run; exceeding one ends it as unsolved.
+    max_seconds:
+        Wall-clock bound on the whole run's planning; each PLAN call gets at
+        most what is left of it.
     max_attempts:
-        How often one step may be started in one frame before the frame is replanned.
+        How often one step may be started in one frame before the frame is
+        replanned, and how often one ground primitive may fail before its
+        binding is excluded (a first failure is retried: slips are transient).
     """
 
     planner: PlannerConfig = PlannerConfig()
@@ -54,7 +73,19 @@ class HPNConfig:
     flat: bool = False
     max_plan_calls: int = 3000
     max_primitive_steps: int = 2000
+    max_seconds: float = 600.0
     max_attempts: int = 2
+
+    def __post_init__(self) -> None:
+        for name in ("planner", "fallback"):
+            if not isinstance(getattr(self, name), PlannerConfig):
+                raise InvalidConfig(f"HPNConfig.{name} must be a PlannerConfig, got {getattr(self, name)!r}")
+        if not isinstance(self.flat, bool):
+            raise InvalidConfig(f"HPNConfig.flat must be a bool, got {self.flat!r}")
+        check_int("HPNConfig.max_plan_calls", self.max_plan_calls, 1)
+        check_int("HPNConfig.max_primitive_steps", self.max_primitive_steps, 0)
+        check_int("HPNConfig.max_attempts", self.max_attempts, 1)
+        check_real("HPNConfig.max_seconds", self.max_seconds, positive=True)
 
 
 @dataclass
@@ -81,6 +112,11 @@ class HPNResult:
     unachieved: tuple[Fluent, ...] = ()
 
     @property
+    def failures(self) -> tuple[Failure, ...]:
+        """Every failure HPN learned from, in order (also shown in the plan tree)."""
+        return tuple(self.tree.failures)
+
+    @property
     def plan_calls(self) -> int:
         return len(self.tree)
 
@@ -105,13 +141,17 @@ def _levels_summary(levels: Levels) -> tuple[tuple[str, int], ...]:
     return tuple(sorted((repr(f), n) for f, n in levels.table))
 
 
-def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig()) -> HPNResult:
+def hpn(world: World, goal: Goal | Fluent, domain: Domain, config: HPNConfig = HPNConfig()) -> HPNResult:
     """Achieve ``goal`` in ``world`` by Hierarchical Planning in the Now.
 
     Raises :class:`~hpn.errors.InvalidProblem` (or its subclass
     :class:`~hpn.errors.InconsistentGoal`) for goals that name unknown things
-    or can never hold; any other failure is returned as an unsolved result
-    whose ``failure`` says why and ``unachieved`` which fluents.
+    or can never hold, and :class:`~hpn.errors.ExecutionFault` when the world
+    breaks its protocol (``execute`` raises, or returns something other than
+    an ``Outcome``); the fault's ``result`` is the partial :class:`HPNResult`
+    (plan tree, primitives run, last observed state). Any other failure is
+    returned as an unsolved result whose ``failure`` says why, quoting the
+    world's last refusal, and ``unachieved`` which fluents.
 
     >>> from hpn import problems, KinematicKitchen, hpn
     >>> p = problems.make("wash", seed=0)
@@ -119,28 +159,195 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
     >>> r.solved, p.goal.holds(r.state)
     (True, True)
     """
-    state = world.observe()
-    if domain.validate_goal is not None:
-        domain.validate_goal(goal, state)
-    tree = PlanTree()
-    steps_run = 0
-    root_levels = Levels(flat=config.flat)
-    stack: list[_Frame] = []
+    goal = as_goal(goal)
+    if not isinstance(domain, Domain):
+        raise InvalidDomain(f"hpn() needs a Domain, got {type(domain).__name__}")
+    if not isinstance(config, HPNConfig):
+        raise InvalidConfig(f"config must be an HPNConfig, got {type(config).__name__}")
+    for method in ("observe", "execute"):
+        if not callable(getattr(world, method, None)):
+            raise InvalidProblem(f"the world ({type(world).__name__}) has no {method}() method")
+    return _Executive(world, goal, domain, config).run()
 
-    def call_plan(g: Goal, levels: Levels, parent: int | None, parent_step: int | None,
+
+class _Executive:
+    """One HPN run: the plan stack, the failure memory, and the budgets."""
+
+    def __init__(self, world: World, goal: Goal, domain: Domain, config: HPNConfig) -> None:
+        self.world, self.goal, self.domain, self.config = world, goal, domain, config
+        self.deadline = time.perf_counter() + config.max_seconds
+        self.tree = PlanTree()
+        self.memory = Memory(failures=self.tree.failures)
+        self.stack: list[_Frame] = []
+        self.steps_run = 0
+        self.state: Any = world.observe()
+        # Bad goals are refused before any work (and outside run(): there is no partial result).
+        if domain.validate_goal is not None:
+            domain.validate_goal(goal, self.state)
+        check_evaluable(goal, self.state)
+        # Worlds that record frames may take a label for what is running (optional).
+        self.annotate = getattr(world, "annotate", None)
+
+    # ------------------------------------------------------------ results
+    def result(self, solved: bool, msg: str = "") -> HPNResult:
+        failures = self.memory.failures
+        world = next((f for f in reversed(failures) if f.kind == "primitive"), None)
+        if msg and world is not None:
+            msg += f"; the world last refused {world.instance} (step {world.step + 1} of plan {world.plan}): {world.reason}"
+        if msg and failures and failures[-1] is not world:
+            msg += f"; last failure: {failures[-1]}"
+        unachieved = () if solved else self.goal.false_in(self.state)
+        return HPNResult(solved, self.goal, self.state, self.tree, self.steps_run, msg, unachieved)
+
+    def run(self) -> HPNResult:
+        try:
+            return self._run()
+        except HPNError as e:
+            if e.result is None:
+                e.result = self.result(False, f"{type(e).__name__}: {e}")
+            raise
+
+    def _run(self) -> HPNResult:
+        if (why := _faults(self.state)) is not None:
+            return self.result(False, why)
+        cfg = self.config
+        left_envelope = ""  # set when a frame was popped: the parent's next refinement is a replan
+        err = self.open_frame(self.goal, Levels(flat=cfg.flat), None, None, "plan")
+        if err is not None:
+            return self.result(False, str(err))
+        stack = self.stack
+        while stack:
+            if len(self.tree) > cfg.max_plan_calls:
+                return self.result(False, f"plan-call budget ({cfg.max_plan_calls}) exhausted")
+            if self.steps_run >= cfg.max_primitive_steps:
+                return self.result(False, f"primitive-step budget ({cfg.max_primitive_steps}) exhausted")
+            if time.perf_counter() > self.deadline:
+                return self.result(False, f"time budget ({cfg.max_seconds:g} s) exhausted")
+            frame = stack[-1]
+            if frame.goal.holds(self.state):
+                stack.pop()
+                continue
+            steps = frame.plan.steps
+            j = next((i for i in range(len(steps) - 1, -1, -1) if steps[i].pre_image.holds(self.state)), None)
+            k = len(stack) - 1
+            if j is None:
+                if k > 0:
+                    stack.pop()  # left the envelope: the parent re-refines its step from the new state
+                    left_envelope = (f"the state left the envelope of plan {frame.record} "
+                                     f"after primitive {self.steps_run}")
+                    continue
+                err = self.replan(k, None)
+            elif frame.attempts.get(j, 0) >= cfg.max_attempts:
+                step = steps[j]
+                if step.op.is_concrete:
+                    # A concrete step keeps being chosen and its subgoal stays false: it does not work.
+                    pending = step.goal.false_in(self.state)
+                    self.learn(frame, j, f"started {frame.attempts[j]} times, its subgoal still needs "
+                                         f"{_short(pending)}", exclude=True, kind="no progress")
+                    err = self.replan(k, None)
+                else:
+                    err = self.replan(k, j)  # refined repeatedly without progress: one level more concrete
+            else:
+                frame.attempts[j] = frame.attempts.get(j, 0) + 1
+                step = steps[j]
+                err = None
+                if step.op.is_primitive:
+                    if self.execute(frame, j):
+                        err = self.replan(len(stack) - 1, None)
+                    left_envelope = ""
+                elif not step.op.is_concrete:
+                    kind = "replan" if left_envelope else "plan"
+                    err = self.open_frame(step.goal, next_level(frame.levels, step.op), frame, j, kind, left_envelope)
+                    left_envelope = ""
+                    if err is not None:
+                        self.learn(frame, j, f"its refinement failed: {err.reason}", exclude=True, kind="refinement")
+                        err = self.replan(len(stack) - 1, j)
+                # A concrete definitional step does nothing: its subgoal is checked next round.
+            if err is not None:
+                return self.result(False, str(err))
+            if (why := _faults(self.state)) is not None:
+                return self.result(False, why)
+        if not self.goal.holds(self.state):
+            return self.result(False, "HPN finished its plans but the goal does not hold")
+        return self.result(True)
+
+    # ------------------------------------------------------------ execution
+    def execute(self, frame: _Frame, j: int) -> bool:
+        """Run primitive step ``j`` of ``frame``, observe; return True if the frame must be replanned."""
+        step = frame.plan.steps[j]
+        if self.annotate is not None:
+            pending = step.goal.false_in(self.state) or tuple(step.goal)
+            self.annotate(f"{step.op!r}  [plan {frame.record}, step {j + 1}/{len(frame.plan.steps)}, "
+                          f"depth {frame.depth}]\nsubgoal: {', '.join(map(repr, pending[:3]))}"
+                          f"{' ...' if len(pending) > 3 else ''}")
+        try:
+            command = step.op.primitive()
+        except HPNError:
+            raise
+        except Exception as e:
+            raise self.fault(f"the primitive of {step.op!r} raised {type(e).__name__}: {e}") from e
+        try:
+            outcome = self.world.execute(command)
+        except Exception as e:
+            self.steps_run += 1
+            self.state = self.world.observe()
+            raise self.fault(f"world.execute({command!r}) raised {type(e).__name__}: {e}") from e
+        self.steps_run += 1
+        self.state = self.world.observe()
+        if not isinstance(outcome, Outcome):
+            raise self.fault(f"world.execute({command!r}) returned {outcome!r}; a World must return an Outcome")
+        if outcome.ok and step.op.target.holds(self.state):
+            return False
+        reason = (f"refused by the world: {outcome.fault}" + (f" ({outcome.detail})" if outcome.detail else "")
+                  if not outcome.ok else f"ran, but {step.op.target} is false afterwards")
+        return self.learn(frame, j, reason, outcome=outcome)
+
+    def fault(self, msg: str) -> ExecutionFault:
+        e = ExecutionFault(msg)
+        e.result = self.result(False, msg)
+        return e
+
+    def learn(self, frame: _Frame, j: int, reason: str, *, outcome: Outcome | None = None,
+              exclude: bool = False, kind: str = "primitive") -> bool:
+        """Record the failure of step ``j`` of ``frame``; return True if the frame must be replanned."""
+        inst = frame.plan.steps[j].op
+        if exclude:
+            learned = (self.memory.refinement_failed(inst) if not inst.is_concrete
+                       else self.memory.exclude(inst))
+            again = True
+        else:
+            explained: tuple[Fluent, ...] = ()
+            if outcome is not None and self.domain.explain is not None:
+                explained = _explained(self.domain, inst, outcome, self.state)
+            learned, again = self.memory.primitive_failed(inst, self.config.max_attempts, explained)
+        self.memory.failures.append(Failure(frame.record, j, repr(inst), reason, self.steps_run, learned, kind))
+        return again
+
+    # ------------------------------------------------------------ planning
+    def call_plan(self, g: Goal, levels: Levels, parent: int | None, parent_step: int | None,
                   depth: int, kind: str, cfg: PlannerConfig, why: str) -> Plan | PlanningFailure:
         t0 = time.perf_counter()
-        try:
-            p = plan(state, g, domain, levels, cfg)
-        except PlanningFailure as e:
-            tree.add(PlanRecord(len(tree), parent, parent_step, depth, kind, g, _levels_summary(levels),
-                                (), e.expansions, time.perf_counter() - t0, False, str(e)))
+        left = self.deadline - t0
+        summary = _levels_summary(levels)
+        if left <= 0:
+            e = PlanningFailure(f"no time left in the run's budget ({self.config.max_seconds:g} s)",
+                                unachieved=g.false_in(self.state), reason="time budget")
+            self.tree.add(PlanRecord(len(self.tree), parent, parent_step, depth, kind, g, summary,
+                                     (), 0, 0.0, False, str(e)))
             return e
-        tree.add(PlanRecord(len(tree), parent, parent_step, depth, kind, g, _levels_summary(levels),
-                            tuple(repr(s.op) for s in p.steps), p.expansions, p.seconds, True, why))
+        if left < cfg.max_seconds:
+            cfg = replace(cfg, max_seconds=left)
+        try:
+            p = plan(self.state, g, self.domain, levels, cfg, self.memory)
+        except PlanningFailure as e:
+            self.tree.add(PlanRecord(len(self.tree), parent, parent_step, depth, kind, g, summary,
+                                     (), e.expansions, time.perf_counter() - t0, False, str(e)))
+            return e
+        self.tree.add(PlanRecord(len(self.tree), parent, parent_step, depth, kind, g, summary,
+                                 tuple(repr(s.op) for s in p.steps), p.expansions, p.seconds, True, why))
         return p
 
-    def open_frame(g: Goal, levels: Levels, parent: _Frame | None, parent_step: int | None,
+    def open_frame(self, g: Goal, levels: Levels, parent: _Frame | None, parent_step: int | None,
                    kind: str, why: str = "") -> PlanningFailure | None:
         """PLAN for ``g`` and push the frame; on failure try the flat fallback.
 
@@ -148,90 +355,69 @@ def hpn(world: World, goal: Goal, domain: Domain, config: HPNConfig = HPNConfig(
         """
         depth = 0 if parent is None else parent.depth + 1
         pid = None if parent is None else parent.record
-        p = call_plan(g, levels, pid, parent_step, depth, kind, config.planner, why)
-        if isinstance(p, PlanningFailure) and not levels.flat:
+        p = self.call_plan(g, levels, pid, parent_step, depth, kind, self.config.planner, why)
+        if isinstance(p, PlanningFailure) and not levels.flat and p.reason != "time budget":
             flat = Levels(flat=True)
-            q = call_plan(g, flat, pid, parent_step, depth, "fallback", config.fallback,
-                          f"refining at levels failed: {p.reason}")
+            q = self.call_plan(g, flat, pid, parent_step, depth, "fallback", self.config.fallback,
+                               f"refining at levels failed: {p.reason}")
             if not isinstance(q, PlanningFailure):
                 p, levels = q, flat
         if isinstance(p, PlanningFailure):
             return p
-        stack.append(_Frame(g, levels, p, len(tree) - 1, depth, parent_step))
+        self.stack.append(_Frame(g, levels, p, len(self.tree) - 1, depth, parent_step))
         return None
 
-    def fail(msg: str, g: Goal) -> HPNResult:
-        return HPNResult(False, goal, state, tree, steps_run, msg, g.false_in(state))
+    def replan(self, k: int, raise_step: int | None) -> PlanningFailure | None:
+        """Replace frame ``k`` by a new PLAN call (raising one step's level); pop up on failure.
 
-    def replan(k: int, raise_step: int | None) -> PlanningFailure | None:
-        """Replace frame ``k`` by a new PLAN call (raising one step's level); pop up on failure."""
+        A frame that cannot be replanned means the step of its parent that it
+        refines failed: that abstract instance is excluded at its level and the
+        parent replans with the step's target one level more concrete.
+        """
+        stack = self.stack
         while True:
             frame = stack[k]
             del stack[k:]
             parent = stack[k - 1] if k > 0 else None
             levels = frame.levels
+            why = f"plan {frame.record} could not go on"
             if raise_step is not None and not levels.flat:
                 op = frame.plan.steps[raise_step].op
-                levels = next_level(levels, op)
-            why = f"plan {frame.record} could not go on" + (
-                f" (step {raise_step + 1} failed; its target is now planned one level more concretely)"
-                if raise_step is not None else "")
-            err = open_frame(frame.goal, levels, parent, frame.parent_step, "replan", why)
+                if not op.is_concrete:
+                    levels = next_level(levels, op)
+                    why += f" (step {raise_step + 1} failed; its target is now planned at level {op.level + 1})"
+            if self.memory.failures and self.memory.failures[-1].plan == frame.record:
+                why += f" (after: {self.memory.failures[-1].reason} -> {self.memory.failures[-1].learned})"
+            err = self.open_frame(frame.goal, levels, parent, frame.parent_step, "replan", why)
             if err is None:
                 return None
-            if k == 0:
+            if parent is None or frame.parent_step is None:
                 return err
+            self.learn(parent, frame.parent_step, f"its refinement could not be replanned: {err.reason}",
+                       exclude=True, kind="refinement")
             k, raise_step = k - 1, frame.parent_step
 
-    # Worlds that record frames may take a label for what is running (optional).
-    annotate = getattr(world, "annotate", None)
-    left_envelope = ""  # set when a frame was popped: the parent's next refinement is a replan
-    err = open_frame(goal, root_levels, None, None, "plan")
-    if err is not None:
-        return fail(str(err), goal)
 
-    while stack:
-        if len(tree) > config.max_plan_calls:
-            return fail(f"plan-call budget ({config.max_plan_calls}) exhausted", goal)
-        if steps_run >= config.max_primitive_steps:
-            return fail(f"primitive-step budget ({config.max_primitive_steps}) exhausted", goal)
-        frame = stack[-1]
-        if frame.goal.holds(state):
-            stack.pop()
-            continue
-        steps = frame.plan.steps
-        j = next((i for i in range(len(steps) - 1, -1, -1) if steps[i].pre_image.holds(state)), None)
-        if j is None or frame.attempts.get(j, 0) >= config.max_attempts:
-            # Left the envelope (or a step keeps failing): re-refine one level up.
-            k = len(stack) - 1
-            if j is None and k > 0:
-                stack.pop()  # the parent re-refines its step from the new state
-                left_envelope = f"the state left the envelope of plan {frame.record} after primitive {steps_run}"
-                continue
-            err = replan(k, j)
-            if err is not None:
-                return fail(str(err), goal)
-            continue
-        frame.attempts[j] = frame.attempts.get(j, 0) + 1
-        step = steps[j]
-        if step.op.is_primitive:
-            if annotate is not None:
-                pending = step.goal.false_in(state) or tuple(step.goal)
-                annotate(f"{step.op!r}  [plan {frame.record}, step {j + 1}/{len(steps)}, depth {frame.depth}]\n"
-                         f"subgoal: {', '.join(map(repr, pending[:3]))}{' ...' if len(pending) > 3 else ''}")
-            world.execute(step.op.primitive())
-            steps_run += 1
-            state = world.observe()
-            left_envelope = ""
-        elif not step.op.is_concrete:
-            kind = "replan" if left_envelope else "plan"
-            err = open_frame(step.goal, next_level(frame.levels, step.op), frame, j, kind, left_envelope)
-            left_envelope = ""
-            if err is not None:
-                err = replan(len(stack) - 1, j)
-                if err is not None:
-                    return fail(str(err), goal)
-        # A concrete definitional step does nothing: its subgoal is checked next round.
-    if not goal.holds(state):
-        return fail("HPN finished its plans but the goal does not hold", goal)
-    return HPNResult(True, goal, state, tree, steps_run)
+def _faults(state: Any) -> str | None:
+    """Why the observed state can no longer satisfy any goal (``State.faults``), or None."""
+    faults = getattr(state, "faults", ())
+    if not faults:
+        return None
+    return "the world reports a fault, so the goal cannot hold: " + "; ".join(map(str, faults))
+
+
+def _explained(domain: Domain, inst: OperatorInstance, outcome: Outcome, state: Any) -> tuple[Fluent, ...]:
+    """The fluents ``domain.explain`` says a refused instance needs (validated)."""
+    assert domain.explain is not None
+    made = domain.explain(inst, outcome, state)
+    if made is None:
+        return ()
+    out = (made,) if isinstance(made, Fluent) else tuple(made) if isinstance(made, (list, tuple, set, frozenset)) else None
+    if out is None or not all(isinstance(f, Fluent) for f in out):
+        raise InvalidDomain(f"domain {domain.name!r}: explain() returned {made!r}; "
+                            "expected None, a Fluent or a collection of Fluents")
+    return tuple(sorted(out, key=Fluent.sort_key))
+
+
+def _short(fluents: tuple[Fluent, ...], n: int = 3) -> str:
+    return "{" + ", ".join(map(repr, fluents[:n])) + (", ..." if len(fluents) > n else "") + "}"

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from typing import Any
-
-import networkx as nx
+from typing import TYPE_CHECKING, Any
 
 from hpn.fluents.base import Goal
+from hpn.memory import Failure
+
+if TYPE_CHECKING:  # networkx is imported where a graph is built (it is slow to import)
+    import networkx as nx
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,6 +41,8 @@ class PlanTree:
     """Every PLAN call of one HPN run, in call order."""
 
     records: list[PlanRecord] = field(default_factory=list)
+    #: Every failure HPN learned from (:class:`~hpn.memory.Failure`), in order.
+    failures: list[Failure] = field(default_factory=list)
 
     def add(self, rec: PlanRecord) -> None:
         self.records.append(rec)
@@ -48,6 +52,8 @@ class PlanTree:
 
     def to_networkx(self) -> nx.DiGraph:
         """Return a graph: plan nodes ``("plan", id)`` → step nodes ``("step", id, i)`` → child plans."""
+        import networkx as nx
+
         g = nx.DiGraph()
         for r in self.records:
             g.add_node(("plan", r.id), kind=r.kind, ok=r.ok, goal=repr(r.goal), depth=r.depth,
@@ -58,11 +64,17 @@ class PlanTree:
             if r.parent is not None:
                 src = ("step", r.parent, r.parent_step) if r.parent_step is not None else ("plan", r.parent)
                 g.add_edge(src, ("plan", r.id))
+        for i, fl in enumerate(self.failures):
+            g.add_node(("failure", i), reason=fl.reason, learned=fl.learned, primitives=fl.primitives)
+            g.add_edge(("step", fl.plan, fl.step), ("failure", i))
         return g
 
     def outline(self, max_goal_chars: int = 100) -> str:
         """Return an indented text outline: each PLAN call, then its steps."""
         lines = []
+        failed: dict[tuple[int, int], list[Failure]] = {}
+        for fl in self.failures:
+            failed.setdefault((fl.plan, fl.step), []).append(fl)
         for r in self.records:
             pad = "  " * r.depth
             goal = repr(r.goal)
@@ -74,6 +86,8 @@ class PlanTree:
             lines.append(f"{pad}[{r.id}] {r.kind} {goal} ({status})")
             for i, s in enumerate(r.steps):
                 lines.append(f"{pad}    {i + 1}. {s}")
+                for fl in failed.get((r.id, i), ()):
+                    lines.append(f"{pad}       ! failed after primitive {fl.primitives}: {fl.reason} -> {fl.learned}")
         return "\n".join(lines)
 
     def draw(self, ax: Any = None, *, max_label: int = 38) -> Any:
@@ -101,6 +115,11 @@ class PlanTree:
                 fc = colours.get(d["kind"], "#dddddd") if ok else "#f4a582"
                 ax.text(x, y, text, ha="center", va="center", fontsize=7, zorder=3,
                         bbox={"boxstyle": "round", "fc": fc, "ec": "#444444", "lw": 0.6})
+            elif n[0] == "failure":
+                text = f"! {d['reason']}"
+                ax.text(x, y, text if len(text) <= max_label else text[: max_label - 3] + "...",
+                        ha="center", va="center", fontsize=6, rotation=90, zorder=2, color="#b2182b",
+                        bbox={"boxstyle": "square", "fc": "#fddbc7", "ec": "#b2182b", "lw": 0.4})
             else:
                 label = f"{n[2] + 1}. {_short_step(d['label'])}"
                 ax.text(x, y, label if len(label) <= max_label else label[: max_label - 3] + "...",

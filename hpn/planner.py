@@ -1,4 +1,4 @@
-"""PLAN: A* search backwards from the goal over goals (DESIGN §2, "Planner").
+"""PLAN: A* search backwards from the goal over goals (the planner of HPN).
 
 Nodes are goals; the successors of a goal are its pre-images under every
 instance of every operator that achieves one of its fluents; a node is a
@@ -17,13 +17,16 @@ import heapq
 import itertools
 import time
 from collections import Counter
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
+from hpn.checks import check_int, check_real
 from hpn.domain import Domain
-from hpn.errors import InconsistentGoal, PlanningFailure
-from hpn.fluents.base import Fluent, Goal, fluent_fields
+from hpn.errors import InconsistentGoal, InvalidConfig, InvalidDomain, PlanningFailure
+from hpn.fluents.base import Fluent, Goal, as_goal, check_evaluable, fluent_fields
 from hpn.hierarchy import Levels
+from hpn.memory import Memory
 from hpn.operators.base import Bindings, OperatorInstance
 from hpn.regression import Rejected, inconsistency, pre_image
 
@@ -48,8 +51,9 @@ class PlannerConfig:
     reachieve_penalty: float = 1.0
 
     def __post_init__(self) -> None:
-        if self.max_expansions < 1 or self.max_seconds <= 0 or self.reachieve_penalty < 0:
-            raise ValueError(f"bad planner budgets: {self}")
+        check_int("PlannerConfig.max_expansions", self.max_expansions, 1)
+        check_real("PlannerConfig.max_seconds", self.max_seconds, positive=True)
+        check_real("PlannerConfig.reachieve_penalty", self.reachieve_penalty)
 
 
 @dataclass(frozen=True, slots=True)
@@ -86,19 +90,44 @@ class _Node:
 
 def plan(
     state: Any,
-    goal: Goal,
+    goal: Goal | Fluent | Iterable[Fluent],
     domain: Domain,
     levels: Levels = Levels(),
     config: PlannerConfig = PlannerConfig(),
+    memory: Memory | None = None,
 ) -> Plan:
     """Return a plan achieving ``goal`` from ``state``; raise :class:`PlanningFailure` if none.
 
-    >>> from hpn import problems, plan, kitchen_domain
+    ``goal`` is a :class:`Goal` (a single fluent or an iterable of fluents is
+    turned into one). ``memory`` holds what failed execution taught (excluded
+    instances, learned preconditions; see :mod:`hpn.memory`). The search stops
+    at ``config.max_expansions`` expansions or ``config.max_seconds`` seconds,
+    whichever comes first; the clock is read between successors and between
+    generator candidates, so a slow generator or heuristic cannot overrun it
+    by more than one candidate.
+
+    Raises :class:`~hpn.errors.InvalidProblem` for a malformed goal (or one
+    the domain's ``validate_goal`` refuses, or whose fluents cannot be
+    evaluated on ``state``) and :class:`~hpn.errors.InconsistentGoal` for a
+    goal that can never hold.
+
+    >>> from hpn import problems, plan
     >>> p = problems.make("wash", seed=0)
-    >>> len(plan(p.state, p.goal, kitchen_domain()).steps) > 0
+    >>> len(plan(p.state, p.goal, p.domain()).steps) > 0
     True
     """
     t0 = time.perf_counter()
+    deadline = t0 + config.max_seconds
+    goal = as_goal(goal)
+    if not isinstance(domain, Domain):
+        raise InvalidDomain(f"plan() needs a Domain, got {type(domain).__name__}")
+    if not isinstance(levels, Levels):
+        raise InvalidConfig(f"levels must be a Levels, got {type(levels).__name__}")
+    if not isinstance(config, PlannerConfig):
+        raise InvalidConfig(f"config must be a PlannerConfig, got {type(config).__name__}")
+    if domain.validate_goal is not None:
+        domain.validate_goal(goal, state)
+    check_evaluable(goal, state)
     pair = goal.contradiction()
     if pair is not None:
         raise InconsistentGoal(f"goal is contradictory: {pair[0]} contradicts {pair[1]}", pair)
@@ -156,11 +185,49 @@ def plan(
             doomed[key] = v
         return v
 
+    def expand(node: _Node) -> bool:
+        """Push the successors of ``node``; return False if the deadline passed meanwhile."""
+        for f in node.goal:
+            true_now = is_true(f)
+            if true_now and not f.reachievable:
+                continue
+            for op in domain.achievers(f):
+                lvl = levels.level(f, op)
+                extra = config.reachieve_penalty if true_now else 0.0
+                for inst in op.instances(f, state, node.goal, lvl, deadline):
+                    if time.perf_counter() > deadline:
+                        return False
+                    learned: tuple[Fluent, ...] = ()
+                    if memory:
+                        if memory.blocks(inst):
+                            dead_ends["excluded after a failure"] += 1
+                            continue
+                        learned = memory.extra(inst)
+                    r = pre_image(node.goal, inst, canonical=True, extra=learned)
+                    if isinstance(r, Rejected):
+                        dead_ends[str(r)] += 1
+                        continue
+                    pre, new = r
+                    if pre in closed:
+                        dead_ends["pre-image already explored"] += 1
+                        continue
+                    if _dominates_ancestor(pre, node):
+                        dead_ends["achieves nothing: pre-image as strong as an earlier goal"] += 1
+                        continue
+                    g = node.g + op.cost + extra
+                    if g >= best_g.get(pre, float("inf")):
+                        continue
+                    best_g[pre] = g
+                    child = _Node(pre, g, h_of(pre), node, inst, new)
+                    # Keys rounded: float noise in cost sums must not break FIFO ties.
+                    heapq.heappush(open_heap, (round(g + child.h, 9), round(child.h, 9), next(counter), child))
+        return True
+
     counter = itertools.count()
     # Regression keeps goals free of fluents entailed by others; start that way.
     root = _Node(goal.simplified(), 0.0, 0, None, None)
     root.h = h_of(root.goal)
-    open_heap: list[tuple[float, float, int, _Node]] = [(root.h, root.h, next(counter), root)]
+    open_heap: list[tuple[float, float, int, _Node]] = [(round(root.h, 9), round(root.h, 9), next(counter), root)]
     best_g: dict[Goal, float] = {root.goal: 0.0}
     closed: set[Goal] = set()
     dead_ends: Counter[str] = Counter()
@@ -187,33 +254,9 @@ def plan(
         if expansions >= config.max_expansions:
             stop = "node budget"
             break
-        if expansions % 32 == 0 and time.perf_counter() - t0 > config.max_seconds:
+        if time.perf_counter() > deadline or not expand(node):
             stop = "time budget"
             break
-        for f in node.goal:
-            true_now = is_true(f)
-            if true_now and not f.reachievable:
-                continue
-            for op in domain.achievers(f):
-                lvl = levels.level(f, op)
-                extra = config.reachieve_penalty if true_now else 0.0
-                for inst in op.instances(f, state, node.goal, lvl):
-                    r = pre_image(node.goal, inst, canonical=True)
-                    if isinstance(r, Rejected):
-                        dead_ends[str(r)] += 1
-                        continue
-                    pre, new = r
-                    if pre in closed:
-                        continue
-                    if _dominates_ancestor(pre, node):
-                        dead_ends["achieves nothing: pre-image as strong as an earlier goal"] += 1
-                        continue
-                    g = node.g + op.cost + extra
-                    if g >= best_g.get(pre, float("inf")):
-                        continue
-                    best_g[pre] = g
-                    child = _Node(pre, g, h_of(pre), node, inst, new)
-                    heapq.heappush(open_heap, (g + child.h, child.h, next(counter), child))
     unachieved = best.goal.false_in(state)
     top = goal.false_in(state)
     common = dead_ends.most_common(3)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 
+from hpn.errors import InvalidDomain
 from hpn.fluents.base import Fluent, Goal, simplify
 from hpn.operators.base import REJECT, OperatorInstance
 
@@ -17,7 +18,7 @@ class Rejected(str):
 def regress(goal: Goal, step: OperatorInstance, checker: Checker | None = None) -> Goal | Rejected:
     """Return the pre-image of ``goal`` under ``step``, or a :class:`Rejected` reason.
 
-    The steps, as in DESIGN §2: reject if an effect contradicts a goal fluent;
+    The steps (the ICRA 2011 paper's regression): reject if an effect contradicts a goal fluent;
     drop fluents an effect entails; pass the rest through the operator's
     regression functions (a function may reject, drop or rewrite a fluent);
     add the preconditions at or below the instance's level; reject the result
@@ -31,7 +32,8 @@ def regress(goal: Goal, step: OperatorInstance, checker: Checker | None = None) 
     return pre if why is None else why
 
 
-def pre_image(goal: Goal, step: OperatorInstance, *, canonical: bool = False) -> tuple[Goal, tuple[Fluent, ...]] | Rejected:
+def pre_image(goal: Goal, step: OperatorInstance, *, canonical: bool = False,
+              extra: tuple[Fluent, ...] = ()) -> tuple[Goal, tuple[Fluent, ...]] | Rejected:
     """The first part of :func:`regress`: the pre-image and its new fluents, not yet checked for consistency.
 
     The planner checks consistency (:func:`inconsistency`) only for the nodes
@@ -39,7 +41,8 @@ def pre_image(goal: Goal, step: OperatorInstance, *, canonical: bool = False) ->
     ``canonical=True`` promises that ``goal`` is consistent and simplified (no
     fluent entails another): then an instance whose only effect is its target,
     a member of the goal, can contradict or entail no other goal fluent, and
-    those checks are skipped.
+    those checks are skipped. ``extra`` are preconditions learned for this
+    ground instance from failed execution (:mod:`hpn.memory`).
     """
     effects = step.effects()
     regressors = step.op.regressors
@@ -67,11 +70,20 @@ def pre_image(goal: Goal, step: OperatorInstance, *, canonical: bool = False) ->
             return Rejected(f"{step.name} makes {f} false")
         if r is None:
             continue
+        if not isinstance(r, Fluent):
+            raise InvalidDomain(
+                f"operator {step.name!r}: regressor for {type(f).__name__} returned {r!r}; "
+                "expected a Fluent (the fluent before the step), None (the step achieves it) or REJECT"
+            )
         if r == f:
             kept.append(f)
         else:
             changed.append(r)  # type: ignore[arg-type]
-    new = changed + [p for p in step.preconditions() if p not in goal.fluents]
+    # A precondition already among the *kept* fluents adds nothing. Comparing with the whole
+    # goal instead would drop a precondition equal to a fluent the step achieves (or that a
+    # regression rule rewrote), claiming a pre-image that does not need it.
+    survivors = set(kept)
+    new = list(dict.fromkeys(changed + [p for p in (*step.preconditions(), *extra) if p not in survivors]))
     if not canonical:
         fluents = simplify(kept + new)
         return Goal(frozenset(fluents)), tuple(f for f in fluents if f not in goal.fluents)

@@ -15,7 +15,7 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar, TypeVar, dataclass_transform
 
-from hpn.errors import InconsistentGoal, InvalidDomain
+from hpn.errors import InconsistentGoal, InvalidDomain, InvalidProblem
 
 
 class Fluent:
@@ -206,3 +206,39 @@ def simplify(fluents: Iterable[Fluent]) -> list[Fluent]:
     """Drop every fluent entailed by another one of the collection (keeps canonical order)."""
     fl = sorted(set(fluents), key=Fluent.sort_key)
     return [f for f in fl if not any(g is not f and g._entails(f) for g in fl)]
+
+
+def as_goal(goal: Any) -> Goal:
+    """Return ``goal`` as a :class:`Goal`: a Goal, a single fluent, or an iterable of fluents.
+
+    Anything else (``None``, a string, a mapping, members that are not
+    fluents) raises :class:`~hpn.errors.InvalidProblem` naming what it got.
+    """
+    if isinstance(goal, Goal):
+        return goal
+    if isinstance(goal, Fluent):
+        return Goal.of(goal)
+    if goal is None or isinstance(goal, (str, bytes, dict)) or not isinstance(goal, Iterable):
+        raise InvalidProblem(f"a goal must be a Goal, a Fluent or an iterable of Fluents, got {goal!r}")
+    members = list(goal)
+    for f in members:
+        if not isinstance(f, Fluent):
+            raise InvalidProblem(f"goal member {f!r} is not a Fluent")
+    if not members:
+        raise InvalidProblem("the goal is empty: give at least one fluent")
+    return Goal(frozenset(members))
+
+
+def check_evaluable(goal: Goal, state: Any) -> None:
+    """Raise :class:`~hpn.errors.InvalidProblem` if a goal fluent cannot be evaluated on ``state``.
+
+    A fluent naming an object the state does not have fails here, once, with
+    its name, instead of deep inside the heuristic.
+    """
+    for f in goal:
+        try:
+            v = f.holds(state)
+        except Exception as e:  # noqa: BLE001 - any failure of a user's holds() is reported with the fluent
+            raise InvalidProblem(f"goal fluent {f} cannot be evaluated on the state: {type(e).__name__}: {e}") from e
+        if not isinstance(v, (bool, int)):
+            raise InvalidDomain(f"{type(f).__name__}.holds returned {v!r}; expected a bool")

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import inspect
 import math
+import time
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -218,13 +219,19 @@ class Operator:
         """Return True if ``f`` is of this operator's target kind (and passes ``applies``)."""
         return isinstance(f, self.target) and (self.applies is None or bool(self.applies(f)))
 
-    def instances(self, target: Fluent, state: Any, goal: Goal, level: int) -> Iterator[OperatorInstance]:
-        """Yield ground instances achieving ``target``, choose variables bound lazily."""
+    def instances(self, target: Fluent, state: Any, goal: Goal, level: int,
+                  deadline: float = math.inf) -> Iterator[OperatorInstance]:
+        """Yield ground instances achieving ``target``, choose variables bound lazily.
+
+        Each choose variable takes at most its ``limit`` candidates (an endless
+        generator is cut there); no further candidate is drawn once
+        ``time.perf_counter()`` passes ``deadline``.
+        """
         base = Bindings.of(**fluent_fields(target))
-        for b in self._bind(0, base, state, goal):
+        for b in self._bind(0, base, state, goal, deadline):
             yield OperatorInstance(self, target, b, min(level, self.max_level))
 
-    def _bind(self, i: int, b: Bindings, state: Any, goal: Goal) -> Iterator[Bindings]:
+    def _bind(self, i: int, b: Bindings, state: Any, goal: Goal, deadline: float) -> Iterator[Bindings]:
         if i == len(self.choose):
             yield b
             return
@@ -237,14 +244,27 @@ class Operator:
             )
         n = 0
         for v in values:
-            yield from self._bind(i + 1, b.with_(**{c.name: v}), state, goal)
+            try:
+                hash(v)
+            except TypeError:
+                raise InvalidDomain(
+                    f"operator {self.name!r}: generator of {c.name!r} yielded {v!r}, which is not hashable "
+                    "(bindings are part of search nodes: yield numbers, strings, tuples or frozen values)"
+                ) from None
+            yield from self._bind(i + 1, b.with_(**{c.name: v}), state, goal, deadline)
             n += 1
-            if n >= c.limit:
+            if n >= c.limit or time.perf_counter() > deadline:
                 break
 
 
 def _as_fluents(op: Operator, what: str, made: Any) -> tuple[Fluent, ...]:
-    out = (made,) if isinstance(made, Fluent) else tuple(made)
+    if isinstance(made, Fluent):
+        return (made,)
+    if made is None or isinstance(made, (str, bytes)) or not isinstance(made, Iterable):
+        raise InvalidDomain(
+            f"operator {op.name!r}: {what} returned {made!r}; expected a Fluent or an iterable of Fluents"
+        )
+    out = tuple(made)
     for f in out:
         if not isinstance(f, Fluent):
             raise InvalidDomain(f"operator {op.name!r}: {what} produced {f!r}, which is not a Fluent")

@@ -1,4 +1,4 @@
-"""The kitchen's operators (DESIGN §2): PickPlace, In, Clear, Park, Wash, Cook.
+"""The kitchen's operators: PickPlace, In, Clear, Park, Wash, Cook.
 
 Levels give the hierarchy. PickPlace plans at level 0 without its swept-volume
 precondition, which is postponed to level 1 (where the hierarchy pays; an own
