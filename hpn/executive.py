@@ -259,7 +259,7 @@ class _Executive:
                     kind = "replan" if left_envelope else "plan"
                     err = self.open_frame(step.goal, next_level(frame.levels, step.op), frame, j, kind, left_envelope)
                     left_envelope = ""
-                    if err is not None:
+                    if err is not None and time.perf_counter() < self.deadline:  # out of time is no lesson
                         self.learn(frame, j, f"its refinement failed: {err.reason}", exclude=True, kind="refinement")
                         err = self.replan(len(stack) - 1, j)
                 # A concrete definitional step does nothing: its subgoal is checked next round.
@@ -391,7 +391,7 @@ class _Executive:
             err = self.open_frame(frame.goal, levels, parent, frame.parent_step, "replan", why)
             if err is None:
                 return None
-            if parent is None or frame.parent_step is None:
+            if parent is None or frame.parent_step is None or time.perf_counter() > self.deadline:
                 return err
             self.learn(parent, frame.parent_step, f"its refinement could not be replanned: {err.reason}",
                        exclude=True, kind="refinement")

@@ -128,7 +128,17 @@ def plan(
     if domain.validate_goal is not None:
         domain.validate_goal(goal, state)
     check_evaluable(goal, state)
-    pair = goal.contradiction()
+    try:
+        return _search(state, goal, domain, levels, config, memory, t0, deadline)
+    except TimeoutError as e:  # raised by the quadratic goal checks when the budget runs out
+        raise PlanningFailure(f"no plan for {_short(goal.false_in(state))} (time budget ran out while {e})",
+                              unachieved=goal.false_in(state), reason="time budget") from None
+
+
+def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: PlannerConfig,
+            memory: Memory | None, t0: float, deadline: float) -> Plan:
+    """The A* search of :func:`plan`, on a validated goal."""
+    pair = goal.contradiction(deadline)
     if pair is not None:
         raise InconsistentGoal(f"goal is contradictory: {pair[0]} contradicts {pair[1]}", pair)
     checker = domain.checker(state) if domain.checker is not None else None
@@ -225,7 +235,7 @@ def plan(
 
     counter = itertools.count()
     # Regression keeps goals free of fluents entailed by others; start that way.
-    root = _Node(goal.simplified(), 0.0, 0, None, None)
+    root = _Node(goal.simplified(deadline), 0.0, 0, None, None)
     root.h = h_of(root.goal)
     open_heap: list[tuple[float, float, int, _Node]] = [(round(root.h, 9), round(root.h, 9), next(counter), root)]
     best_g: dict[Goal, float] = {root.goal: 0.0}

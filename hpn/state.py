@@ -8,8 +8,15 @@ the kinematic twin's table), never from commanded targets.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import Any
 
-from hpn.geometry import Interval, snap
+from hpn.errors import InvalidProblem
+from hpn.geometry import Interval, is_real, number_error, snap
+
+
+def _check_name(kind: str, name: Any) -> None:
+    if not isinstance(name, str) or not name:
+        raise InvalidProblem(f"{kind} name must be a non-empty string, got {name!r}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -21,11 +28,14 @@ class Obj:
     _hash: int = field(init=False, repr=False, compare=False, default=0)
 
     def __post_init__(self) -> None:
-        if not self.name:
-            raise ValueError("object name must be non-empty")
-        w = snap(self.width)
+        if self.name.__class__ is not str or not self.name:
+            _check_name("object", self.name)
+        try:
+            w = snap(self.width)
+        except InvalidProblem:
+            raise InvalidProblem(number_error(f"object {self.name!r} width", self.width)) from None
         if w <= 0:
-            raise ValueError(f"object {self.name!r}: width must be positive, got {self.width}")
+            raise InvalidProblem(f"object {self.name!r}: width must be positive, got {self.width}")
         object.__setattr__(self, "width", w)
         object.__setattr__(self, "_hash", hash((self.name, w)))
 
@@ -47,8 +57,18 @@ class ObjectState:
     cooked: bool = False
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "x", snap(self.x))
-        object.__setattr__(self, "width", snap(self.width))
+        # Width 0 or below is refused by check_layout (with the layout's other checks), not here.
+        if self.name.__class__ is not str or not self.name:
+            _check_name("object", self.name)
+        try:
+            object.__setattr__(self, "x", snap(self.x))
+            object.__setattr__(self, "width", snap(self.width))
+        except InvalidProblem:
+            bad = "x" if not is_real(self.x) else "width"
+            raise InvalidProblem(number_error(f"object {self.name!r} {bad}", getattr(self, bad))) from None
+        if self.clean.__class__ is not bool or self.cooked.__class__ is not bool:
+            bad = "clean" if self.clean.__class__ is not bool else "cooked"
+            raise InvalidProblem(f"object {self.name!r}: {bad} must be True or False, got {getattr(self, bad)!r}")
 
     @property
     def hi(self) -> float:
@@ -72,11 +92,22 @@ class State:
     regions: tuple[Interval, ...]
     objects: tuple[ObjectState, ...]
     held: str | None = None
+    #: What the world reports broken (an object off the counter, tipped over, or pressed into
+    #: another): while any is present no goal can be trusted, and HPN stops, quoting them.
+    faults: tuple[str, ...] = ()
     _index: dict[str, ObjectState] = field(init=False, repr=False, compare=False, hash=False)
     _regions: dict[str, Interval] = field(init=False, repr=False, compare=False, hash=False)
     _order: tuple[ObjectState, ...] = field(init=False, repr=False, compare=False, hash=False)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.counter, Interval):
+            raise InvalidProblem(f"state counter must be an Interval, got {self.counter!r}")
+        for what, items, kind in (("regions", self.regions, Interval), ("objects", self.objects, ObjectState)):
+            if not isinstance(items, (tuple, list)):
+                raise InvalidProblem(f"state {what} must be a tuple of {kind.__name__}, got {items!r}")
+            for i, item in enumerate(items):
+                if not isinstance(item, kind):
+                    raise InvalidProblem(f"state {what}[{i}] must be an {kind.__name__}, got {item!r}")
         objs = tuple(sorted(self.objects, key=lambda o: o.name))
         object.__setattr__(self, "objects", objs)
         object.__setattr__(self, "regions", tuple(sorted(self.regions, key=lambda r: r.name)))
@@ -84,7 +115,13 @@ class State:
         object.__setattr__(self, "_regions", {r.name: r for r in self.regions})
         object.__setattr__(self, "_order", tuple(sorted(objs, key=lambda o: (o.x, o.name))))
         if len(self._index) != len(objs):
-            raise ValueError("duplicate object names in state")
+            dup = next(a.name for a, b in zip(objs, objs[1:]) if a.name == b.name)
+            raise InvalidProblem(f"duplicate object name {dup!r} in state")
+        if len(self._regions) != len(self.regions):
+            dup = next(a.name for a, b in zip(self.regions, self.regions[1:]) if a.name == b.name)
+            raise InvalidProblem(f"duplicate region name {dup!r} in state")
+        if self.held is not None and self.held not in self._index:
+            raise InvalidProblem(f"state held must be None or the name of one of its objects, got {self.held!r}")
 
     def __getitem__(self, name: str) -> ObjectState:
         return self._index[name]
@@ -93,7 +130,7 @@ class State:
         return name in self._index
 
     def region(self, name: str) -> Interval:
-        """Return the named region (KeyError if unknown)."""
+        """Return the named region (KeyError if unknown: callers check :attr:`region_names`)."""
         return self._regions[name]
 
     @property

@@ -11,6 +11,8 @@ that contradiction is symmetric by construction.
 from __future__ import annotations
 
 import functools
+import math
+import time
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar, TypeVar, dataclass_transform
@@ -179,10 +181,16 @@ class Goal:
         """Return the fluents that are false in ``state``, in canonical order."""
         return tuple(f for f in self._sorted if not f.holds(state))
 
-    def contradiction(self) -> tuple[Fluent, Fluent] | None:
-        """Return a pair of contradicting fluents, or None if there is none."""
+    def contradiction(self, deadline: float = math.inf) -> tuple[Fluent, Fluent] | None:
+        """Return a pair of contradicting fluents, or None if there is none.
+
+        Quadratic in the goal's size; raises :class:`TimeoutError` once
+        ``time.perf_counter()`` passes ``deadline``.
+        """
         fl = self._sorted
         for i, a in enumerate(fl):
+            if deadline < math.inf and time.perf_counter() > deadline:
+                raise TimeoutError("checking the goal for contradictions")
             for b in fl[i + 1 :]:
                 if a.contradicts(b):
                     return (a, b)
@@ -194,18 +202,27 @@ class Goal:
         if pair is not None:
             raise InconsistentGoal(f"goal is contradictory: {pair[0]} contradicts {pair[1]}", pair)
 
-    def simplified(self) -> Goal:
+    def simplified(self, deadline: float = math.inf) -> Goal:
         """Return the goal without fluents entailed by another of its fluents."""
-        return Goal(frozenset(simplify(self._sorted)))
+        return Goal(frozenset(simplify(self._sorted, deadline)))
 
     def __repr__(self) -> str:
         return "{" + ", ".join(map(repr, self._sorted)) + "}"
 
 
-def simplify(fluents: Iterable[Fluent]) -> list[Fluent]:
-    """Drop every fluent entailed by another one of the collection (keeps canonical order)."""
+def simplify(fluents: Iterable[Fluent], deadline: float = math.inf) -> list[Fluent]:
+    """Drop every fluent entailed by another one of the collection (keeps canonical order).
+
+    Raises :class:`TimeoutError` once ``time.perf_counter()`` passes ``deadline``.
+    """
     fl = sorted(set(fluents), key=Fluent.sort_key)
-    return [f for f in fl if not any(g is not f and g._entails(f) for g in fl)]
+    out = []
+    for f in fl:
+        if deadline < math.inf and time.perf_counter() > deadline:
+            raise TimeoutError("simplifying the goal")
+        if not any(g is not f and g._entails(f) for g in fl):
+            out.append(f)
+    return out
 
 
 def as_goal(goal: Any) -> Goal:

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import pymunk
 
 from hpn.errors import InvalidProblem
+from hpn.fluents.kitchen import CLEAR
 from hpn.geometry import TOL
 from hpn.state import ObjectState, State
 from hpn.world.base import check_layout
@@ -45,6 +46,11 @@ _OBJECT = 1  # collision type of the boxes
 #: A box that the carried one touched counts as hit when this moved it (m).
 _SHOVED = 2e-4
 _SKIN = 4e-4  # touching boxes then overlap by < TOL, which the planner tolerates
+#: How far a box may sink into an end wall or the counter top (solver penetration after a
+#: shove) and still be read as lying against it; beyond that it has left the counter (m).
+_WALL_SINK = 5e-3
+#: A box turned by more than this (rad) has tipped over.
+_TIPPED = 0.2
 
 
 @dataclass(frozen=True, slots=True)
@@ -233,17 +239,37 @@ class PhysicsKitchen:
 
     # ------------------------------------------------------------- protocol
     def observe(self) -> State:
-        """Read the state from the bodies: actual positions, never commanded ones."""
+        """Read the state from the bodies: actual positions, never commanded ones.
+
+        What perception cannot map onto the counter is reported in
+        ``State.faults``, never hidden: a box off the counter or below its top
+        (fallen), tipped over, or pressed into its neighbour by more than the
+        planner's contact tolerance. Only solver penetration into an end wall
+        (at most :data:`_WALL_SINK`) is read as lying against the wall.
+        """
+        c = self.initial.counter
         objs = []
+        faults = []
         for name, body in self._bodies.items():
             w = self._widths[name]
             clean, cooked = self._attrs[name]
-            x = float(body.position.x) - w / 2
-            # A shoved box can sink a millimetre into an end wall (solver penetration);
-            # the wall is where the counter ends.
-            x = min(max(x, self.initial.counter.lo), self.initial.counter.hi - w)
+            x, y = float(body.position.x) - w / 2, float(body.position.y)
+            where = f"body at x={x:.3f}, y={y - self.config.height / 2:.3f}"
+            if x < c.lo - _WALL_SINK or x + w > c.hi + _WALL_SINK or y < self.config.height / 2 - _WALL_SINK:
+                faults.append(f"{name} left the counter ({where})")
+            elif abs(math.remainder(float(body.angle), 2 * math.pi)) > _TIPPED and name != self._held:
+                faults.append(f"{name} tipped over (angle {float(body.angle):.2f} rad, {where})")
+            if math.isfinite(x):
+                x = min(max(x, c.lo), c.hi - w)  # solver penetration into an end wall
+            else:
+                x = c.lo
+                faults.append(f"{name}: the simulation diverged")
             objs.append(ObjectState(name, x, w, clean, cooked))
-        return State(self.initial.counter, self.initial.regions, tuple(objs), self._held)
+        order = sorted(objs, key=lambda o: o.x)
+        for a, b in zip(order, order[1:]):
+            if a.hi - b.x > CLEAR + TOL:
+                faults.append(f"{a.name} and {b.name} are pressed into each other by {1000 * (a.hi - b.x):.1f} mm")
+        return State(c, self.initial.regions, tuple(objs), self._held, tuple(faults))
 
     def annotate(self, label: str) -> None:
         """Say what is running (the executive calls this before each primitive); shown in frames."""
