@@ -29,12 +29,14 @@ import random
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import pymunk
 
-from hpn.errors import InvalidProblem
+from hpn.checks import check_int, check_real
+from hpn.errors import InvalidConfig, InvalidProblem
 from hpn.fluents.kitchen import CLEAR
-from hpn.geometry import TOL
+from hpn.geometry import TOL, is_real
 from hpn.state import ObjectState, State
 from hpn.world.base import check_layout
 from hpn.world.commands import Command, Outcome, RunCook, RunWash, Transfer
@@ -49,8 +51,41 @@ _SKIN = 4e-4  # touching boxes then overlap by < TOL, which the planner tolerate
 #: How far a box may sink into an end wall or the counter top (solver penetration after a
 #: shove) and still be read as lying against it; beyond that it has left the counter (m).
 _WALL_SINK = 5e-3
+#: Beyond an end wall by more than this (m), a box is off the counter altogether.
+_GONE = 0.05
 #: A box turned by more than this (rad) has tipped over.
 _TIPPED = 0.2
+
+
+#: Boxes lower than this fall through the counter top (m).
+_MIN_HEIGHT = 0.01
+#: A box narrower than ``height / _MAX_ASPECT`` (plus its skin) topples when carried or set down.
+_MAX_ASPECT = 20.0
+#: The most simulation steps one primitive may need (worst case, from the counter's length,
+#: the speeds, the waits and ``dt``); a world that could exceed it is refused at construction.
+MAX_PRIMITIVE_STEPS = 1_000_000
+#: Ranges of the PhysicsConfig fields not checked otherwise: (name, lowest, highest).
+_CONFIG_RANGES = (
+    ("dt", 1e-4, 0.05),
+    ("lift", 0.0, 10.0),
+    ("carry_speed", 0.01, 10.0),
+    ("approach_speed", 0.01, 20.0),
+    ("accel", 0.01, 1000.0),
+    ("friction", 0.0, 100.0),
+    ("settle_speed", 0.0, 1.0),
+    ("max_settle", 0.0, 60.0),
+    ("wash_seconds", 0.0, 60.0),
+    ("cook_seconds", 0.0, 60.0),
+    ("frame_rate", 0.0, 1000.0),
+    ("start_tol", 0.0, 100.0),
+)
+#: Fastest shove (m/s).
+_MAX_SHOVE_SPEED = 10.0
+
+
+def _check_name(what: str, value: Any) -> None:
+    if not isinstance(value, str) or not value:
+        raise InvalidConfig(f"{what} must be a non-empty object name, got {value!r}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -101,11 +136,23 @@ class PhysicsConfig:
     start_tol: float = 0.05
 
     def __post_init__(self) -> None:
-        for name in ("dt", "height", "density", "lift", "carry_speed", "approach_speed", "max_settle"):
-            if not getattr(self, name) > 0:
-                raise InvalidProblem(f"physics config: {name} must be positive, got {getattr(self, name)!r}")
+        # The boxes' size and mass describe the world (InvalidProblem); the rest configures the
+        # simulator and the controllers (InvalidConfig). Every range keeps an episode bounded.
+        for name, lo, hi in (("height", _MIN_HEIGHT, 10.0), ("density", 1e-6, 1e6)):
+            value = getattr(self, name)
+            if not is_real(value):
+                raise InvalidProblem(f"PhysicsConfig.{name} must be a finite number, got {value!r}")
+            if value <= 0:
+                raise InvalidProblem(f"PhysicsConfig.{name} must be positive, got {value!r}")
+            if not lo <= value <= hi:
+                raise InvalidProblem(f"PhysicsConfig.{name} must be in [{lo:g}, {hi:g}], got {value!r}")
+        for name, lo, hi in _CONFIG_RANGES:
+            check_real(f"PhysicsConfig.{name}", getattr(self, name), lo=lo, hi=hi)
+        for name in ("lift", "settle_speed", "max_settle"):
+            check_real(f"PhysicsConfig.{name}", getattr(self, name), positive=True)
         if self.lift >= self.height:
-            raise InvalidProblem("physics config: lift must be below the box height (boxes must not pass)")
+            raise InvalidConfig(f"PhysicsConfig.lift ({self.lift:g}) must be below the box height "
+                                f"({self.height:g}): boxes must not pass")
 
 
 @dataclass(frozen=True, slots=True)
@@ -115,6 +162,11 @@ class Shove:
     after_step: int
     obj: str
     speed: float
+
+    def __post_init__(self) -> None:
+        check_int("Shove.after_step", self.after_step, 1)
+        _check_name("Shove.obj", self.obj)
+        check_real("Shove.speed", self.speed, lo=-_MAX_SHOVE_SPEED, hi=_MAX_SHOVE_SPEED)
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,6 +195,19 @@ class Disturbances:
     nudge_speed: float = 0.5
     slip_rate: float = 0.0
     seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.shoves, (tuple, list)):
+            raise InvalidConfig(f"Disturbances.shoves must be a tuple of Shove, got {self.shoves!r}")
+        for i, sh in enumerate(self.shoves):
+            if not isinstance(sh, Shove):
+                raise InvalidConfig(f"Disturbances.shoves[{i}] must be a Shove, got {sh!r}")
+        object.__setattr__(self, "shoves", tuple(self.shoves))
+        check_real("Disturbances.place_noise", self.place_noise, lo=0.0, hi=1.0)
+        check_real("Disturbances.nudge_rate", self.nudge_rate, lo=0.0, hi=1.0)
+        check_real("Disturbances.nudge_speed", self.nudge_speed, lo=0.0, hi=_MAX_SHOVE_SPEED)
+        check_real("Disturbances.slip_rate", self.slip_rate, lo=0.0, hi=1.0)
+        check_int("Disturbances.seed", self.seed, 0)
 
     @classmethod
     def default(cls, seed: int = 0) -> Disturbances:
@@ -173,12 +238,7 @@ class PhysicsKitchen:
     frames: list[Frame] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        check_layout(self.initial)
-        for name, m in dict(self.masses or {}).items():
-            if name not in self.initial:
-                raise InvalidProblem(f"mass given for unknown object {name!r}")
-            if not (isinstance(m, (int, float)) and math.isfinite(m) and m > 0):
-                raise InvalidProblem(f"object {name!r} has non-positive mass {m!r}")
+        self._validate()
         self._rng = random.Random(self.disturb.seed)
         self._attrs = {o.name: (o.clean, o.cooked) for o in self.initial.objects}
         self._steps = 0
@@ -190,6 +250,67 @@ class PhysicsKitchen:
         self._build()
 
     # ------------------------------------------------------------------ setup
+    def _validate(self) -> None:
+        """Refuse, before building anything, a world the simulator cannot run (or not in bounded time)."""
+        check_layout(self.initial)
+        if not isinstance(self.config, PhysicsConfig):
+            raise InvalidConfig(f"PhysicsKitchen config must be a PhysicsConfig, got {self.config!r}")
+        if not isinstance(self.disturb, Disturbances):
+            raise InvalidConfig(f"PhysicsKitchen disturb must be a Disturbances, got {self.disturb!r}")
+        for what, value in (("trace", self.trace), ("frames", self.frames)):
+            if not isinstance(value, list):
+                raise InvalidConfig(f"PhysicsKitchen {what} must be a list, got {value!r}")
+        if self.masses is not None and not isinstance(self.masses, Mapping):
+            raise InvalidProblem(f"masses must be a mapping from object names to masses, got {self.masses!r}")
+        for name, m in dict(self.masses or {}).items():
+            if not isinstance(name, str) or name not in self.initial:
+                raise InvalidProblem(f"mass given for unknown object {name!r}")
+            if not is_real(m):
+                raise InvalidProblem(f"object {name!r}: mass must be a finite number, got {m!r}")
+            if m <= 0:
+                raise InvalidProblem(f"object {name!r} has non-positive mass {m!r}")
+            if m > 1e9:
+                raise InvalidProblem(f"object {name!r} has a mass of {m!r} kg, more than 1e9")
+        cfg, s, d = self.config, self.initial, self.disturb
+        names = s.names
+        for i, sh in enumerate(d.shoves):
+            if sh.obj not in s:
+                raise InvalidConfig(f"Disturbances.shoves[{i}] shoves {sh.obj!r}, which is not in the kitchen "
+                                    f"(objects: {', '.join(names) or 'none'})")
+        if not s.objects:
+            if d.nudge_rate > 0:
+                raise InvalidConfig("Disturbances.nudge_rate > 0 needs a box to shove; the kitchen has none")
+            return
+        need = cfg.height / _MAX_ASPECT + 2 * _SKIN
+        narrow = min(s.objects, key=lambda o: o.width)
+        if narrow.width < need:
+            raise InvalidProblem(
+                f"object {narrow.name!r} is {1000 * narrow.width:.1f} mm wide: boxes {1000 * cfg.height:g} mm high "
+                f"must be at least {1000 * need:.1f} mm wide (height / {_MAX_ASPECT:g} + the collision skin), "
+                "narrower ones topple when carried")
+        # Boxes must not pass through each other (or the end walls) between two steps.
+        half = (narrow.width - 2 * _SKIN) / 2
+        fastest = max([cfg.carry_speed, d.nudge_speed if d.nudge_rate > 0 else 0.0,
+                       *(abs(sh.speed) for sh in d.shoves)])
+        if fastest * cfg.dt > half:
+            raise InvalidConfig(
+                f"PhysicsConfig.dt = {cfg.dt:g} s: a box moving at {fastest:g} m/s (carried or shoved) moves "
+                f"{1000 * fastest * cfg.dt:.1f} mm per step, more than half the narrowest box ({narrow.name!r}, "
+                f"{1000 * half:.1f} mm), so boxes could pass through each other; lower dt or the speeds")
+        # One primitive, worst case: an empty approach and a carry along the whole counter,
+        # braking, the holds, settling twice (after it and after a disturbance), a wash or cook.
+        reach = s.counter.length + 1.0
+        slow = min(cfg.carry_speed, cfg.approach_speed)
+        seconds = (2 * reach / slow + 6 * max(cfg.carry_speed, cfg.approach_speed) / cfg.accel + 1.0
+                   + 2 * cfg.max_settle + max(cfg.wash_seconds, cfg.cook_seconds))
+        steps = seconds / cfg.dt
+        if steps > MAX_PRIMITIVE_STEPS:
+            raise InvalidConfig(
+                f"one primitive could need {steps:.3g} simulation steps (counter {s.counter.length:g} m long, "
+                f"carry_speed {cfg.carry_speed:g} m/s, approach_speed {cfg.approach_speed:g} m/s, accel "
+                f"{cfg.accel:g} m/s^2, max_settle {cfg.max_settle:g} s, dt {cfg.dt:g} s), more than "
+                f"{MAX_PRIMITIVE_STEPS:,}: shorten the counter, or raise dt or the speeds")
+
     def _build(self) -> None:
         cfg, s = self.config, self.initial
         space = pymunk.Space()
@@ -255,8 +376,11 @@ class PhysicsKitchen:
             clean, cooked = self._attrs[name]
             x, y = float(body.position.x) - w / 2, float(body.position.y)
             where = f"body at x={x:.3f}, y={y - self.config.height / 2:.3f}"
-            if x < c.lo - _WALL_SINK or x + w > c.hi + _WALL_SINK or y < self.config.height / 2 - _WALL_SINK:
+            if x < c.lo - _GONE or x + w > c.hi + _GONE or y < self.config.height / 2 - _WALL_SINK:
                 faults.append(f"{name} left the counter ({where})")
+            elif x < c.lo - _WALL_SINK or x + w > c.hi + _WALL_SINK:
+                sink = max(c.lo - x, x + w - c.hi)
+                faults.append(f"{name} is pressed into an end wall by {1000 * sink:.1f} mm ({where})")
             elif abs(math.remainder(float(body.angle), 2 * math.pi)) > _TIPPED and name != self._held:
                 faults.append(f"{name} tipped over (angle {float(body.angle):.2f} rad, {where})")
             if math.isfinite(x):

@@ -1,0 +1,373 @@
+"""Reliability: failures are remembered, worlds that break the protocol keep the partial result,
+budgets hold, malformed user domains and goals are refused naming the part."""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from dataclasses import dataclass
+
+import pytest
+
+import hpn as H
+from hpn import (
+    Choose,
+    Domain,
+    ExecutionFault,
+    Fluent,
+    Goal,
+    HPNConfig,
+    InvalidConfig,
+    InvalidDomain,
+    InvalidProblem,
+    KinematicKitchen,
+    Operator,
+    Outcome,
+    PlannerConfig,
+    PlanningFailure,
+    Pre,
+    hpn,
+    plan,
+    problems,
+)
+from hpn.world.commands import Transfer
+
+
+class Jammed(KinematicKitchen):
+    """A kitchen whose gripper refuses every transfer."""
+
+    def execute(self, command):  # type: ignore[no-untyped-def]
+        if isinstance(command, Transfer):
+            self.refused = getattr(self, "refused", 0) + 1
+            return Outcome(False, "jammed", "the gripper is jammed")
+        return super().execute(command)
+
+
+def test_a_world_that_keeps_refusing_ends_quickly_quoting_its_reason() -> None:
+    p = problems.make("wash", seed=0)
+    world = Jammed(p.state)
+    r = hpn(world, p.goal, p.domain())
+    assert not r.solved
+    # Each ground transfer is tried twice (a first refusal may be transient), then excluded;
+    # without failure memory this ran 2000 primitives and ~1000 identical replans.
+    assert r.primitive_steps == world.refused == 10
+    assert r.plan_calls == 28
+    assert "jammed" in r.failure and "PickPlace(" in r.failure
+    refused = [f for f in r.failures if f.kind == "primitive"]
+    assert [f.learned.split(" ")[0] for f in refused] == ["retry", "excluded"] * 5
+    assert len({f.instance for f in refused}) == 5  # every exclusion is a different binding
+    outline = r.tree.outline()
+    assert "! failed after primitive 1: refused by the world: jammed" in outline
+    assert "at every level" in outline
+    assert "one level more concretely" not in outline  # concrete steps cannot be raised
+    g = r.tree.to_networkx()
+    assert sum(1 for n in g.nodes if n[0] == "failure") == len(r.failures)
+
+
+def test_a_grasp_that_always_slips_ends_naming_the_slip() -> None:
+    from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen
+
+    p = problems.make("wash", objects=2, seed=0)
+    world = PhysicsKitchen(p.state, PhysicsConfig(frame_rate=0), Disturbances(slip_rate=1.0))
+    r = hpn(world, p.goal, p.domain())
+    assert not r.solved
+    assert "grasp slipped" in r.failure
+    assert r.primitive_steps < 40
+    assert all(not e.outcome.ok for e in world.trace)
+
+
+def test_a_transient_failure_is_retried_in_place() -> None:
+    p = problems.make("wash", seed=0)
+
+    class SlipsOnce(KinematicKitchen):
+        def execute(self, command):  # type: ignore[no-untyped-def]
+            if isinstance(command, Transfer) and not getattr(self, "slipped", False):
+                self.slipped = True
+                self.trace.append(None)  # type: ignore[arg-type]
+                return Outcome(False, "grasp slipped")
+            return super().execute(command)
+
+    clean = hpn(KinematicKitchen(p.state), p.goal, p.domain())
+    r = hpn(SlipsOnce(p.state), p.goal, p.domain())
+    assert r.solved
+    assert r.primitive_steps == clean.primitive_steps + 1  # the same transfer, once more
+    assert r.plan_calls == clean.plan_calls  # no replanning for a transient failure
+    assert [f.learned for f in r.failures] == ["retry (failure 1 of 2)"]
+
+
+# A door that jams until it is unlocked: the domain turns the world's reason into a fluent.
+@dataclass(frozen=True, slots=True)
+class Open(Fluent):
+    def holds(self, state: dict) -> bool:
+        return bool(state["open"])
+
+
+@dataclass(frozen=True, slots=True)
+class Unlocked(Fluent):
+    def holds(self, state: dict) -> bool:
+        return bool(state["unlocked"])
+
+
+class Door:
+    def __init__(self) -> None:
+        self.s = {"open": False, "unlocked": False}
+        self.log: list[str] = []
+
+    def observe(self) -> dict:
+        return dict(self.s)
+
+    def execute(self, command: str) -> Outcome:
+        self.log.append(command)
+        if command == "unlock":
+            self.s["unlocked"] = True
+        elif command == "open":
+            if not self.s["unlocked"]:
+                return Outcome(False, "jammed", "the door does not move")
+            self.s["open"] = True
+        return Outcome(True)
+
+
+DOOR_OPS = (
+    Operator(name="OpenDoor", target=Open, primitive=lambda b: "open"),
+    Operator(name="Unlock", target=Unlocked, primitive=lambda b: "unlock"),
+)
+
+
+def test_a_domain_can_explain_a_refusal_as_a_missing_precondition() -> None:
+    def explain(inst, outcome, state):  # type: ignore[no-untyped-def]
+        return Unlocked() if outcome.fault == "jammed" else None
+
+    door = Door()
+    r = hpn(door, Goal.of(Open()), Domain("door", DOOR_OPS, explain=explain))
+    assert r.solved
+    assert door.log == ["open", "unlock", "open"]
+    assert r.failures[0].learned == "requires Unlocked()"
+    # Without the explanation the refusal is retried, then the only binding is excluded.
+    door = Door()
+    r = hpn(door, Goal.of(Open()), Domain("door", DOOR_OPS))
+    assert not r.solved and door.log == ["open", "open"] and "jammed" in r.failure
+
+
+def test_explain_returning_garbage_is_named() -> None:
+    with pytest.raises(InvalidDomain, match="explain\\(\\) returned 'unlock'"):
+        hpn(Door(), Goal.of(Open()), Domain("door", DOOR_OPS, explain=lambda i, o, s: "unlock"))
+
+
+class NoneWorld(Door):
+    def execute(self, command: str) -> Outcome:  # type: ignore[override]
+        super().execute(command)
+        return None  # type: ignore[return-value]
+
+
+class RaisingWorld(Door):
+    def execute(self, command: str) -> Outcome:
+        raise RuntimeError("motor driver crashed")
+
+
+@pytest.mark.parametrize(("world", "message"), [(NoneWorld(), "returned None"),
+                                                (RaisingWorld(), "raised RuntimeError: motor driver crashed")])
+def test_a_world_breaking_the_protocol_raises_with_the_partial_result(world: Door, message: str) -> None:
+    domain = Domain("door", DOOR_OPS)
+    with pytest.raises(ExecutionFault, match=message) as e:
+        hpn(world, Goal.of(Unlocked(), Open()), domain)
+    r = e.value.result
+    assert isinstance(r, H.HPNResult) and not r.solved
+    assert r.primitive_steps == 1 and len(r.tree) >= 1 and r.tree.records[0].ok
+    assert r.state == world.observe()
+    if isinstance(world, RaisingWorld):
+        assert isinstance(e.value.__cause__, RuntimeError)
+
+
+def test_a_primitive_that_raises_is_a_fault_with_the_partial_result() -> None:
+    bad = Operator(name="OpenDoor", target=Open, primitive=lambda b: 1 / 0)
+    with pytest.raises(ExecutionFault, match="ZeroDivisionError") as e:
+        hpn(Door(), Goal.of(Open()), Domain("door", (bad,)))
+    assert e.value.result.primitive_steps == 0 and len(e.value.result.tree) == 1
+
+
+# --- regression: a precondition equal to the step's own target must stay in the pre-image ---
+@dataclass(frozen=True, slots=True)
+class AtLeast(Fluent):
+    t: float
+
+    def holds(self, state: dict) -> bool:
+        return state["temp"] >= self.t - 1e-9
+
+    def _entails(self, other: Fluent) -> bool:
+        return isinstance(other, AtLeast) and other.t <= self.t
+
+
+SELF_PRE = Operator(name="H", target=AtLeast, pre=(Pre(0, lambda b: AtLeast(b.t), "itself"),),
+                    primitive=lambda b: ("noop",))
+
+
+def test_a_precondition_equal_to_the_target_is_kept() -> None:
+    from hpn.operators.base import Bindings, OperatorInstance
+
+    inst = OperatorInstance(SELF_PRE, AtLeast(3.0), Bindings.of(t=3.0), 0)
+    assert H.regress(Goal.of(AtLeast(3.0)), inst) == Goal.of(AtLeast(3.0))
+    with pytest.raises(PlanningFailure) as e:
+        plan({"temp": 0.0}, Goal.of(AtLeast(3.0)), Domain("d", (SELF_PRE,)))
+    assert e.value.unachieved == (AtLeast(3.0),)
+
+
+# --- budgets ---
+def _slow_domain(calls: list[int], pause: float) -> Domain:
+    def slow(b, state, goal):  # type: ignore[no-untyped-def]
+        for i in itertools.count():  # endless: cut by the limit or the deadline
+            calls.append(i)
+            time.sleep(pause)
+            yield b.t - 1.0 - i
+
+    op = Operator(name="Heat", target=AtLeast, choose=(Choose("start", slow, limit=1000),),
+                  pre=(Pre(1, lambda b: AtLeast(b.start), "warm"),), primitive=lambda b: ("heat",))
+    return Domain("slow", (op,))
+
+
+def test_an_endless_generator_is_cut_at_its_limit() -> None:
+    calls: list[int] = []
+    with pytest.raises(PlanningFailure):
+        plan({"temp": 0.0}, Goal.of(AtLeast(1e6)), _slow_domain(calls, 0.0), H.Levels(flat=True),
+             PlannerConfig(max_expansions=3))
+    assert len(calls) <= 3 * 1000 + 3
+
+
+def test_a_slow_generator_cannot_overrun_the_time_budget() -> None:
+    calls: list[int] = []
+    with pytest.raises(PlanningFailure) as e:
+        plan({"temp": 0.0}, Goal.of(AtLeast(50.0)), _slow_domain(calls, 0.02), H.Levels(flat=True),
+             PlannerConfig(max_seconds=0.2))
+    assert e.value.reason == "time budget"
+    assert len(calls) <= 0.2 / 0.02 + 2  # the clock is read between candidates
+
+
+def test_the_run_budget_bounds_every_plan_call() -> None:
+    calls: list[int] = []
+    class Thermo:
+        def observe(self) -> dict:
+            return {"temp": 0.0}
+
+        def execute(self, command: tuple) -> Outcome:
+            return Outcome(True)
+
+    r = hpn(Thermo(), Goal.of(AtLeast(50.0)), _slow_domain(calls, 0.02), HPNConfig(max_seconds=0.3, flat=True))
+    assert not r.solved and "time budget" in r.failure
+    assert len(calls) <= 0.3 / 0.02 + 3
+
+
+def test_quadratic_goal_checks_watch_the_deadline() -> None:
+    p = problems.make("cook", objects=400, cook=200, seed=0)
+    with pytest.raises(PlanningFailure) as e:
+        plan(p.state, p.goal, p.domain(), config=PlannerConfig(max_seconds=0.05))
+    assert e.value.reason == "time budget"
+
+
+# --- malformed user domains and goals ---
+def _op(**kw) -> Operator:  # type: ignore[no-untyped-def]
+    base = dict(name="Heat", target=AtLeast, choose=(Choose("start", lambda b, s, g: [b.t - 1.0]),),
+                pre=(Pre(1, lambda b: AtLeast(b.start), "warm"),), primitive=lambda b: ("heat",))
+    return Operator(**{**base, **kw})
+
+
+@pytest.mark.parametrize(
+    ("op", "message"),
+    [
+        (_op(pre=(Pre(0, lambda b: None, "warm"),)), "'Heat': precondition warm returned None"),
+        (_op(pre=(Pre(0, lambda b: "AtLeast(1)", "warm"),)), "precondition warm returned 'AtLeast\\(1\\)'"),
+        (_op(choose=(Choose("start", lambda b, s, g: [[1.0]]),)), "generator of 'start' yielded \\[1.0\\]"),
+        (_op(side_effects=lambda b: 3), "'Heat': side_effects returned 3"),
+    ],
+)
+def test_callbacks_returning_the_wrong_thing_are_named(op: Operator, message: str) -> None:
+    with pytest.raises(InvalidDomain, match=message):
+        plan({"temp": 0.0}, Goal.of(AtLeast(2.0)), Domain("d", (op,)))
+
+
+def test_a_regressor_returning_a_list_is_named() -> None:
+    @dataclass(frozen=True, slots=True)
+    class Other(Fluent):
+        def holds(self, state: dict) -> bool:
+            return True
+
+    op = _op(regressors={Other: lambda b, f: [f]})
+    with pytest.raises(InvalidDomain, match="'Heat': regressor for Other returned \\[.*Other\\(\\)\\]"):
+        plan({"temp": 0.0}, Goal.of(AtLeast(2.0), Other()), Domain("d", (op,)))
+
+
+def test_goals_are_coerced_or_refused() -> None:
+    p = problems.make("wash", seed=0)
+    t0 = p.obj("t0")
+    f = problems.In(t0, p.region("sink"))
+    for g in (f, [f], {f}, (f,)):
+        assert len(plan(p.state, g, p.domain()).steps) > 0
+    for bad in (None, "In(t0, sink)", [f, 3], []):
+        with pytest.raises(InvalidProblem, match="goal"):
+            plan(p.state, bad, p.domain())  # type: ignore[arg-type]
+        with pytest.raises(InvalidProblem, match="goal"):
+            hpn(KinematicKitchen(p.state), bad, p.domain())  # type: ignore[arg-type]
+
+
+def test_plan_refuses_unknown_objects_and_wrong_widths() -> None:
+    p = problems.make("wash", seed=0)
+    with pytest.raises(InvalidProblem, match="'ghost'"):
+        plan(p.state, H.Cooked(H.Obj("ghost", 0.5)), p.domain())
+    with pytest.raises(InvalidProblem, match="t0 has width"):
+        plan(p.state, H.Cooked(H.Obj("t0", p.obj("t0").width + 0.1)), p.domain())
+
+    @dataclass(frozen=True, slots=True)
+    class Broken(Fluent):
+        def holds(self, state: dict) -> bool:
+            return state["missing"]
+
+    with pytest.raises(InvalidProblem, match="Broken\\(\\) cannot be evaluated on the state: KeyError"):
+        plan({"temp": 0.0}, Broken(), Domain("d", (_op(),)))
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: HPNConfig(max_attempts=0), "max_attempts must be >= 1"),
+        (lambda: HPNConfig(max_seconds=math.nan), "max_seconds must be a finite number"),
+        (lambda: HPNConfig(planner=None), "planner must be a PlannerConfig"),  # type: ignore[arg-type]
+        (lambda: PlannerConfig(max_seconds=math.nan), "max_seconds must be a finite number"),
+        (lambda: PlannerConfig(max_expansions=2.5), "max_expansions must be an int"),  # type: ignore[arg-type]
+        (lambda: PlannerConfig(reachieve_penalty=-1), "reachieve_penalty must be >= 0"),
+    ],
+)
+def test_configs_are_validated(make, message: str) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(InvalidConfig, match=message):
+        make()
+
+
+# --- physics perception never hides a fault ---
+def test_a_box_shoved_into_the_wall_is_a_fault_not_a_success() -> None:
+    from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen, Shove
+
+    p = problems.make("wash", seed=0)
+    world = PhysicsKitchen(p.state, PhysicsConfig(frame_rate=0), Disturbances(shoves=(Shove(1, "t0", -10.0),)))
+    r = hpn(world, p.goal, p.domain())
+    assert world._bodies["t0"].position.x - p.state["t0"].width / 2 < p.state.counter.lo - 0.005  # really
+    assert not r.solved and r.primitive_steps == 1
+    assert "t0 is pressed into an end wall by" in r.failure
+    assert world.observe().faults
+
+
+def test_boxes_pressed_into_each_other_are_a_fault() -> None:
+    from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen, Shove
+
+    p = problems.make("wash", seed=0)
+    world = PhysicsKitchen(p.state, PhysicsConfig(frame_rate=0), Disturbances(shoves=(Shove(1, "c2", 10.0),)))
+    r = hpn(world, p.goal, p.domain())
+    assert not r.solved and r.primitive_steps == 1
+    assert "c2 and c0 are pressed into each other by" in r.failure
+
+
+def test_perception_reports_a_box_below_the_counter_top() -> None:
+    from hpn.world.physics import PhysicsConfig, PhysicsKitchen
+
+    p = problems.make("wash", seed=0)
+    world = PhysicsKitchen(p.state, PhysicsConfig(frame_rate=0))
+    assert world.observe().faults == ()
+    world._bodies["c1"].position = (-3.0, -0.5)  # as if it had fallen to the floor
+    assert world.observe().faults[0].startswith("c1 left the counter (body at x=-3.")
