@@ -32,6 +32,15 @@ class Domain:
         the current state (pairwise ``contradicts`` is always applied too).
     validate_goal:
         Optional check that a goal only names known things.
+    goal_order:
+        Optional search control, built once per PLAN call from the current
+        state: ``goal_order(state)`` returns a key function on fluents; the
+        planner tries to achieve a node's fluents in that order (ties by the
+        canonical order). Among plans of equal cost the fluent tried first is
+        achieved *last*, so this sets the order of the abstract plan's steps
+        (the kitchen orders by position along the counter, so that work is
+        done nearest the sink and stove first and nothing must pass). Without
+        it fluents are tried in canonical order.
     explain:
         Optional interpretation of a refused primitive:
         ``explain(instance, outcome, state)`` returns None (nothing to
@@ -48,6 +57,7 @@ class Domain:
     checker: CheckerFactory | None = None
     validate_goal: GoalValidator | None = None
     explain: Callable[[Any, Any, Any], Any] | None = None
+    goal_order: Callable[[Any], Callable[[Fluent], Any]] | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.operators, Operator) or not isinstance(self.operators, Iterable):
@@ -64,7 +74,7 @@ class Domain:
             if op.name in names:
                 raise InvalidDomain(f"domain {self.name!r}: two operators are named {op.name!r}")
             names.add(op.name)
-        for hook in ("checker", "validate_goal", "explain"):
+        for hook in ("checker", "validate_goal", "explain", "goal_order"):
             fn = getattr(self, hook)
             if fn is not None and not callable(fn):
                 raise InvalidDomain(f"domain {self.name!r}: {hook} must be callable")

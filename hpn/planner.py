@@ -195,9 +195,19 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
             doomed[key] = v
         return v
 
+    rank = domain.goal_order(state) if domain.goal_order is not None else None
+    ranks: dict[Fluent, Any] = {}
+
+    def rank_of(f: Fluent) -> Any:
+        r = ranks.get(f)
+        if r is None:
+            r = ranks[f] = (rank(f), f.sort_key())  # type: ignore[misc]
+        return r
+
     def expand(node: _Node) -> bool:
         """Push the successors of ``node``; return False if the deadline passed meanwhile."""
-        for f in node.goal:
+        fluents = node.goal if rank is None else sorted(node.goal.fluents, key=rank_of)
+        for f in fluents:
             true_now = is_true(f)
             if true_now and not f.reachievable:
                 continue

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
+from typing import Any
 
 from hpn.errors import InvalidDomain
 from hpn.fluents.base import Fluent, Goal, simplify
@@ -48,6 +49,8 @@ def pre_image(goal: Goal, step: OperatorInstance, *, canonical: bool = False,
     regressors = step.op.regressors
     disturbs = None if step.is_concrete else step.op.disturbs
     only_target = canonical and len(effects) == 1 and step.target in goal.fluents
+    if only_target:
+        return _target_only_pre_image(goal, step, disturbs, extra)
     kept: list[Fluent] = []
     changed: list[Fluent] = []
     for f in goal:
@@ -93,6 +96,54 @@ def pre_image(goal: Goal, step: OperatorInstance, *, canonical: bool = False,
     if len(new) > 1:
         new = simplify(new)
     return Goal(frozenset(kept + new)), tuple(new)
+
+
+def _target_only_pre_image(goal: Goal, step: OperatorInstance, disturbs: Any,
+                           extra: tuple[Fluent, ...]) -> tuple[Goal, tuple[Fluent, ...]] | Rejected:
+    """:func:`pre_image` on a canonical goal for an instance whose only effect is a goal fluent.
+
+    The planner's hot path. The target can neither contradict nor entail
+    another fluent of a consistent, simplified goal, so only the fluents that
+    have a regression rule or that the instance may disturb are visited, and
+    entailment is tested only between pairs the goal's index says may entail.
+    """
+    target, b = step.target, step.bindings
+    if disturbs is not None:
+        for f in goal:
+            if f != target and disturbs(b, f):
+                return Rejected(f"{step.name} at level {step.level} may disturb {f}")
+    idx = goal.index
+    removed = {target}
+    changed: list[Fluent] = []
+    for cls, fn in step.op.regressors.items():
+        for f in idx.by_type.get(cls, ()):
+            if f == target:
+                continue
+            r = fn(b, f)
+            if r is REJECT:
+                return Rejected(f"{step.name} makes {f} false")
+            if r is None:
+                removed.add(f)
+                continue
+            if not isinstance(r, Fluent):
+                raise InvalidDomain(
+                    f"operator {step.name!r}: regressor for {type(f).__name__} returned {r!r}; "
+                    "expected a Fluent (the fluent before the step), None (the step achieves it) or REJECT"
+                )
+            if r != f:
+                removed.add(f)
+                changed.append(r)
+    kept = goal.fluents.difference(removed)
+    new = [a for a in dict.fromkeys((*changed, *step.preconditions(), *extra)) if a not in kept]
+    # ``kept`` comes from a simplified goal: only pairs involving a new fluent can entail.
+    new = [a for a in new if not any(x in kept and x._entails(a) for x in idx.entailers(a))]
+    if new:
+        drop = {x for a in new for x in idx.entailable(a) if x in kept and a._entails(x)}
+        if drop:
+            kept = kept.difference(drop)
+        if len(new) > 1:
+            new = simplify(new)
+    return Goal(kept.union(new)), tuple(new)
 
 
 def inconsistency(pre: Goal, new: tuple[Fluent, ...], checker: Checker | None = None) -> Rejected | None:

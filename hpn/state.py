@@ -8,7 +8,10 @@ the kinematic twin's table), never from commanded targets.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+T = TypeVar("T")
 
 from hpn.errors import InvalidProblem
 from hpn.geometry import Interval, is_real, number_error, snap
@@ -98,6 +101,8 @@ class State:
     _index: dict[str, ObjectState] = field(init=False, repr=False, compare=False, hash=False)
     _regions: dict[str, Interval] = field(init=False, repr=False, compare=False, hash=False)
     _order: tuple[ObjectState, ...] = field(init=False, repr=False, compare=False, hash=False)
+    #: Derived data that generators compute once per state (see :meth:`memo`).
+    _memo: dict[str, object] = field(init=False, repr=False, compare=False, hash=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.counter, Interval):
@@ -114,14 +119,17 @@ class State:
         object.__setattr__(self, "_index", {o.name: o for o in objs})
         object.__setattr__(self, "_regions", {r.name: r for r in self.regions})
         object.__setattr__(self, "_order", tuple(sorted(objs, key=lambda o: (o.x, o.name))))
+        object.__setattr__(self, "_memo", {})
         if len(self._index) != len(objs):
             dup = next(a.name for a, b in zip(objs, objs[1:]) if a.name == b.name)
             raise InvalidProblem(f"duplicate object name {dup!r} in state")
         if len(self._regions) != len(self.regions):
             dup = next(a.name for a, b in zip(self.regions, self.regions[1:]) if a.name == b.name)
             raise InvalidProblem(f"duplicate region name {dup!r} in state")
-        if self.held is not None and self.held not in self._index:
+        if self.held is not None and (not isinstance(self.held, str) or self.held not in self._index):
             raise InvalidProblem(f"state held must be None or the name of one of its objects, got {self.held!r}")
+        if self.faults and (not isinstance(self.faults, tuple) or not all(isinstance(f, str) for f in self.faults)):
+            raise InvalidProblem(f"state faults must be a tuple of messages (str), got {self.faults!r}")
 
     def __getitem__(self, name: str) -> ObjectState:
         return self._index[name]
@@ -142,6 +150,13 @@ class State:
     def region_names(self) -> tuple[str, ...]:
         """Region names, sorted."""
         return tuple(self._regions)
+
+    def memo(self, key: str, make: Callable[[State], T]) -> T:
+        """Return ``make(self)``, computed once per state (states are immutable)."""
+        v = self._memo.get(key)
+        if v is None:
+            v = self._memo[key] = make(self)
+        return v  # type: ignore[return-value]
 
     def in_counter_order(self) -> tuple[ObjectState, ...]:
         """Objects sorted by left edge: the order that can never change (no passing)."""

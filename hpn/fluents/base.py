@@ -61,6 +61,17 @@ class Fluent:
         """Return True if no state satisfies both ``self`` and ``other`` (symmetric)."""
         return self._contradicts(other) or other._contradicts(self)
 
+    @property
+    def subject(self) -> Any:
+        """What this fluent is about, for indexing entailment (None: it may entail anything).
+
+        The contract: ``f._entails(g)`` is True only if ``f.subject is None``
+        or ``f.subject == g.subject``. The default, None, is always safe; a
+        fluent about one object (its place, whether it is clean) returns that
+        object's name, which lets the planner skip pairs that cannot entail.
+        """
+        return None
+
     def objects(self) -> frozenset[str]:
         """Return the names of the world objects this fluent mentions (for validation)."""
         return frozenset()
@@ -141,6 +152,16 @@ class Goal:
 
     fluents: frozenset[Fluent]
     _order: tuple[Fluent, ...] | None = field(init=False, repr=False, compare=False, hash=False, default=None)
+    _index: GoalIndex | None = field(init=False, repr=False, compare=False, hash=False, default=None)
+
+    @property
+    def index(self) -> GoalIndex:
+        """The goal's fluents by type and by subject (built once, on first use)."""
+        idx = self._index
+        if idx is None:
+            idx = GoalIndex(self._sorted)
+            object.__setattr__(self, "_index", idx)
+        return idx
 
     def __post_init__(self) -> None:
         if not isinstance(self.fluents, frozenset):
@@ -208,6 +229,49 @@ class Goal:
 
     def __repr__(self) -> str:
         return "{" + ", ".join(map(repr, self._sorted)) + "}"
+
+
+def _entails_something(cls: type) -> bool:
+    return cls._entails is not Fluent._entails  # type: ignore[attr-defined]
+
+
+class GoalIndex:
+    """A goal's fluents grouped for regression: by exact type, and by subject for entailment.
+
+    ``entailers(a)`` are the fluents that may entail ``a``; ``entailable(a)``
+    those ``a`` may entail (by the :attr:`Fluent.subject` contract). Both keep
+    the canonical order.
+    """
+
+    __slots__ = ("by_type", "_by_subject", "_entailing_any", "_entailing", "_all")
+
+    def __init__(self, fluents: tuple[Fluent, ...]) -> None:
+        self._all = fluents
+        self.by_type: dict[type, list[Fluent]] = {}
+        self._by_subject: dict[Any, list[Fluent]] = {}
+        self._entailing_any: list[Fluent] = []
+        self._entailing: dict[Any, list[Fluent]] = {}
+        for f in fluents:
+            self.by_type.setdefault(type(f), []).append(f)
+            subj = f.subject
+            self._by_subject.setdefault(subj, []).append(f)
+            if _entails_something(type(f)):
+                if subj is None:
+                    self._entailing_any.append(f)
+                else:
+                    self._entailing.setdefault(subj, []).append(f)
+
+    def entailers(self, a: Fluent) -> list[Fluent]:
+        subj = a.subject
+        if subj is None:
+            return self._entailing_any
+        return self._entailing_any + self._entailing.get(subj, [])
+
+    def entailable(self, a: Fluent) -> tuple[Fluent, ...] | list[Fluent]:
+        if not _entails_something(type(a)):
+            return ()
+        subj = a.subject
+        return self._all if subj is None else self._by_subject.get(subj, [])
 
 
 def simplify(fluents: Iterable[Fluent], deadline: float = math.inf) -> list[Fluent]:

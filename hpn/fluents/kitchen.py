@@ -74,6 +74,10 @@ class ObjLoc(Fluent):
     def hi(self) -> float:
         return self.loc + self.obj.width
 
+    @property
+    def subject(self) -> str:
+        return self.obj.name
+
     def holds(self, state: State) -> bool:
         o = state[self.obj.name]
         return state.held != o.name and abs(o.x - self.loc) <= TOL + EPS
@@ -130,6 +134,10 @@ class In(Fluent):
 
     def __post_init__(self) -> None:
         _check(self.obj, self.region, "In")
+
+    @property
+    def subject(self) -> str:
+        return self.obj.name
 
     def holds(self, state: State) -> bool:
         o = state[self.obj.name]
@@ -191,6 +199,10 @@ class Overlaps(Fluent):
 
     def __post_init__(self) -> None:
         _check(self.obj, self.span, "Overlaps")
+
+    @property
+    def subject(self) -> str:
+        return self.obj.name
 
     def holds(self, state: State) -> bool:
         o = state[self.obj.name]
@@ -274,6 +286,10 @@ class Clean(Fluent):
     def __post_init__(self) -> None:
         _check(self.obj, None, "Clean")
 
+    @property
+    def subject(self) -> str:
+        return self.obj.name
+
     def holds(self, state: State) -> bool:
         return state[self.obj.name].clean
 
@@ -293,6 +309,10 @@ class Cooked(Fluent):
 
     def __post_init__(self) -> None:
         _check(self.obj, None, "Cooked")
+
+    @property
+    def subject(self) -> str:
+        return self.obj.name
 
     def holds(self, state: State) -> bool:
         return state[self.obj.name].cooked

@@ -10,14 +10,16 @@ object could only reach by passing another object.
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Iterable
+from dataclasses import dataclass
 
 from hpn.fluents.base import Goal
 from hpn.fluents.kitchen import ClearX, Clean, Cooked, In, ObjLoc, Overlaps
 from hpn.fluents.ordering import OrderingChecker
 from hpn.geometry import EPS, Interval, snap, swept_volume
 from hpn.operators.base import Bindings
-from hpn.state import Obj, State
+from hpn.state import Obj, ObjectState, State
 
 Pieces = list[tuple[float, float]]
 
@@ -28,6 +30,47 @@ STORAGE = "warehouse"
 #: Clearance left between a parked object and its neighbours (a physical robot does not
 #: place boxes touching; contact error then never adds up to an overlap).
 PARK_GAP = 4e-3
+
+
+@dataclass(frozen=True, slots=True)
+class _Layout:
+    """The objects of one state in counter order, with prefix sums: built once per state."""
+
+    order: tuple[ObjectState, ...]
+    xs: tuple[float, ...]
+    his: tuple[float, ...]
+    rank: dict[str, int]
+    prefix: tuple[float, ...]  # prefix[i]: total width of order[:i]
+    max_width: float
+
+    @staticmethod
+    def of(state: State) -> _Layout:
+        order = state.in_counter_order()
+        prefix = [0.0]
+        for o in order:
+            prefix.append(prefix[-1] + o.width)
+        return _Layout(order, tuple(o.x for o in order), tuple(o.hi for o in order),
+                       {o.name: i for i, o in enumerate(order)}, tuple(prefix),
+                       max((o.width for o in order), default=0.0))
+
+    def width_between(self, i: int, j: int) -> float:
+        """Total width of order[i:j]."""
+        return self.prefix[j] - self.prefix[i]
+
+    def hits(self, lo: float, hi: float, but: str) -> bool:
+        """Return True if an object other than ``but`` overlaps ``[lo, hi]`` by more than EPS."""
+        j = bisect.bisect_left(self.xs, hi - EPS) - 1  # objects starting before hi - EPS
+        while j >= 0 and self.xs[j] + self.max_width > lo + EPS:
+            o = self.order[j]
+            if o.hi > lo + EPS and o.name != but:
+                return True
+            j -= 1
+        return False
+
+
+def layout(state: State) -> _Layout:
+    """The :class:`_Layout` of ``state`` (memoised on the state)."""
+    return state.memo("layout", _Layout.of)
 
 
 def _cut(pieces: Pieces, lo: float, hi: float) -> Pieces:
@@ -60,10 +103,10 @@ def allowed_pieces(obj: Obj, within: Interval, state: State, goal: Goal) -> Piec
         elif isinstance(f, ObjLoc) and f.obj != obj:
             pieces = _cut(pieces, f.loc - w, f.loc + f.obj.width)
     # No passing: everything left of obj must fit to its left, and likewise right.
-    order = state.in_counter_order()
-    i = next(k for k, o in enumerate(order) if o.name == obj.name)
-    lo_bound = state.counter.lo + sum(o.width for o in order[:i])
-    hi_bound = state.counter.hi - sum(o.width for o in order[i + 1 :]) - w
+    lay = layout(state)
+    i = lay.rank[obj.name]
+    lo_bound = state.counter.lo + lay.width_between(0, i)
+    hi_bound = state.counter.hi - lay.width_between(i + 1, len(lay.order)) - w
     return [(max(a, lo_bound), min(b, hi_bound)) for a, b in pieces if min(b, hi_bound) >= max(a, lo_bound) - EPS]
 
 
@@ -229,9 +272,10 @@ def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]
     def in_storage(p: float) -> bool:
         return storage is not None and storage.overlap(p, p + w) > EPS
 
+    lay = layout(state)
+
     def knock_on(p: float) -> bool:
-        sweep = swept_volume(here, p, w)
-        return any(o.name != obj.name and sweep.overlap(o.x, o.hi) > EPS for o in state.objects)
+        return lay.hits(min(here, p), max(here, p) + w, obj.name)
 
     def preference(p: float) -> tuple[bool, bool, float, float]:
         k = knock_on(p)
@@ -255,26 +299,30 @@ def _park_points(pieces: Pieces, obj: Obj, here: float, state: State) -> list[fl
     """
     pts: list[float] = []
     w = obj.width
-    others = [o for o in state.objects if o.name != obj.name]
+    lay = layout(state)
+    n = len(lay.order)
+    # Others strictly right of ``here`` are order[r:], strictly left order[:l] (obj itself excluded).
+    r = bisect.bisect_right(lay.xs, here)
+    l_ = bisect.bisect_left(lay.xs, here)
     # The no-passing bounds already leave room for every object beyond obj at the counter's ends.
-    hi_bound = state.counter.hi - sum(o.width for o in others if o.x > here) - w
-    lo_bound = state.counter.lo + sum(o.width for o in others if o.x < here)
-    n_right = sum(1 for o in others if o.x > here)
-    n_left = len(others) - n_right
+    hi_bound = state.counter.hi - lay.width_between(r, n) - w
+    lo_bound = state.counter.lo + lay.width_between(0, l_)
+    n_right = n - r
+    n_left = n - 1 - n_right
     for a, b in pieces:
         near = min(max(here, a), b)
         if a >= here:
             if b >= hi_bound - EPS:
                 far = b - PARK_GAP * n_right
             else:
-                between = [o for o in others if here < o.x < b + w]
-                far = b - sum(o.width for o in between) - PARK_GAP * (len(between) + 1)
+                j = bisect.bisect_left(lay.xs, b + w)  # here < o.x < b + w
+                far = b - lay.width_between(r, j) - PARK_GAP * (max(j - r, 0) + 1)
         else:
             if a <= lo_bound + EPS:
                 far = a + PARK_GAP * n_left
             else:
-                between = [o for o in others if a < o.hi and o.x < here]
-                far = a + sum(o.width for o in between) + PARK_GAP * (len(between) + 1)
+                i = bisect.bisect_right(lay.his, a)  # a < o.hi and o.x < here
+                far = a + lay.width_between(i, l_) + PARK_GAP * (max(l_ - i, 0) + 1)
         for p in (near, far):
             p = snap(p)
             if a - EPS <= p <= b + EPS and p not in pts:

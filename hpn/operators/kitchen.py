@@ -10,7 +10,7 @@ and a single level, and executing them only checks their subgoal.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
 from hpn.domain import Domain
 from hpn.fluents.base import Fluent, Goal
@@ -89,14 +89,14 @@ def kitchen_domain(state: State) -> Domain:
         target=In,
         choose=(Choose("l", generate_locs_in_region, limit=3),),
         pre=(Pre(1, lambda b: ObjLoc(b.obj, b.l), "placed inside"),),
-        cost=0.1,
+        cost=0.0,
     )
     clear = Operator(
         name="Clear",
         target=ClearX,
         choose=(Choose("offenders", _offenders, limit=1),),
         pre=(Pre(0, _clear_pre, "offenders out, nothing else in"),),
-        cost=0.1,
+        cost=0.0,
     )
     park = Operator(
         name="Park",
@@ -104,7 +104,7 @@ def kitchen_domain(state: State) -> Domain:
         applies=lambda f: not f.value,  # type: ignore[attr-defined]
         choose=(Choose("l", generate_park_locs, limit=3),),
         pre=(Pre(0, lambda b: ObjLoc(b.obj, b.l), "parked"),),
-        cost=0.1,
+        cost=0.0,
     )
     wash = Operator(
         name="Wash",
@@ -128,7 +128,40 @@ def kitchen_domain(state: State) -> Domain:
         (pick_place, in_region, clear, park, wash, cook),
         checker=OrderingChecker.for_state,
         validate_goal=validate_kitchen_goal,
+        goal_order=counter_order,
     )
+
+
+def counter_order(state: State) -> Callable[[Fluent], float]:
+    """Rank fluents so that the planner achieves them in an order objects can follow.
+
+    Objects never pass each other, so the order of work is geometry. The
+    planner achieves the first-ranked fluent *last*. Fluents are ranked by
+    their object's position, left first, so the work nearest the sink and
+    stove (right of storage) is done first; objects that a ``Clear`` parks
+    to their left (the put-away at the end) the other way round, so the
+    leftmost goes first. (By name instead, t10 went after t9 ... t2 and
+    cook(22, 11) took 116 primitives instead of 76; ranking the put-away
+    left-first made its PLAN call try every wrong order, quadratic in n,
+    and cook(100, 50) failed its node budget.)
+    """
+    def parked_at(f: Overlaps) -> float:
+        """Where the object would be parked: the Park generator's first choice."""
+        b = Bindings.of(obj=f.obj, span=f.span, value=False)
+        spots = list(generate_park_locs(b, state, Goal.of(f)))
+        return spots[0] if spots else state[f.obj.name].x
+
+    def rank(f: Fluent) -> float:
+        obj = getattr(f, "obj", None)
+        if obj is None or obj.name not in state:
+            span = getattr(f, "span", None)
+            return float(span.lo) if span is not None else float("inf")
+        x = float(state[obj.name].x)
+        if isinstance(f, Overlaps) and not f.value and parked_at(f) < x:
+            return -x  # parked to the left: the leftmost goes first
+        return x
+
+    return rank
 
 
 def validate_kitchen_goal(goal: Goal, state: State) -> None:
