@@ -1,11 +1,18 @@
 """hpn: Hierarchical Planning in the Now (Kaelbling & Lozano-Pérez, ICRA 2011) in a 1D kitchen.
 
+``import hpn`` loads neither pymunk nor networkx nor matplotlib: the physics
+names (``PhysicsKitchen``, ``PhysicsConfig``, ``Disturbances``, ``Shove``) are
+imported from :mod:`hpn.world.physics` on first use (PEP 562), networkx when a
+plan tree is turned into a graph, matplotlib when something is drawn.
+
 >>> from hpn import problems, KinematicKitchen, hpn
 >>> p = problems.make("cook", objects=4, cook=1, seed=0)
 >>> result = hpn(KinematicKitchen(p.state), p.goal, p.domain())
 >>> result.solved
 True
 """
+
+from typing import TYPE_CHECKING, Any
 
 from hpn import problems
 from hpn.domain import Domain
@@ -34,8 +41,18 @@ from hpn.state import Obj, ObjectState, State
 from hpn.world.base import World
 from hpn.world.commands import Outcome, RunCook, RunWash, Transfer
 from hpn.world.kinematic import Faults, KinematicKitchen, Nudge
-from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen, Shove
 from hpn.world.trace import BodyPose, Frame, load_frames, save_frames
+
+if TYPE_CHECKING:
+    from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen, Shove
+
+#: Names loaded on first access, and the module that defines them (kept out of ``import hpn``).
+_LAZY = {
+    "Disturbances": "hpn.world.physics",
+    "PhysicsConfig": "hpn.world.physics",
+    "PhysicsKitchen": "hpn.world.physics",
+    "Shove": "hpn.world.physics",
+}
 
 __all__ = [
     "REJECT", "Bindings", "BodyPose", "Choose", "Disturbances", "Frame", "PhysicsConfig", "PhysicsKitchen",
@@ -47,3 +64,19 @@ __all__ = [
     "Step", "Transfer", "World", "fluent_class", "hpn", "kitchen_domain", "next_level", "plan", "problems", "regress",
     "swept_volume",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """Import a lazily loaded public name (the physics world) on first access."""
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'hpn' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # later lookups do not come here
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

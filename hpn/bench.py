@@ -2,18 +2,35 @@
 
 Prints a table with the columns of the ICRA 2011 results table (solved, plans
 made, longest plan, primitive steps) plus node expansions and planning
-seconds; ``--json`` prints one JSON object per run instead.
+seconds, one row as each run finishes; ``--json`` prints one JSON object per
+run instead (also as each run finishes).
 
     python -m hpn.bench --problem cook --objects 4 6 8 --cook half --mode both --seeds 0-2
 
 Flat runs get a node budget (``--flat-nodes``) and a time budget per PLAN call
 (``--budget``) and report "not solved within budget" rather than hang.
+
+Baselines without monitoring (for ``--world physics --disturb``):
+
+``--open-loop``
+    HPN is run once in the *undisturbed kinematic twin* of the problem (with
+    all of its PLAN calls there), and the primitive commands it executed there
+    are replayed, in order and without observing, in the chosen world. This is
+    not a single plan: it is the whole primitive sequence of an undisturbed
+    run. Replay is not fully blind either: a transfer whose object lies within
+    ``PhysicsConfig.start_tol`` (5 cm) of the commanded start is grasped where
+    the box actually is, so small placement errors do not matter; a box further
+    off is refused as "not where expected".
+``--open-loop --retry-grasp``
+    The same replay, except that a transfer refused with fault
+    ``"grasp slipped"`` is re-executed, up to ``GRASP_RETRIES`` more times.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from collections.abc import Sequence
@@ -22,11 +39,12 @@ from dataclasses import dataclass
 from tqdm import tqdm
 
 from hpn import problems
-from hpn.errors import HPNError, InvalidProblem
+from hpn.errors import HPNError, InvalidConfig, InvalidInput, InvalidProblem
 from hpn.executive import HPNConfig, HPNResult, hpn
 from hpn.planner import PlannerConfig
 from hpn.state import State
 from hpn.world.base import World
+from hpn.world.commands import Transfer
 from hpn.world.kinematic import Faults, KinematicKitchen
 
 
@@ -48,10 +66,22 @@ class Row:
     world: str = "kinematic"
     disturb: bool = False
     open_loop: bool = False
+    retry_grasp: bool = False
     replans: int = 0
     sim_seconds: float = 0.0
     real_time_factor: float = 0.0
+    shoves: int = 0
+    slips: int = 0
     note: str = ""
+
+    @property
+    def run_kind(self) -> str:
+        """The mode, and how execution was monitored (``hierarchical``, ``... open-loop +retry``)."""
+        return self.mode + (" open-loop" if self.open_loop else "") + (" +retry" if self.retry_grasp else "")
+
+
+#: How many more times ``--retry-grasp`` re-executes a transfer whose grasp slipped.
+GRASP_RETRIES = 3
 
 
 def make_world(state: State, world: str, disturb: bool, seed: int) -> World:
@@ -66,8 +96,10 @@ def make_world(state: State, world: str, disturb: bool, seed: int) -> World:
 
 def run_one(name: str, objects: int | None, cook: int | None, seed: int, mode: str,
             budget: float, flat_nodes: int, world: str = "kinematic", disturb: bool = False,
-            open_loop: bool = False) -> Row:
-    """Run HPN once (or its first full plan open-loop) and return its row."""
+            open_loop: bool = False, retry_grasp: bool = False) -> Row:
+    """Run HPN once (or replay an undisturbed run's primitives open loop) and return its row."""
+    if retry_grasp and not open_loop:
+        raise InvalidConfig("--retry-grasp is a variant of --open-loop (HPN itself retries a slipped grasp)")
     p = problems.make(name, objects=objects, cook=cook, seed=seed)
     if mode == "flat":
         cfg = HPNConfig(planner=PlannerConfig(max_expansions=flat_nodes, max_seconds=budget), flat=True)
@@ -75,10 +107,10 @@ def run_one(name: str, objects: int | None, cook: int | None, seed: int, mode: s
         cfg = HPNConfig(planner=PlannerConfig(max_seconds=budget))
     w = make_world(p.state, world, disturb, seed)
     t0 = time.perf_counter()
-    base = dict(world=world, disturb=disturb, open_loop=open_loop)
+    base = dict(world=world, disturb=disturb, open_loop=open_loop, retry_grasp=retry_grasp)
     try:
         if open_loop:
-            r, ok, steps = _open_loop(p, w, cfg)
+            r, ok, steps = _open_loop(p, w, cfg, GRASP_RETRIES if retry_grasp else 0)
         else:
             r = hpn(w, p.goal, p.domain(), cfg)
             ok = r.solved and p.goal.holds(w.observe())
@@ -88,108 +120,224 @@ def run_one(name: str, objects: int | None, cook: int | None, seed: int, mode: s
                    note=f"refused: {e}", **base)  # type: ignore[arg-type]
     sim = float(getattr(w, "sim_seconds", 0.0))
     wall = float(getattr(w, "wall_seconds", 0.0))
+    trace = getattr(w, "trace", [])
+    shoves = sum(len(e.disturbed) for e in trace)
+    slips = sum(1 for e in trace if not e.outcome.ok and e.outcome.fault == "grasp slipped")
     note = "" if ok else ("not solved: " + (r.failure or "the goal does not hold at the end"))
     return Row(name, objects, cook, seed, mode, ok, r.plan_calls, r.longest_plan, steps, r.expansions,
                r.plan_seconds, replans=r.replans, sim_seconds=sim,
-               real_time_factor=sim / wall if wall > 0 else 0.0, note=note, **base)  # type: ignore[arg-type]
+               real_time_factor=sim / wall if wall > 0 else 0.0, shoves=shoves, slips=slips, note=note,
+               **base)  # type: ignore[arg-type]
 
 
-def _open_loop(p: problems.Problem, world: World, cfg: HPNConfig) -> tuple[HPNResult, bool, int]:
-    """The first full plan, executed blind: HPN's primitives in the undisturbed kinematic twin, replayed."""
+def _open_loop(p: problems.Problem, world: World, cfg: HPNConfig, retries: int = 0) -> tuple[HPNResult, bool, int]:
+    """Replay, unobserved, the primitives of an undisturbed kinematic HPN run in ``world``.
+
+    HPN runs (and plans, as often as it likes) in the undisturbed kinematic
+    twin; its executed commands are then sent to ``world`` in order, with no
+    observation in between. With ``retries > 0`` a transfer that fails with
+    fault ``"grasp slipped"`` is re-executed up to ``retries`` more times.
+    Returns the twin's result, whether the goal holds in ``world`` at the end,
+    and the number of commands sent.
+    """
     twin = KinematicKitchen(p.state)
     r = hpn(twin, p.goal, p.domain(), cfg)
+    sent = 0
     for entry in twin.trace:
-        world.execute(entry.command)
-    return r, r.solved and p.goal.holds(world.observe()), len(twin.trace)
+        for _ in range(1 + retries):
+            out = world.execute(entry.command)
+            sent += 1
+            if not (isinstance(entry.command, Transfer) and out.fault == "grasp slipped"):
+                break
+    return r, r.solved and p.goal.holds(world.observe()), sent
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are raised (as InvalidConfig), not printed with the usage."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise InvalidConfig(message)
 
 
 def _seeds(spec: str) -> list[int]:
+    """``0-4`` or ``0,3,7`` (or a mix) as a list of seeds >= 0."""
     out: list[int] = []
     for part in spec.split(","):
-        if "-" in part:
-            a, b = part.split("-")
-            out.extend(range(int(a), int(b) + 1))
-        else:
-            out.append(int(part))
+        a, dash, b = part.strip().partition("-")
+        try:
+            lo = int(a)
+            hi = int(b) if dash else lo
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{spec!r}: want seeds >= 0 as a range or a list, e.g. 0-4 or 0,3,7") from None
+        if hi < lo:
+            raise argparse.ArgumentTypeError(f"{spec!r}: range {lo}-{hi} is empty (its end is below its start)")
+        out.extend(range(lo, hi + 1))
     return out
 
 
+def _count(text: str) -> int:
+    """A positive int (object counts, node budgets)."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be at least 1")
+    return n
+
+
+def _cook(text: str) -> str | int:
+    """``half`` or a positive int."""
+    return "half" if text == "half" else _count_or(text, "an integer or 'half'")
+
+
+def _count_or(text: str, what: str) -> int:
+    try:
+        return _count(text)
+    except argparse.ArgumentTypeError as e:
+        raise argparse.ArgumentTypeError(f"{e} (want {what})") from None
+
+
+def _seconds(text: str) -> float:
+    """A finite number of seconds > 0."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(x) or x <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number of seconds > 0")
+    return x
+
+
+HEAD = ("problem", "n", "k", "seed", "mode", "solved", "plans", "longest", "prims", "expanded", "plan s",
+        "replans", "shoves", "slips", "sim s", "x real")
+
+
+def _cells(r: Row) -> tuple[str, ...]:
+    return (r.problem, "-" if r.objects is None else str(r.objects), "-" if r.cook is None else str(r.cook),
+            str(r.seed), r.run_kind, "yes" if r.solved else "NO", str(r.plans),
+            str(r.longest_plan), str(r.primitive_steps), str(r.expansions), f"{r.plan_seconds:.2f}",
+            str(r.replans), str(r.shoves), str(r.slips), f"{r.sim_seconds:.0f}" if r.sim_seconds else "-",
+            f"{r.real_time_factor:.0f}" if r.real_time_factor else "-")
+
+
+def stream_widths(problem: str, jobs: Sequence[tuple[int | None, int | None, int, str]], suffix: str) -> list[int]:
+    """Column widths for rows printed one by one: known cells sized from the jobs, numbers given room."""
+    w = [len(h) for h in HEAD]
+    w[0] = max(w[0], len(problem))
+    w[1] = max([w[1], *(len("-" if n is None else str(n)) for n, _, _, _ in jobs)])
+    w[2] = max([w[2], *(len("-" if k is None else str(k)) for _, k, _, _ in jobs)])
+    w[3] = max([w[3], *(len(str(s)) for _, _, s, _ in jobs)])
+    w[4] = max([w[4], *(len(m + suffix) for _, _, _, m in jobs)])
+    return w
+
+
+def format_row(r: Row, widths: Sequence[int]) -> str:
+    """One table row, aligned with :func:`format_header` (printed as soon as its run finishes)."""
+    return "  ".join(c.rjust(w) for c, w in zip(_cells(r), widths))
+
+
+def format_header(widths: Sequence[int]) -> str:
+    return "  ".join(h.rjust(w) for h, w in zip(HEAD, widths))
+
+
 def format_table(rows: Sequence[Row]) -> str:
-    """Return the rows as an aligned text table."""
-    head = ("problem", "n", "k", "seed", "mode", "solved", "plans", "longest", "prims", "expanded", "plan s",
-            "replans", "sim s", "x real")
-    body = [
-        (r.problem, "-" if r.objects is None else str(r.objects), "-" if r.cook is None else str(r.cook),
-         str(r.seed), r.mode + (" open-loop" if r.open_loop else ""), "yes" if r.solved else "NO", str(r.plans),
-         str(r.longest_plan), str(r.primitive_steps), str(r.expansions), f"{r.plan_seconds:.2f}",
-         str(r.replans), f"{r.sim_seconds:.0f}" if r.sim_seconds else "-",
-         f"{r.real_time_factor:.0f}" if r.real_time_factor else "-")
-        for r in rows
-    ]
-    widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h) for i, h in enumerate(head)]
-    lines = ["  ".join(h.rjust(w) for h, w in zip(head, widths))]
+    """Return the rows as an aligned text table (columns as wide as their widest cell)."""
+    body = [_cells(r) for r in rows]
+    widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h) for i, h in enumerate(HEAD)]
+    lines = ["  ".join(h.rjust(w) for h, w in zip(HEAD, widths))]
     lines += ["  ".join(c.rjust(w) for c, w in zip(b, widths)) for b in body]
     return "\n".join(lines)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m hpn.bench", description=__doc__.split("\n")[0])
-    ap.add_argument("--problem", default="cook", choices=problems.names())
-    ap.add_argument("--objects", type=int, nargs="*", default=None, help="object counts (several allowed)")
-    ap.add_argument("--cook", default=None, help="objects to cook: an int, or 'half' (n//2)")
-    ap.add_argument("--mode", default="hierarchical", choices=("hierarchical", "flat", "both"))
-    ap.add_argument("--seeds", default="0", help="e.g. 0-4 or 0,3,7")
-    ap.add_argument("--budget", type=float, default=30.0, help="seconds per PLAN call")
-    ap.add_argument("--flat-nodes", type=int, default=20000, help="node budget per PLAN call in flat mode")
-    ap.add_argument("--world", default="kinematic", choices=("kinematic", "physics"))
-    ap.add_argument("--disturb", action="store_true",
-                    help="turn disturbances on (physics: Disturbances.default(seed); kinematic: random nudges)")
-    ap.add_argument("--open-loop", action="store_true",
-                    help="execute the first full plan without monitoring (HPN's primitives from an "
-                         "undisturbed kinematic run, replayed blind)")
-    ap.add_argument("--progress", action="store_true", help="show a progress bar on standard error")
-    ap.add_argument("--json", action="store_true", help="print one JSON row per run")
-    a = ap.parse_args(argv)
-    modes = ("hierarchical", "flat") if a.mode == "both" else (a.mode,)
-    sizes: list[int | None] = list(a.objects) if a.objects else [None]
-    rows = []
-    jobs = []
-    for n in sizes:
-        k: int | None = None
-        if a.cook is not None:
-            k = max(1, (n or 0) // 2) if a.cook == "half" else int(a.cook)
-        jobs += [(n, k, seed, mode) for seed in _seeds(a.seeds) for mode in modes]
-    progress = _progress(len(jobs)) if a.progress else None
+    """Run the benchmark; malformed flags are one line on standard error and exit status 2."""
     try:
+        a = _parser().parse_args(argv)
+        if a.retry_grasp and not a.open_loop:
+            raise InvalidConfig("argument --retry-grasp: only with --open-loop (HPN itself retries a slipped grasp)")
+        modes = ("hierarchical", "flat") if a.mode == "both" else (a.mode,)
+        sizes: list[int | None] = list(a.objects) if a.objects else [None]
+        jobs = []
+        for n in sizes:
+            k: int | None = None
+            if a.cook is not None:
+                k = max(1, (n or 0) // 2) if a.cook == "half" else int(a.cook)
+            # Every problem is built once before any run: a size that cannot be built is refused now.
+            problems.make(a.problem, objects=n, cook=k, seed=a.seeds[0])
+            jobs += [(n, k, seed, mode) for seed in a.seeds for mode in modes]
+    except InvalidInput as e:
+        print(f"python -m hpn.bench: error: {e}", file=sys.stderr)
+        return 2
+    rows = []
+    progress = _progress(len(jobs)) if a.progress else None
+    out = progress.write if progress is not None and not a.json else print
+    suffix = (" open-loop" if a.open_loop else "") + (" +retry" if a.retry_grasp else "")
+    widths = stream_widths(a.problem, jobs, suffix)
+    try:
+        if not a.json:
+            out(format_header(widths))
         for n, k, seed, mode in jobs:
-            row = run_one(a.problem, n, k, seed, mode, a.budget, a.flat_nodes, a.world, a.disturb, a.open_loop)
+            row = run_one(a.problem, n, k, seed, mode, a.budget, a.flat_nodes, a.world, a.disturb, a.open_loop,
+                          a.retry_grasp)
             rows.append(row)
             if progress is not None:
                 progress.update(1)
             if a.json:
-                print(json.dumps(row.__dict__), flush=True)
+                print(json.dumps({**row.__dict__, "run": row.run_kind}), flush=True)
+            else:
+                out(format_row(row, widths))
+                sys.stdout.flush()
     except InvalidProblem as e:
-        print(f"error: {e}", file=sys.stderr)
+        print(f"python -m hpn.bench: error: {e}", file=sys.stderr)
         return 2
     finally:
         if progress is not None:
             progress.close()
     if not a.json:
-        print(format_table(rows))
         for r in rows:
             if r.note:
-                print(f"note: {r.problem} n={r.objects} k={r.cook} seed={r.seed} {r.mode}: {r.note[:300]}")
+                print(f"note: {r.problem} n={r.objects} k={r.cook} seed={r.seed} {r.run_kind}: {r.note[:300]}")
     print(summary(rows), file=sys.stderr if a.json else sys.stdout)
     return 0
 
 
+def _parser() -> argparse.ArgumentParser:
+    ap = _Parser(prog="python -m hpn.bench", description=__doc__.split("\n")[0],
+                 epilog="--open-loop replays the primitive commands of an undisturbed kinematic HPN run "
+                        "(not a single plan) without observing; see the module docstring.")
+    ap.add_argument("--problem", default="cook", choices=problems.names())
+    ap.add_argument("--objects", type=_count, nargs="*", default=None, help="object counts (several allowed)")
+    ap.add_argument("--cook", type=_cook, default=None, help="objects to cook: an int, or 'half' (n//2)")
+    ap.add_argument("--mode", default="hierarchical", choices=("hierarchical", "flat", "both"))
+    ap.add_argument("--seeds", type=_seeds, default=[0], help="e.g. 0-4 or 0,3,7")
+    ap.add_argument("--budget", type=_seconds, default=30.0, help="seconds per PLAN call")
+    ap.add_argument("--flat-nodes", type=_count, default=20000, help="node budget per PLAN call in flat mode")
+    ap.add_argument("--world", default="kinematic", choices=("kinematic", "physics"))
+    ap.add_argument("--disturb", action="store_true",
+                    help="turn disturbances on (physics: Disturbances.default(seed); kinematic: random nudges)")
+    ap.add_argument("--open-loop", action="store_true",
+                    help="no monitoring: run HPN in the undisturbed kinematic twin, then replay the primitive "
+                         "commands it executed there, in order and unobserved, in the chosen world (a transfer "
+                         "grasps its box where it actually is if that is within 5 cm of the commanded start)")
+    ap.add_argument("--retry-grasp", action="store_true",
+                    help=f"with --open-loop: re-execute a transfer whose grasp slipped (up to {GRASP_RETRIES} "
+                         "more times)")
+    ap.add_argument("--progress", action="store_true", help="show a progress bar on standard error")
+    ap.add_argument("--json", action="store_true", help="print one JSON row per run (as each run finishes)")
+    return ap
+
+
 def summary(rows: Sequence[Row]) -> str:
-    """One line per mode: success rate over the runs (and real-time factor in physics)."""
+    """One line per kind of run: success rate (and disturbances and real-time factor in physics)."""
     out = []
-    for mode in dict.fromkeys(r.mode for r in rows):
-        mine = [r for r in rows if r.mode == mode]
+    for kind in dict.fromkeys(r.run_kind for r in rows):
+        mine = [r for r in rows if r.run_kind == kind]
         ok = sum(r.solved for r in mine)
-        line = f"{mode}: solved {ok}/{len(mine)} ({100.0 * ok / len(mine):.0f}%)"
+        line = f"{kind}: solved {ok}/{len(mine)} ({100.0 * ok / len(mine):.0f}%)"
+        if any(r.disturb for r in mine):
+            line += f"; {sum(r.shoves for r in mine)} shoves, {sum(r.slips for r in mine)} grasp slips"
         rtf = [r.real_time_factor for r in mine if r.real_time_factor > 0]
         if rtf:
             line += f"; simulation {min(rtf):.0f}x-{max(rtf):.0f}x real time"

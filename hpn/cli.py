@@ -12,23 +12,103 @@
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import NoReturn
 
 from hpn import problems
-from hpn.errors import HPNError, InvalidProblem
+from hpn.errors import HPNError, InvalidInput
 from hpn.executive import hpn
 from hpn.world.kinematic import Faults, KinematicKitchen, Nudge
 from hpn.world.physics import Disturbances, PhysicsKitchen
 
+#: Exit status of a run refused for bad input (a flag, a problem, a world): nothing was simulated.
+EXIT_BAD_INPUT = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr (no usage block), exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {_one_line(message)}\n")
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def _int_at_least(lo: int, hi: int | None = None) -> Callable[[str], int]:
+    def parse(text: str) -> int:
+        try:
+            value = int(text.strip())
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < lo or (hi is not None and value > hi):
+            where = f">= {lo}" if hi is None else f"in [{lo}, {hi}]"
+            raise argparse.ArgumentTypeError(f"expected an integer {where}, got {text!r}")
+        return value
+
+    parse.__name__ = "integer"  # what argparse calls the type in its messages
+    return parse
+
 
 def _nudge(text: str) -> Nudge:
+    usage = "wants STEP:OBJECT:DX (e.g. 12:t0:-0.5)"
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"{usage}, got {text!r}")
+    step_text, obj, dx_text = parts
     try:
-        step, obj, dx = text.split(":")
-        return Nudge(int(step), obj, float(dx))
+        step = int(step_text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--nudge wants STEP:OBJECT:DX (e.g. 12:t0:-0.5), got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"{usage}: STEP must be an integer >= 1, got {text!r}") from None
+    if step < 1:
+        raise argparse.ArgumentTypeError(f"{usage}: STEP must be an integer >= 1, got {text!r}")
+    if not obj.strip():
+        raise argparse.ArgumentTypeError(f"{usage}: OBJECT is empty in {text!r}")
+    try:
+        dx = float(dx_text)
+    except ValueError:
+        dx = math.nan
+    if not math.isfinite(dx):
+        raise argparse.ArgumentTypeError(f"{usage}: DX must be a finite number, got {text!r}")
+    return Nudge(step, obj.strip(), dx)
+
+
+def _movie_name(text: str) -> str:
+    if not text.lower().endswith((".gif", ".mp4")):
+        raise argparse.ArgumentTypeError(f"use a .gif or .mp4 file name, got {text!r}")
+    return text
+
+
+def _refuse(message: str) -> int:
+    print(f"hpn demo: error: {_one_line(message)}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def _check_flags(args: argparse.Namespace) -> str | None:
+    """What is wrong with a combination of flags, or with the --out path (None: nothing)."""
+    if args.world == "kinematic":
+        if args.out is not None:
+            return "--out needs the physics world (the kinematic twin records no frames)"
+        if args.disturb:
+            return "--disturb is for the physics world; use --nudge in the kinematic world"
+    elif args.nudge:
+        return "--nudge is for the kinematic world; use --disturb in physics"
+    if args.out is not None:
+        out = Path(args.out)
+        folder = out.parent
+        if out.is_dir():
+            return f"--out {args.out}: is a folder; give a file name ending in .gif or .mp4"
+        if not folder.is_dir():
+            return f"--out {args.out}: the folder {str(folder)!r} does not exist"
+        if not os.access(folder, os.W_OK):
+            return f"--out {args.out}: the folder {str(folder)!r} is not writable"
+    return None
 
 
 def demo(args: argparse.Namespace) -> int:
@@ -41,19 +121,28 @@ def demo(args: argparse.Namespace) -> int:
     elif args.problem == "cook" and args.objects is None:
         params.update(objects=6, cook=3)
     t0 = time.perf_counter()
+    # Everything the flags say is checked before anything is planned or simulated.
+    bad = _check_flags(args)
+    if bad is not None:
+        return _refuse(bad)
     try:
-        if args.out is not None and not args.out.lower().endswith((".gif", ".mp4")):
-            raise InvalidProblem(f"--out {args.out}: use a .gif or .mp4 file name")
         p = problems.make(args.problem, **params)
-        world: KinematicKitchen | PhysicsKitchen
+    except InvalidInput as e:
+        flags = " ".join(f"--{k} {v}" for k, v in params.items())
+        return _refuse(f"{args.problem} {flags}: {e}")
+    for n in args.nudge:
+        if n.obj not in p.state:
+            return _refuse(f"--nudge {n.after_step}:{n.obj}:{n.dx:g}: problem {p.name!r} has no object {n.obj!r} "
+                           f"(objects: {', '.join(p.state.names)})")
+    world: KinematicKitchen | PhysicsKitchen
+    try:
         if args.world == "kinematic":
-            if args.out is not None:
-                raise InvalidProblem("--out needs the physics world (the kinematic twin records no frames)")
             world = KinematicKitchen(p.state, Faults(nudges=tuple(args.nudge)))
         else:
-            if args.nudge:
-                raise InvalidProblem("--nudge is for the kinematic world; use --disturb in physics")
             world = PhysicsKitchen(p.state, disturb=Disturbances.default(args.seed) if args.disturb else Disturbances())
+    except InvalidInput as e:
+        return _refuse(str(e))
+    try:
         r = hpn(world, p.goal, p.domain())
     except HPNError as e:
         print(f"{type(e).__name__}: {e}", file=sys.stderr)
@@ -89,7 +178,7 @@ def demo(args: argparse.Namespace) -> int:
         world.mark("goal reached: every goal fluent holds" if r.solved else f"stopped: {r.failure[:120]}")
         try:
             path = save_movie(args.out, world.frames, world.initial)
-        except RuntimeError as e:  # e.g. MP4 without ffmpeg
+        except (RuntimeError, OSError, ValueError) as e:  # e.g. MP4 without ffmpeg, a full disk
             print(f"could not write {args.out}: {e}", file=sys.stderr)
             return 2
         print(f"wrote {path} ({len(world.frames)} frames recorded) in {time.perf_counter() - t0:.1f} s in all")
@@ -106,19 +195,23 @@ def list_problems(args: argparse.Namespace) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="hpn", description="Hierarchical Planning in the Now, in a kitchen.")
+    """The ``hpn`` argument parser; its errors are one line on stderr and exit status 2."""
+    ap = _Parser(prog="hpn", description="Hierarchical Planning in the Now, in a kitchen.")
     sub = ap.add_subparsers(dest="command", required=True)
     d = sub.add_parser("demo", help="solve a named problem and show what happened")
     d.add_argument("problem", nargs="?", default="cook", choices=problems.names())
-    d.add_argument("--objects", type=int, default=None, help="number of objects (problem default if omitted)")
-    d.add_argument("--cook", type=int, default=None, help="objects to cook (cook problem only)")
-    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--objects", type=_int_at_least(1, problems.MAX_OBJECTS), default=None,
+                   help="number of objects (problem default if omitted)")
+    d.add_argument("--cook", type=_int_at_least(1, problems.MAX_OBJECTS), default=None,
+                   help="objects to cook (cook problem only)")
+    d.add_argument("--seed", type=_int_at_least(0), default=0, help="seed of the layout (and disturbances)")
     d.add_argument("--world", default="physics", choices=("physics", "kinematic"))
     d.add_argument("--disturb", action="store_true",
                    help="physics: seeded default disturbances (placement noise, shoves, grasp slips)")
     d.add_argument("--nudge", type=_nudge, action="append", default=[],
                    help="kinematic: disturbance STEP:OBJECT:DX, applied after primitive STEP (repeatable)")
-    d.add_argument("--out", default=None, help="write the episode as FILE.gif (Pillow) or FILE.mp4 (ffmpeg)")
+    d.add_argument("--out", type=_movie_name, default=None,
+                   help="write the episode as FILE.gif (Pillow) or FILE.mp4 (ffmpeg)")
     d.add_argument("--quiet", action="store_true", help="print the summary only")
     d.set_defaults(run=demo)
     pr = sub.add_parser("problems", help="list the named problems")
@@ -128,7 +221,11 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``hpn`` command; returns its exit status (2: bad input, refused before any work)."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    if not all(isinstance(a, str) for a in argv):
+        print(f"hpn: error: arguments must be strings, got {argv!r}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     if not argv or argv[0] not in ("demo", "problems", "bench", "-h", "--help"):
         argv.insert(0, "demo")  # ``hpn`` alone (or ``hpn wash ...``) means ``hpn demo``
     if argv[0] == "bench":
@@ -136,7 +233,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         rest = argv[1:]
         return bench.main(rest if "--json" in rest or "--progress" in rest else [*rest, "--progress"])
-    args = parser().parse_args(argv)
+    try:
+        args = parser().parse_args(argv)
+    except SystemExit as e:  # --help (0) or a refused flag (2): a status, not an exception, for callers
+        return e.code if isinstance(e.code, int) else EXIT_BAD_INPUT
     return int(args.run(args))
 
 

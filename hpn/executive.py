@@ -185,8 +185,29 @@ class _Executive:
         if domain.validate_goal is not None:
             domain.validate_goal(goal, self.state)
         check_evaluable(goal, self.state)
+        self._truth: dict[Fluent, bool] = {}  # fluent values on self.state (cleared on observing)
         # Worlds that record frames may take a label for what is running (optional).
         self.annotate = getattr(world, "annotate", None)
+
+    def observe(self) -> None:
+        """Read the world's state (a world may reuse and mutate its state object: forget all values)."""
+        self.state = self.world.observe()
+        self._truth = {}
+
+    def holds(self, goal: Goal) -> bool:
+        """Evaluate ``goal`` on the observed state, each fluent once per observation.
+
+        Monitoring tests the pre-image of every step of every open frame after
+        each primitive; the frames share most of their fluents.
+        """
+        truth = self._truth
+        for f in goal:
+            v = truth.get(f)
+            if v is None:
+                v = truth[f] = f.holds(self.state)
+            if not v:
+                return False
+        return True
 
     # ------------------------------------------------------------ results
     def result(self, solved: bool, msg: str = "") -> HPNResult:
@@ -224,11 +245,11 @@ class _Executive:
             if time.perf_counter() > self.deadline:
                 return self.result(False, f"time budget ({cfg.max_seconds:g} s) exhausted")
             frame = stack[-1]
-            if frame.goal.holds(self.state):
+            if self.holds(frame.goal):
                 stack.pop()
                 continue
             steps = frame.plan.steps
-            j = next((i for i in range(len(steps) - 1, -1, -1) if steps[i].pre_image.holds(self.state)), None)
+            j = next((i for i in range(len(steps) - 1, -1, -1) if self.holds(steps[i].pre_image)), None)
             k = len(stack) - 1
             if j is None:
                 if k > 0:
@@ -290,10 +311,10 @@ class _Executive:
             outcome = self.world.execute(command)
         except Exception as e:
             self.steps_run += 1
-            self.state = self.world.observe()
+            self.observe()
             raise self.fault(f"world.execute({command!r}) raised {type(e).__name__}: {e}") from e
         self.steps_run += 1
-        self.state = self.world.observe()
+        self.observe()
         if not isinstance(outcome, Outcome):
             raise self.fault(f"world.execute({command!r}) returned {outcome!r}; a World must return an Outcome")
         if outcome.ok and step.op.target.holds(self.state):

@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
+
+from hpn.errors import InvalidProblem
 
 #: Decimal places kept by :func:`snap`.
 SNAP_DIGITS = 6
@@ -21,10 +24,37 @@ EPS = 1e-9
 
 
 def snap(x: float) -> float:
-    """Return ``x`` rounded to the canonical grid (and ``-0.0`` as ``0.0``)."""
-    if not math.isfinite(x):
-        raise ValueError(f"non-finite coordinate {x!r}")
-    return round(float(x), SNAP_DIGITS) + 0.0
+    """Return ``x`` rounded to the canonical grid (and ``-0.0`` as ``0.0``).
+
+    Anything but a finite real number (a bool, a string, None, nan, inf) raises
+    :class:`~hpn.errors.InvalidProblem`.
+
+    >>> snap(0.1 + 0.2)
+    0.3
+    >>> snap(float("nan"))
+    Traceback (most recent call last):
+    ...
+    hpn.errors.InvalidProblem: expected a finite number, got nan
+    """
+    try:  # free unless it raises: snap is called everywhere
+        if math.isfinite(x) and x.__class__ is not bool:
+            return round(float(x), SNAP_DIGITS) + 0.0
+    except TypeError:
+        pass
+    raise InvalidProblem(f"expected a finite number, got {x!r}")
+
+
+def is_real(x: Any) -> bool:
+    """True if ``x`` is a finite real number (not a bool, a string or None)."""
+    try:
+        return x.__class__ is not bool and math.isfinite(x)
+    except TypeError:
+        return False
+
+
+def number_error(what: str, value: Any) -> str:
+    """The message for a field that should be a finite number: ``"<what>: expected a finite number, got <value>"``."""
+    return f"{what}: expected a finite number, got {value!r}"
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,9 +76,15 @@ class Interval:
     _hash: int = field(init=False, repr=False, compare=False, default=0)
 
     def __post_init__(self) -> None:
-        lo, hi = snap(self.lo), snap(self.hi)
+        try:
+            lo, hi = snap(self.lo), snap(self.hi)
+        except InvalidProblem:
+            bad = "lo" if not is_real(self.lo) else "hi"
+            raise InvalidProblem(number_error(f"interval {self.name!r} {bad}", getattr(self, bad))) from None
+        if self.name.__class__ is not str and not isinstance(self.name, str):
+            raise InvalidProblem(f"interval [{lo:g}, {hi:g}]: name must be a string, got {self.name!r}")
         if hi < lo:
-            raise ValueError(f"interval {self.name or ''}[{lo}, {hi}] has hi < lo")
+            raise InvalidProblem(f"interval {self.name or ''}[{lo}, {hi}] has hi < lo")
         object.__setattr__(self, "lo", lo)
         object.__setattr__(self, "hi", hi)
         object.__setattr__(self, "_hash", hash((lo, hi, self.name)))

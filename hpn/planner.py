@@ -27,7 +27,7 @@ from hpn.errors import InconsistentGoal, InvalidConfig, InvalidDomain, PlanningF
 from hpn.fluents.base import Fluent, Goal, as_goal, check_evaluable, fluent_fields
 from hpn.hierarchy import Levels
 from hpn.memory import Memory
-from hpn.operators.base import Bindings, OperatorInstance
+from hpn.operators.base import Bindings, Operator, OperatorInstance
 from hpn.regression import Rejected, inconsistency, pre_image
 
 
@@ -158,41 +158,55 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
 
     def h_of(g: Goal) -> float:
         total: float = 0
-        false_now: list[Fluent] = []
+        dooming: list[Fluent] = []
         for f in g.fluents:
             v = viol.get(f)
             if v is None:
                 v = viol[f] = f.violations(state)
-            total += v
             if v:
-                false_now.append(f)
-        if config.reachieve_penalty and false_now:
+                total += v
+                if may_doom(f):
+                    dooming.append(f)
+        if config.reachieve_penalty and dooming:
             # True fluents that every way of achieving a false one disturbs will have
             # to be re-achieved: count their penalty now, not when it is paid (otherwise
             # A* enumerates every subset of re-achievements before going on).
             for f in g.fluents:
-                if not viol[f] and f.reachievable and any(_doomed(x, f) for x in false_now):
+                if not viol[f] and f.reachievable and any(_doomed(x, f) for x in dooming):
                     total += config.reachieve_penalty + _cheapest(f)
         return total
+
+    achievers_of: dict[Fluent, tuple[Operator, ...]] = {}
+
+    def achievers(f: Fluent) -> tuple[Operator, ...]:
+        ops = achievers_of.get(f)
+        if ops is None:
+            ops = achievers_of[f] = domain.achievers(f)
+        return ops
+
+    dooms: dict[Fluent, bool] = {}
+
+    def may_doom(x: Fluent) -> bool:
+        """Return True if every achiever of ``x`` is abstract at its level and declares ``disturbs``."""
+        v = dooms.get(x)
+        if v is None:
+            ops = achievers(x)
+            v = dooms[x] = bool(ops) and all(
+                op.disturbs is not None and levels.level(x, op) < op.max_level for op in ops)
+        return v
 
     doomed: dict[tuple[Fluent, Fluent], bool] = {}
 
     def _cheapest(f: Fluent) -> float:
-        return min((op.cost for op in domain.achievers(f)), default=0.0)
+        return min((op.cost for op in achievers(f)), default=0.0)
 
     def _doomed(x: Fluent, f: Fluent) -> bool:
         """Return True if every achiever of ``x`` (at its level) disturbs ``f``."""
         key = (x, f)
         v = doomed.get(key)
         if v is None:
-            ops = domain.achievers(x)
-            v = bool(ops) and all(
-                op.disturbs is not None
-                and levels.level(x, op) < op.max_level
-                and op.disturbs(Bindings.of(**fluent_fields(x)), f)
-                for op in ops
-            )
-            doomed[key] = v
+            b = Bindings.of(**fluent_fields(x))
+            v = doomed[key] = all(op.disturbs(b, f) for op in achievers(x))  # type: ignore[misc]
         return v
 
     rank = domain.goal_order(state) if domain.goal_order is not None else None
@@ -211,7 +225,7 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
             true_now = is_true(f)
             if true_now and not f.reachievable:
                 continue
-            for op in domain.achievers(f):
+            for op in achievers(f):
                 lvl = levels.level(f, op)
                 extra = config.reachieve_penalty if true_now else 0.0
                 for inst in op.instances(f, state, node.goal, lvl, deadline):

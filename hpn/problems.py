@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -58,6 +59,29 @@ class Problem:
         if name not in self.state.region_names:
             raise InvalidProblem(f"problem {self.name!r} has no region {name!r} (has {', '.join(self.state.region_names)})")
         return self.state.region(name)
+
+
+#: The most objects a named problem may have (the layout grows linearly with it; far beyond what HPN solves).
+MAX_OBJECTS = 500
+
+
+def _count(problem: str, param: str, value: Any, lo: int = 1, hi: int = MAX_OBJECTS) -> int:
+    """Refuse a count that is not an int (bools and floats included) in ``[lo, hi]``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise InvalidProblem(f"problem {problem!r}: {param} must be an int, got {value!r}")
+    if not lo <= value <= hi:
+        want = f"be {lo}" if lo == hi else f"be in [{lo}, {hi}]"
+        raise InvalidProblem(f"problem {problem!r}: {param} must {want}, got {value!r}")
+    return int(value)
+
+
+def _seed(problem: str, value: Any) -> int:
+    """Refuse a seed that is not a non-negative int."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise InvalidProblem(f"problem {problem!r}: seed must be an int, got {value!r}")
+    if value < 0:
+        raise InvalidProblem(f"problem {problem!r}: seed must be >= 0, got {value!r}")
+    return int(value)
 
 
 def _widths(rng: np.random.Generator, n: int) -> list[float]:
@@ -121,6 +145,8 @@ def _state(counter: Interval, regions: list[Interval], objects: list[ObjectState
 
 def cook(objects: int = 6, cook: int = 3, seed: int = 0) -> Problem:
     """``cook(n, k)``: k objects in storage to cook and return; n - k clutter in the way."""
+    objects, seed = _count("cook", "objects", objects), _seed("cook", seed)
+    cook = _count("cook", "cook", cook)
     if not 1 <= cook <= objects:
         raise InvalidProblem(f"cook(n={objects}, k={cook}) needs 1 <= k <= n")
     rng = np.random.default_rng(seed)
@@ -137,8 +163,7 @@ def cook(objects: int = 6, cook: int = 3, seed: int = 0) -> Problem:
 
 def wash(objects: int = 4, seed: int = 0) -> Problem:
     """``a`` (t0) must end clean in storage; the others block the way and the sink."""
-    if objects < 1:
-        raise InvalidProblem("wash needs at least one object")
+    objects, seed = _count("wash", "objects", objects), _seed("wash", seed)
     rng = np.random.default_rng(seed)
     w = _widths(rng, objects)
     counter, regions, objs, tn, _ = _layout(w[:1], w[1:], rng, stove_clutter=False)
@@ -151,8 +176,7 @@ def wash(objects: int = 4, seed: int = 0) -> Problem:
 
 def wash_all(objects: int = 3, seed: int = 0) -> Problem:
     """Every object starts in storage and must be washed and put back."""
-    if objects < 1:
-        raise InvalidProblem("wash_all needs at least one object")
+    objects, seed = _count("wash_all", "objects", objects), _seed("wash_all", seed)
     rng = np.random.default_rng(seed)
     w = _widths(rng, objects)
     counter, regions, objs, tn, _ = _layout(w, [], rng)
@@ -167,8 +191,7 @@ def wash_all(objects: int = 3, seed: int = 0) -> Problem:
 
 def pack(objects: int = 3, seed: int = 0) -> Problem:
     """Pack objects into storage that just fits them: a wrong placement walls the rest out."""
-    if objects < 1:
-        raise InvalidProblem("pack needs at least one object")
+    objects, seed = _count("pack", "objects", objects), _seed("pack", seed)
     rng = np.random.default_rng(seed)
     w = _widths(rng, objects)
     total = sum(w)
@@ -189,6 +212,8 @@ def pack(objects: int = 3, seed: int = 0) -> Problem:
 
 def swap(objects: int = 2, seed: int = 0) -> Problem:
     """Two neighbours of equal width exchange places: impossible, since objects never pass."""
+    _count("swap", "objects", objects, 2, 2)
+    seed = _seed("swap", seed)
     wh = Interval(0.0, 1.0, "warehouse")
     sink = Interval(4.0, 5.0, "sink")
     stove = Interval(5.3, 6.3, "stove")
@@ -219,9 +244,9 @@ def make(name: str, *, objects: int | None = None, cook: int | None = None, seed
     >>> make("cook", objects=4, cook=2).name
     'cook'
     """
-    if name not in PROBLEMS:
+    if not isinstance(name, str) or name not in PROBLEMS:
         raise InvalidProblem(f"unknown problem {name!r}; choose from {', '.join(names())}")
-    kwargs: dict[str, int] = {"seed": seed}
+    kwargs: dict[str, Any] = {"seed": seed}
     if objects is not None:
         kwargs["objects"] = objects
     if cook is not None:

@@ -87,21 +87,55 @@ def _cut(pieces: Pieces, lo: float, hi: float) -> Pieces:
     return out
 
 
-def allowed_pieces(obj: Obj, within: Interval, state: State, goal: Goal) -> Pieces:
+def _subtract(pieces: Pieces, cuts: list[tuple[float, float]]) -> Pieces:
+    """Remove every open interval of ``cuts`` from ``pieces`` (as :func:`_cut` does for one).
+
+    One sweep over the cuts sorted by their left end: a piece's part left of
+    a cut is final (every later cut starts further right), so the cost is
+    linear after sorting instead of pieces times cuts.
+    """
+    if not cuts:
+        return pieces
+    cuts = sorted(cuts)
+    out: Pieces = []
+    for a, b in pieces:
+        start: float | None = a
+        for lo, hi in cuts:
+            if b <= lo + EPS:
+                break
+            if start >= hi - EPS:
+                continue
+            if start <= lo:
+                out.append((start, lo))
+            if b >= hi:
+                start = hi
+            else:
+                start = None
+                break
+        if start is not None:
+            out.append((start, b))
+    return out
+
+
+def allowed_pieces(obj: Obj, within: Interval, state: State, goal: Goal,
+                   avoid: tuple[Interval, ...] = ()) -> Pieces:
     """Return the ranges of left edges for ``obj`` inside ``within`` that the goal leaves free.
 
-    Positions that would need ``obj`` to pass another object are removed too;
-    :func:`free_of_others` also removes other objects' current places.
+    Positions that would need ``obj`` to pass another object are removed too,
+    and so are positions overlapping a span of ``avoid``; :func:`free_of_others`
+    also removes other objects' current places.
     """
     w = obj.width
     pieces: Pieces = [(within.lo, within.hi - w)] if within.hi - w >= within.lo - EPS else []
-    for f in goal:
-        if isinstance(f, ClearX) and obj.name not in f.excluded:
-            pieces = _cut(pieces, f.span.lo - w, f.span.hi)
-        elif isinstance(f, Overlaps) and f.obj == obj and not f.value:
-            pieces = _cut(pieces, f.span.lo - w, f.span.hi)
-        elif isinstance(f, ObjLoc) and f.obj != obj:
-            pieces = _cut(pieces, f.loc - w, f.loc + f.obj.width)
+    by_type = goal.index.by_type
+    cuts = [(r.lo - w, r.hi) for r in avoid]
+    cuts += [(f.span.lo - w, f.span.hi) for f in by_type.get(ClearX, ())
+             if obj.name not in f.excluded]  # type: ignore[attr-defined]
+    cuts += [(f.span.lo - w, f.span.hi) for f in by_type.get(Overlaps, ())
+             if f.obj == obj and not f.value]  # type: ignore[attr-defined]
+    cuts += [(f.loc - w, f.loc + f.obj.width) for f in by_type.get(ObjLoc, ())
+             if f.obj != obj]  # type: ignore[attr-defined]
+    pieces = _subtract(pieces, cuts)
     # No passing: everything left of obj must fit to its left, and likewise right.
     lay = layout(state)
     i = lay.rank[obj.name]
@@ -113,10 +147,7 @@ def allowed_pieces(obj: Obj, within: Interval, state: State, goal: Goal) -> Piec
 def free_of_others(pieces: Pieces, obj: Obj, state: State) -> Pieces:
     """Remove the left edges at which ``obj`` would overlap another object's current place."""
     w = obj.width
-    for o in state.objects:
-        if o.name != obj.name:
-            pieces = _cut(pieces, o.x - w, o.hi)
-    return pieces
+    return _subtract(pieces, [(o.x - w, o.hi) for o in layout(state).order if o.name != obj.name])
 
 
 def _points(pieces: Pieces, near: float) -> list[float]:
@@ -260,12 +291,8 @@ def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]
     span: Interval = b.span
     w = obj.width
     here = state[obj.name].x
-    goal_plus = Goal(goal.fluents | {Overlaps(obj, span, False)})
-    taboo = [state.region(n) for n in WORK_REGIONS if n in state.region_names]
-
-    busy = allowed_pieces(obj, state.counter, state, goal_plus)
-    for r in taboo:
-        busy = _cut(busy, r.lo - w, r.hi)
+    taboo = tuple(state.region(n) for n in WORK_REGIONS if n in state.region_names)
+    busy = allowed_pieces(obj, state.counter, state, goal, (span, *taboo))
 
     storage = state.region(STORAGE) if STORAGE in state.region_names else None
 

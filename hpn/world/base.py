@@ -9,6 +9,10 @@ from hpn.geometry import EPS
 from hpn.state import State
 from hpn.world.commands import Command, Outcome
 
+#: Every coordinate of a layout lies within ±MAX_COORD (m): beyond, a float's resolution
+#: approaches the 1e-9 slack of symbolic inference.
+MAX_COORD = 1e6
+
 
 class World(Protocol):
     """Anything HPN can act in: observe a :class:`State`, execute a command."""
@@ -24,9 +28,14 @@ class World(Protocol):
 
 def check_layout(state: State) -> None:
     """Raise :class:`InvalidProblem` naming the object or region if the layout is impossible."""
+    if not isinstance(state, State):
+        raise InvalidProblem(f"a world needs a State as its layout, got {type(state).__name__}")
     c = state.counter
     if c.length <= 0:
         raise InvalidProblem(f"counter [{c.lo:g}, {c.hi:g}] has no length")
+    if max(-c.lo, c.hi) > MAX_COORD:
+        raise InvalidProblem(f"counter [{c.lo:g}, {c.hi:g}] reaches beyond ±{MAX_COORD:g} m, where coordinates "
+                             "lose the precision the planner compares them with")
     for r in state.regions:
         if not r.name:
             raise InvalidProblem(f"region {r!r} has no name")

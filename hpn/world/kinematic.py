@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hpn.checks import check_int, check_real
+from hpn.errors import InvalidConfig
 from hpn.fluents.kitchen import CLEAR
 from hpn.geometry import EPS, TOL, snap, swept_volume
 from hpn.state import ObjectState, State
@@ -28,6 +30,12 @@ class Nudge:
     obj: str
     dx: float
 
+    def __post_init__(self) -> None:
+        check_int("Nudge.after_step", self.after_step, 1)
+        if not isinstance(self.obj, str) or not self.obj:
+            raise InvalidConfig(f"Nudge.obj must be a non-empty object name, got {self.obj!r}")
+        check_real("Nudge.dx", self.dx, lo=-float("inf"))
+
 
 @dataclass(frozen=True, slots=True)
 class Faults:
@@ -37,6 +45,17 @@ class Faults:
     nudge_rate: float = 0.0
     nudge_scale: float = 0.3
     seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.nudges, (tuple, list)):
+            raise InvalidConfig(f"Faults.nudges must be a tuple of Nudge, got {self.nudges!r}")
+        for i, n in enumerate(self.nudges):
+            if not isinstance(n, Nudge):
+                raise InvalidConfig(f"Faults.nudges[{i}] must be a Nudge, got {n!r}")
+        object.__setattr__(self, "nudges", tuple(self.nudges))
+        check_real("Faults.nudge_rate", self.nudge_rate, lo=0.0, hi=1.0)
+        check_real("Faults.nudge_scale", self.nudge_scale, lo=0.0, hi=1e6)
+        check_int("Faults.seed", self.seed, 0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,6 +85,16 @@ class KinematicKitchen:
 
     def __post_init__(self) -> None:
         check_layout(self.initial)
+        if not isinstance(self.faults, Faults):
+            raise InvalidConfig(f"KinematicKitchen faults must be a Faults, got {self.faults!r}")
+        if not isinstance(self.trace, list):
+            raise InvalidConfig(f"KinematicKitchen trace must be a list, got {self.trace!r}")
+        for i, n in enumerate(self.faults.nudges):
+            if n.obj not in self.initial:
+                raise InvalidConfig(f"Faults.nudges[{i}] nudges {n.obj!r}, which is not in the kitchen "
+                                    f"(objects: {', '.join(self.initial.names) or 'none'})")
+        if self.faults.nudge_rate > 0 and not self.initial.objects:
+            raise InvalidConfig("Faults.nudge_rate > 0 needs an object to nudge; the kitchen has none")
         self._state = self.initial
         self._rng = np.random.default_rng(self.faults.seed)
         self._steps = 0
