@@ -62,7 +62,7 @@ class Problem:
 
 
 #: The most objects a named problem may have (the layout grows linearly with it; far beyond what HPN solves).
-MAX_OBJECTS = 500
+MAX_OBJECTS = 10_000
 
 
 def _count(problem: str, param: str, value: Any, lo: int = 1, hi: int = MAX_OBJECTS) -> int:

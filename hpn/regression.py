@@ -81,7 +81,7 @@ def pre_image(goal: Goal, step: OperatorInstance, *, canonical: bool = False,
         if r == f:
             kept.append(f)
         else:
-            changed.append(r)  # type: ignore[arg-type]
+            changed.append(r)
     # A precondition already among the *kept* fluents adds nothing. Comparing with the whole
     # goal instead would drop a precondition equal to a fluent the step achieves (or that a
     # regression rule rewrote), claiming a pre-image that does not need it.

@@ -1,0 +1,671 @@
+"""Fuzzing the input boundary: malformed input gets an InvalidInput naming the field, before any work.
+
+Each test draws inputs that are either well formed or malformed *by construction*
+(the strategies label every value), feeds them to the public entry point, and
+checks the outcome against the label:
+
+* well formed: accepted (the world is built, the file loads and round-trips, the CLI runs);
+* malformed: an :class:`hpn.errors.InvalidInput` of the right subclass, whose message
+  names the bad field; never another exception type, a hang or a process abort.
+
+Counts per category (malformed inputs tried / refused with a clear error, well-formed
+inputs tried / accepted) are printed at the end of the module: ``pytest tests/test_fuzz.py -s``.
+The examples are derandomized, so the counts are the same on every run.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import textwrap
+from collections.abc import Callable, Iterator
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+from typing import Any
+from unittest import mock
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import hpn.cli
+from hpn import problems
+from hpn.errors import InvalidConfig, InvalidInput, InvalidProblem, InvalidTrace
+from hpn.geometry import EPS, Interval, snap
+from hpn.state import Obj, ObjectState, State
+from hpn.world.base import MAX_COORD, check_layout
+from hpn.world.kinematic import Faults, KinematicKitchen, Nudge
+from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen, Shove
+from hpn.world.trace import BodyPose, Frame, load_frames, save_frames
+
+
+# ----------------------------------------------------------------------------- bookkeeping
+@dataclass
+class Tally:
+    bad: int = 0
+    bad_clear: int = 0
+    good: int = 0
+    good_ok: int = 0
+
+
+COUNTS: dict[str, Tally] = {}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _report() -> Iterator[None]:
+    yield
+    print()
+    for name, c in COUNTS.items():
+        print(f"fuzz {name:<8} malformed: {c.bad_clear}/{c.bad} refused with a clear error; "
+              f"well-formed: {c.good_ok}/{c.good} accepted")
+    total = sum(c.bad for c in COUNTS.values()), sum(c.bad_clear for c in COUNTS.values())
+    print(f"fuzz total    malformed: {total[1]}/{total[0]} refused with a clear error")
+
+
+def outcome(category: str, valid: bool, run: Callable[[], Any], *, error: type[InvalidInput] = InvalidInput,
+            names: tuple[str, ...] = ()) -> Any:
+    """Run ``run``; check the outcome against the label; count it. Returns run()'s value (None if refused).
+
+    A malformed input must raise ``error`` (an InvalidInput subclass) whose message
+    contains one of ``names`` (the bad field, when the strategy knows it).
+    """
+    tally = COUNTS.setdefault(category, Tally())
+    if valid:
+        tally.good += 1
+    else:
+        tally.bad += 1
+    try:
+        value = run()
+    except InvalidInput as e:
+        assert not valid, f"well-formed input refused: {type(e).__name__}: {e}"
+        assert isinstance(e, error), f"expected {error.__name__}, got {type(e).__name__}: {e}"
+        message = str(e)
+        assert message and "\n" not in message.strip(), f"unclear message {message!r}"
+        assert not names or any(n in message for n in names), f"message {message!r} names none of {names}"
+        tally.bad_clear += 1
+        return None
+    except Exception as e:  # noqa: BLE001 - the point: nothing but InvalidInput may escape
+        raise AssertionError(f"raw {type(e).__name__} instead of InvalidInput: {e}") from e
+    assert valid, f"malformed input accepted, returned {value!r}"
+    tally.good_ok += 1
+    return value
+
+
+FUZZ = settings(max_examples=500, deadline=None, derandomize=True, database=None,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture,
+                                       HealthCheck.filter_too_much])
+FEW = settings(FUZZ, max_examples=150)
+
+# Labelled values: (value, well_formed).
+Labelled = tuple[Any, bool]
+
+NON_NUMBERS: st.SearchStrategy[Any] = st.sampled_from([math.nan, math.inf, -math.inf, "abc", "1.0", None, True, False, [1.0], {}, 1j])
+
+
+def numbers(lo: float = -1e3, hi: float = 1e3) -> st.SearchStrategy[float]:
+    return st.one_of(st.floats(lo, hi, allow_nan=False), st.integers(math.ceil(lo), math.floor(hi)))
+
+
+def labelled_number(lo: float = -1e3, hi: float = 1e3, *, bad_rate: int = 3) -> st.SearchStrategy[Labelled]:
+    good = numbers(lo, hi).map(lambda v: (v, True))
+    bad = NON_NUMBERS.map(lambda v: (v, False))
+    return st.one_of(*([good] * bad_rate), bad)
+
+
+GOOD_NAMES = st.text(alphabet="abcdefghijklmnopqrstuvwxyz0123456789_", min_size=1, max_size=6)
+labelled_name = st.one_of(GOOD_NAMES.map(lambda v: (v, True)), GOOD_NAMES.map(lambda v: (v, True)),
+                          st.sampled_from(["", None, 3, 1.5, b"a", ("a",)]).map(lambda v: (v, False)))
+labelled_bool = st.one_of(st.booleans().map(lambda v: (v, True)), st.booleans().map(lambda v: (v, True)),
+                          st.sampled_from([0, 1, "yes", None, 1.0]).map(lambda v: (v, False)))
+
+
+# ----------------------------------------------------------------------------- layouts
+@FUZZ
+@given(labelled_number(), labelled_number(), st.one_of(
+    st.sampled_from(["", "sink", "a b"]).map(lambda v: (v, True)),
+    st.sampled_from([3, None, b"sink", 1.5]).map(lambda v: (v, False))))
+def test_fuzz_intervals(lo: Labelled, hi: Labelled, name: Labelled) -> None:
+    valid = lo[1] and hi[1] and name[1] and snap(hi[0]) >= snap(lo[0])
+    outcome("layouts", valid, lambda: Interval(lo[0], hi[0], name[0]), error=InvalidProblem,
+            names=("lo", "hi", "name", "hi < lo"))
+
+
+@FUZZ
+@given(labelled_name, labelled_number(), labelled_number(), labelled_bool, labelled_bool)
+def test_fuzz_object_states(name: Labelled, x: Labelled, width: Labelled, clean: Labelled,
+                            cooked: Labelled) -> None:
+    valid = name[1] and x[1] and width[1] and clean[1] and cooked[1]
+    o = outcome("layouts", valid, lambda: ObjectState(name[0], x[0], width[0], clean[0], cooked[0]),
+                error=InvalidProblem, names=("name", "x", "width", "clean", "cooked"))
+    if o is not None:
+        assert o.x == snap(x[0]) and o.width == snap(width[0])
+
+
+@FUZZ
+@given(labelled_name, labelled_number(-10, 10))
+def test_fuzz_objs(name: Labelled, width: Labelled) -> None:
+    valid = name[1] and width[1] and snap(width[0]) > 0
+    outcome("layouts", valid, lambda: Obj(name[0], width[0]), error=InvalidProblem, names=("name", "width"))
+
+
+REGIONS = (Interval(0.0, 2.0, "warehouse"), Interval(3.0, 4.0, "sink"), Interval(5.0, 6.0, "stove"))
+
+
+@st.composite
+def labelled_states(draw: st.DrawFn) -> tuple[Callable[[], State], bool]:
+    """A State's parts, possibly with a wrong type, a duplicate name or an unknown held object."""
+    n = draw(st.integers(0, 4))
+    objs: Any = [ObjectState(f"o{i}", 0.5 + i, 0.5) for i in range(n)]
+    regions: Any = list(REGIONS)
+    counter: Any = Interval(0.0, 8.0)
+    held: Any = draw(st.sampled_from([None, *(o.name for o in objs)]))
+    faults: Any = ()
+    fault = draw(st.sampled_from(["none", "none", "none", "counter", "region", "object", "dup_object",
+                                  "dup_region", "held", "held_type", "regions_type", "objects_type", "faults"]))
+    if fault == "counter":
+        counter = draw(st.sampled_from([(0.0, 8.0), None, "counter", 8.0]))
+    elif fault == "region":
+        regions.append(draw(st.sampled_from([("sink", 1.0, 2.0), None, "stove", 3])))
+    elif fault == "object":
+        objs.append(draw(st.sampled_from([("a", 1.0, 0.5), None, Obj("a", 0.5), "a"])))
+    elif fault == "dup_object":
+        objs += [ObjectState("d", 7.0, 0.2), ObjectState("d", 7.5, 0.2)]
+    elif fault == "dup_region":
+        regions.append(Interval(6.5, 7.0, draw(st.sampled_from(["sink", "stove", "warehouse"]))))
+    elif fault == "held":
+        held = draw(st.sampled_from(["ghost", "", "O0"]))
+    elif fault == "held_type":
+        held = draw(st.sampled_from([0, 1.5, True, ("o0",), ["o0"], {"o0": 1}]))
+    elif fault == "regions_type":
+        regions = draw(st.sampled_from([None, "sink", 3]))
+    elif fault == "objects_type":
+        objs = draw(st.sampled_from([None, "o0", 3]))
+    elif fault == "faults":
+        faults = draw(st.sampled_from(["tipped", ["a tipped"], (3,), (None,)]))
+    if fault == "none" and draw(st.booleans()):
+        faults = ("o0 tipped over",)
+    return (lambda: State(counter, regions, objs, held, faults)), fault == "none"
+
+
+@FUZZ
+@given(labelled_states())
+def test_fuzz_states(case: tuple[Callable[[], State], bool]) -> None:
+    build, valid = case
+    outcome("layouts", valid, build, error=InvalidProblem,
+            names=("counter", "regions", "objects", "duplicate", "held", "faults"))
+
+
+def _layout_ok(counter: Interval, regions: tuple[Interval, ...], objects: tuple[ObjectState, ...]) -> bool:
+    """The oracle of check_layout, written independently of it."""
+    if counter.length <= 0 or max(-counter.lo, counter.hi) > MAX_COORD:
+        return False
+    inside = lambda lo, hi: lo >= counter.lo - EPS and hi <= counter.hi + EPS  # noqa: E731
+    if any(not r.name or r.length <= 0 or not inside(r.lo, r.hi) for r in regions):
+        return False
+    if any(o.width <= 0 or not inside(o.x, o.hi) for o in objects):
+        return False
+    order = sorted(objects, key=lambda o: (o.x, o.name))
+    return all(a.hi <= b.x + EPS for a, b in zip(order, order[1:]))
+
+
+grid = st.integers(-40, 120).map(lambda i: i * 0.1)
+
+
+@FUZZ
+@given(st.tuples(grid, grid), st.lists(st.tuples(grid, st.integers(-2, 30).map(lambda i: i * 0.1)),
+                                        max_size=3),
+       st.lists(st.tuples(grid, st.integers(-5, 12).map(lambda i: i * 0.1)), max_size=4),
+       st.sampled_from([1.0, 1.0, 1.0, 1e7]))
+def test_fuzz_layouts_in_a_world(counter: tuple[float, float], regions: list[tuple[float, float]],
+                                 objects: list[tuple[float, float]], scale: float) -> None:
+    """Random layouts: overlapping, off the counter, empty regions, far away; the oracle is independent."""
+    lo, hi = sorted(counter)
+    c = Interval(lo * scale, hi * scale)
+    names = ("sink", "stove", "")
+    rs = tuple(Interval(a, a + max(w, 0.0), names[i]) for i, (a, w) in enumerate(regions))
+    os_ = tuple(ObjectState(f"o{i}", x, w) for i, (x, w) in enumerate(objects))
+    state = State(c, rs, os_)
+    outcome("layouts", _layout_ok(c, rs, os_), lambda: KinematicKitchen(state), error=InvalidProblem,
+            names=("counter", "region", "object"))
+
+
+@FUZZ
+@given(st.one_of(st.sampled_from(problems.names()).map(lambda v: (v, True)),
+                 st.sampled_from(["", "Wash", "cook ", None, 3, "swap2"]).map(lambda v: (v, False))),
+       st.one_of(st.none().map(lambda v: (v, True)), st.integers(1, 6).map(lambda v: (v, True)),
+                 st.sampled_from([0, -3, 1.5, 2.0, True, "3", math.nan, 501, 10**9]).map(lambda v: (v, False))),
+       st.one_of(st.none().map(lambda v: (v, True)), st.integers(1, 6).map(lambda v: (v, True)),
+                 st.sampled_from([0, -1, 1.0, False, "2"]).map(lambda v: (v, False))),
+       st.one_of(st.integers(0, 2**40).map(lambda v: (v, True)),
+                 st.sampled_from([-1, -(2**40), 1.0, True, "0", None]).map(lambda v: (v, False))))
+def test_fuzz_problems(name: Labelled, objects: Labelled, cook: Labelled, seed: Labelled) -> None:
+    valid = name[1] and objects[1] and cook[1] and seed[1]
+    if valid:  # the cross-field rules
+        n = objects[0]
+        if name[0] == "swap":
+            valid = n in (None, 2) and cook[0] is None
+        elif name[0] == "cook":
+            k = 3 if cook[0] is None else cook[0]
+            valid = k <= (n if n is not None else 6)
+        else:
+            valid = cook[0] is None
+    p = outcome("layouts", valid, lambda: problems.make(name[0], objects=objects[0], cook=cook[0], seed=seed[0]),
+                error=InvalidProblem, names=("problem", "objects", "cook", "seed"))
+    if p is not None:
+        check_layout(p.state)
+
+
+# ----------------------------------------------------------------------------- configs
+#: The documented range of every PhysicsConfig field: (lowest, highest, lowest excluded).
+PHYSICS_RANGES: dict[str, tuple[float, float, bool]] = {
+    "dt": (1e-4, 0.05, False), "height": (0.01, 10.0, False), "density": (1e-6, 1e6, False),
+    "lift": (0.0, 10.0, True), "carry_speed": (0.01, 10.0, False), "approach_speed": (0.01, 20.0, False),
+    "accel": (0.01, 1000.0, False), "friction": (0.0, 100.0, False), "settle_speed": (0.0, 1.0, True),
+    "max_settle": (0.0, 60.0, True), "wash_seconds": (0.0, 60.0, False), "cook_seconds": (0.0, 60.0, False),
+    "frame_rate": (0.0, 1000.0, False), "start_tol": (0.0, 100.0, False),
+}
+PROBLEM_FIELDS = ("height", "density")  # the boxes' size and mass: InvalidProblem
+
+
+def in_range(lo: float, hi: float, open_lo: bool = False) -> st.SearchStrategy[float]:
+    return st.floats(lo, hi, exclude_min=open_lo, allow_nan=False)
+
+
+def out_of_range(lo: float, hi: float, open_lo: bool = False) -> st.SearchStrategy[Any]:
+    below = [lo] if open_lo else []
+    return st.one_of(NON_NUMBERS, st.sampled_from([*below, lo - 1.0, lo - 1e-3 * max(1.0, abs(lo)), -1e300,
+                                                   hi * 1.5 + 1.0, 1e300]))
+
+
+@st.composite
+def labelled_fields(draw: st.DrawFn, ranges: dict[str, tuple[float, float, bool]]) -> tuple[dict[str, Any], list[str]]:
+    """Some fields set to values in range or not; returns (kwargs, names of the bad fields)."""
+    chosen = draw(st.lists(st.sampled_from(sorted(ranges)), unique=True, max_size=4))
+    kwargs: dict[str, Any] = {}
+    bad: list[str] = []
+    for name in chosen:
+        lo, hi, open_lo = ranges[name]
+        if draw(st.integers(0, 2)) == 0:
+            kwargs[name] = draw(out_of_range(lo, hi, open_lo))
+            bad.append(name)
+        else:
+            kwargs[name] = draw(in_range(lo, hi, open_lo))
+    return kwargs, bad
+
+
+@FUZZ
+@given(labelled_fields(PHYSICS_RANGES))
+def test_fuzz_physics_config(case: tuple[dict[str, Any], list[str]]) -> None:
+    kwargs, bad = case
+    defaults = {f.name: f.default for f in fields(PhysicsConfig)}
+    merged = {**defaults, **kwargs}
+    lift_ok = not bad and merged["lift"] < merged["height"]
+    error: type[InvalidInput] = InvalidInput
+    if bad and all(b in PROBLEM_FIELDS for b in bad):
+        error = InvalidProblem
+    elif bad and not any(b in PROBLEM_FIELDS for b in bad):
+        error = InvalidConfig
+    elif not bad:
+        error = InvalidConfig  # lift >= height
+    outcome("configs", not bad and lift_ok, lambda: PhysicsConfig(**kwargs), error=error,
+            names=tuple(f"PhysicsConfig.{b}" for b in bad) or ("lift",))
+
+
+DISTURBANCE_RANGES = {"place_noise": (0.0, 1.0, False), "nudge_rate": (0.0, 1.0, False),
+                      "nudge_speed": (0.0, 10.0, False), "slip_rate": (0.0, 1.0, False)}
+FAULT_RANGES = {"nudge_rate": (0.0, 1.0, False), "nudge_scale": (0.0, 1e6, False)}
+labelled_seed = st.one_of(st.integers(0, 2**64).map(lambda v: (v, True)),
+                          st.sampled_from([-1, 1.0, True, "0", None, math.nan]).map(lambda v: (v, False)))
+labelled_step = st.one_of(st.integers(1, 10**6).map(lambda v: (v, True)),
+                          st.sampled_from([0, -1, 1.5, 2.0, True, "3", None]).map(lambda v: (v, False)))
+
+
+@FUZZ
+@given(labelled_step, labelled_name, labelled_number(-10.0, 10.0))
+def test_fuzz_shoves_and_nudges(step: Labelled, obj: Labelled, speed: Labelled) -> None:
+    valid = step[1] and obj[1] and speed[1]
+    outcome("configs", valid, lambda: Shove(step[0], obj[0], speed[0]), error=InvalidConfig,
+            names=("Shove.after_step", "Shove.obj", "Shove.speed"))
+    outcome("configs", valid, lambda: Nudge(step[0], obj[0], speed[0]), error=InvalidConfig,
+            names=("Nudge.after_step", "Nudge.obj", "Nudge.dx"))
+
+
+@FUZZ
+@given(labelled_fields(DISTURBANCE_RANGES), labelled_seed,
+       st.sampled_from([((), True), ([Shove(1, "a", 0.5)], True), ((Shove(2, "b", -0.5),), True),
+                        ("a", False), (None, False), ((("a", 1),), False), ((Nudge(1, "a", 0.5),), False)]))
+def test_fuzz_disturbances(case: tuple[dict[str, Any], list[str]], seed: Labelled, shoves: Labelled) -> None:
+    kwargs, bad = case
+    valid = not bad and seed[1] and shoves[1]
+    d = outcome("configs", valid, lambda: Disturbances(shoves=shoves[0], seed=seed[0], **kwargs),
+                error=InvalidConfig,
+                names=(*(f"Disturbances.{b}" for b in bad), "Disturbances.seed", "Disturbances.shoves"))
+    if d is not None:
+        assert isinstance(d.shoves, tuple)
+
+
+@FUZZ
+@given(labelled_fields(FAULT_RANGES), labelled_seed,
+       st.sampled_from([((), True), ([Nudge(1, "a", 0.5)], True), ("a", False), (None, False),
+                        ((Shove(1, "a", 0.5),), False), ((1, 2), False)]))
+def test_fuzz_faults(case: tuple[dict[str, Any], list[str]], seed: Labelled, nudges: Labelled) -> None:
+    kwargs, bad = case
+    valid = not bad and seed[1] and nudges[1]
+    outcome("configs", valid, lambda: Faults(nudges=nudges[0], seed=seed[0], **kwargs), error=InvalidConfig,
+            names=(*(f"Faults.{b}" for b in bad), "Faults.seed", "Faults.nudges"))
+
+
+def _kitchen(width: float = 0.5, length: float = 8.0) -> State:
+    return State(Interval(0.0, length), REGIONS, (ObjectState("a", 0.5, width), ObjectState("b", 2.5, width)))
+
+
+@FEW
+@given(st.sampled_from(["ok", "ok", "ghost_shove", "ghost_nudge", "narrow", "long", "tunnel", "masses"]),
+       st.data())
+def test_fuzz_worlds(kind: str, data: st.DataObject) -> None:
+    """World-level refusals (an unknown object, a box that topples, a counter too long to cross in bounded
+    time, boxes that could pass through each other); the physics world is only built, never run."""
+    if kind == "ok":
+        w = data.draw(st.floats(0.1, 1.0))
+        cfg = PhysicsConfig(dt=data.draw(st.floats(1 / 400, 1 / 60)), frame_rate=0.0)
+        outcome("worlds", True, lambda: PhysicsKitchen(_kitchen(w), cfg,
+                                                       Disturbances(shoves=(Shove(1, "b", 0.3),))))
+        outcome("worlds", True, lambda: KinematicKitchen(_kitchen(w), Faults(nudges=(Nudge(1, "a", -0.3),))))
+    elif kind == "ghost_shove":
+        name = data.draw(GOOD_NAMES.filter(lambda n: n not in ("a", "b")))
+        outcome("worlds", False, lambda: PhysicsKitchen(_kitchen(), disturb=Disturbances(
+            shoves=(Shove(1, "a", 0.3), Shove(2, name, 0.3)))), error=InvalidConfig, names=(repr(name),))
+    elif kind == "ghost_nudge":
+        name = data.draw(GOOD_NAMES.filter(lambda n: n not in ("a", "b")))
+        outcome("worlds", False, lambda: KinematicKitchen(_kitchen(), Faults(nudges=(Nudge(3, name, 0.5),))),
+                error=InvalidConfig, names=(repr(name),))
+    elif kind == "narrow":
+        w = data.draw(st.floats(1e-4, 0.0132))
+        outcome("worlds", False, lambda: PhysicsKitchen(_kitchen(w)), error=InvalidProblem, names=("'a'",))
+    elif kind == "long":
+        length = data.draw(st.floats(2e4, MAX_COORD))
+        outcome("worlds", False, lambda: PhysicsKitchen(_kitchen(length=length)), error=InvalidConfig,
+                names=("counter",))
+    elif kind == "tunnel":
+        cfg = PhysicsConfig(dt=0.05, carry_speed=data.draw(st.floats(5.0, 10.0)))
+        outcome("worlds", False, lambda: PhysicsKitchen(_kitchen(), cfg), error=InvalidConfig, names=("dt",))
+    else:
+        masses: Any = data.draw(st.sampled_from([{"a": 0.0}, {"a": -1.0}, {"a": math.inf}, {"a": "1"}, {"a": True},
+                                            {"ghost": 1.0}, {3: 1.0}, [("a", 1.0)], {"a": 1e12}]))
+        outcome("worlds", False, lambda: PhysicsKitchen(_kitchen(), masses=masses), error=InvalidProblem,
+                names=("mass",))
+
+
+def test_negative_friction_is_an_error_not_a_process_abort() -> None:
+    """Chipmunk aborts the process on a negative friction; the config refuses it first."""
+    code = textwrap.dedent("""
+        from hpn import problems
+        from hpn.errors import InvalidConfig
+        from hpn.world.physics import PhysicsConfig, PhysicsKitchen
+        try:
+            PhysicsKitchen(problems.make("wash").state, PhysicsConfig(friction=-0.5))
+        except InvalidConfig as e:
+            print("refused:", e)
+    """)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    COUNTS.setdefault("configs", Tally()).bad += 1
+    assert r.returncode == 0, r.stderr
+    assert "refused: PhysicsConfig.friction" in r.stdout
+    COUNTS["configs"].bad_clear += 1
+
+
+# ----------------------------------------------------------------------------- frames files
+def _frames() -> list[Frame]:
+    a = [BodyPose("a", 0.75 + 0.1 * i, 0.125, 0.0, 0.5, 0.25, i > 1, False) for i in range(3)]
+    b = BodyPose("b", 3.25, 0.125, 0.01, 0.5, 0.25, True, True)
+    return [Frame(0.1 * i, i, f"PickPlace(obj=a)@{i}\nsubgoal: ObjLoc(a, 1)", (a[i], b), (a[i].x, 0.3),
+                  "a" if i == 1 else None) for i in range(3)]
+
+
+META = {"problem": "wash", "counter": [0.0, 8.0]}
+
+
+def _doc() -> dict[str, Any]:
+    return {"meta": dict(META), "frames": [asdict(f) for f in _frames()]}
+
+
+#: Paths into the document (frame index and key, or body index and key) and what a value there must be.
+FRAME_FIELDS = {"t": "number", "step": "int", "label": "str", "bodies": "list", "gripper": "pair",
+                "held": "held"}
+BODY_FIELDS = {"name": "name", "x": "number", "y": "number", "angle": "number", "width": "positive",
+               "height": "positive", "clean": "bool", "cooked": "bool"}
+DEEP = [[[[[[[[[[[[1]]]]]]]]]]]]
+
+WRONG: dict[str, list[Any]] = {
+    "number": [math.inf, -math.inf, math.nan, "abc", None, True, [1.0], {"x": 1}, DEEP],
+    "positive": [0, -0.5, math.inf, "0.5", None, False],
+    "int": [1.5, -1, "3", None, True, 1e300, [0]],
+    "str": [3, None, ["x"], {"a": 1}, 1.5],
+    "name": ["", 3, None, ["a"]],
+    "list": [{}, "ab", None, 3, [1, 2]],
+    "pair": [[1.0], [1.0, 2.0, 3.0], "ab", None, [1.0, "y"], [math.inf, 0.0], {"x": 1}],
+    "held": ["ghost", 3, ["a"], True, ""],
+    "bool": [0, 1, "true", None, 1.5],
+}
+
+
+@st.composite
+def malformed_documents(draw: st.DrawFn) -> tuple[str, str]:
+    """A JSON text that save_frames never writes, and the field the error must name."""
+    doc = _doc()
+    kind = draw(st.sampled_from(["frame_field", "body_field", "body_field", "missing", "extra", "top",
+                                 "text", "order"]))
+    i = draw(st.integers(0, 2))
+    if kind == "frame_field":
+        key = draw(st.sampled_from(sorted(FRAME_FIELDS)))
+        doc["frames"][i][key] = draw(st.sampled_from(WRONG[FRAME_FIELDS[key]]))
+        where = f"frames[{i}].{key}"
+    elif kind == "body_field":
+        j = draw(st.integers(0, 1))
+        key = draw(st.sampled_from(sorted(BODY_FIELDS)))
+        doc["frames"][i]["bodies"][j][key] = draw(st.sampled_from(WRONG[BODY_FIELDS[key]]))
+        where = f"frames[{i}].bodies[{j}].{key}"
+    elif kind == "missing":
+        part = draw(st.sampled_from(["frame", "body", "top"]))
+        if part == "frame":
+            key = draw(st.sampled_from(sorted(FRAME_FIELDS)))
+            del doc["frames"][i][key]
+            where = f"frames[{i}]"
+        elif part == "body":
+            key = draw(st.sampled_from(sorted(BODY_FIELDS)))
+            del doc["frames"][i]["bodies"][0][key]
+            where = f"frames[{i}].bodies[0]"
+        else:
+            key = draw(st.sampled_from(["meta", "frames"]))
+            del doc[key]
+            where = key
+    elif kind == "extra":
+        target = draw(st.sampled_from(["top", "frame", "body"]))
+        obj = {"top": doc, "frame": doc["frames"][i], "body": doc["frames"][i]["bodies"][1]}[target]
+        obj[draw(st.sampled_from(["extra", "T", "speed"]))] = 1
+        where = "unexpected key"
+    elif kind == "top":
+        value, where = draw(st.sampled_from([
+            ([], "expected a JSON object"), ("frames", "expected a JSON object"), (3, "expected a JSON object"),
+            (None, "expected a JSON object"), ({"meta": [], "frames": []}, "meta"),
+            ({"meta": {}, "frames": {}}, "frames"), ({"meta": {}, "frames": "abc"}, "frames"),
+            ({"meta": {}, "frames": [1, 2]}, "frames[0]"), ({"meta": {}, "frames": [DEEP]}, "frames[0]")]))
+        return json.dumps(value), where
+    elif kind == "order":
+        if draw(st.booleans()):
+            doc["frames"][2]["t"] = -1.0
+            where = "frames[2].t"
+        else:
+            doc["frames"][1]["bodies"] = doc["frames"][1]["bodies"][:1]
+            doc["frames"][1]["held"] = None
+            where = "frames[1].bodies"
+    else:
+        text = json.dumps(doc)
+        mode = draw(st.sampled_from(["truncate", "nest", "nest_value", "garbage", "empty"]))
+        if mode == "truncate":
+            return text[:draw(st.integers(0, len(text) - 1))], "invalid JSON"
+        if mode == "nest":
+            depth = draw(st.integers(10**4, 10**5))
+            return "[" * depth + "]" * depth, "nested too deeply"
+        if mode == "nest_value":
+            depth = draw(st.integers(10**4, 10**5))
+            return text.replace('"meta": {', '"meta": {"x": ' + "[" * depth + "]" * depth + ", ", 1), "nested"
+        if mode == "garbage":
+            return draw(st.sampled_from([
+                ("nan", "invalid JSON"), ("NaN", "expected a JSON object"), ("-Infinity", "expected a JSON object"),
+                ("{'meta': {}}", "invalid JSON"), ("frames", "invalid JSON"), ("\x00", "invalid JSON"),
+                ('{"meta": {"x": NaN}, "frames": []}', "meta.x"),
+                ('{"meta": {"x": [1, {"y": Infinity}]}, "frames": []}', "meta.x[1].y"),
+                ('{"meta": {}, "frames": [' + "1" * 5000 + "]}", "digits")]))
+        return "", "invalid JSON"
+    return json.dumps(doc), where
+
+
+@FUZZ
+@given(malformed_documents())
+def test_fuzz_malformed_frames_files(tmp_path: Path, case: tuple[str, str]) -> None:
+    text, where = case
+    path = tmp_path / "trace.json"
+    path.write_text(text)
+    outcome("frames", False, lambda: load_frames(path), error=InvalidTrace)
+    with pytest.raises(InvalidTrace) as info:
+        load_frames(path)
+    message = str(info.value)  # names the file, then the field
+    assert message.startswith(f"{path}: ") and where in message[len(str(path)):], (where, message)
+
+
+@FEW
+@given(st.sampled_from(["missing", "directory", "binary", "not a path"]))
+def test_fuzz_unreadable_frames_files(tmp_path: Path, kind: str) -> None:
+    path: Any = tmp_path / f"{kind.replace(' ', '_')}.json"
+    if kind == "directory":
+        path.mkdir(exist_ok=True)
+    elif kind == "binary":
+        path.write_bytes(b"\xff\xfe\x00\x81" * 10)
+    elif kind == "not a path":
+        path = 3
+    outcome("frames", False, lambda: load_frames(path), error=InvalidTrace, names=(str(path), "path"))
+
+
+finite = st.floats(-1e6, 1e6, allow_nan=False)
+
+
+@st.composite
+def valid_frames(draw: st.DrawFn) -> list[Frame]:
+    names = draw(st.lists(GOOD_NAMES, unique=True, max_size=3))
+    out = []
+    t, step = 0.0, 0
+    for _ in range(draw(st.integers(0, 4))):
+        t += draw(st.floats(0, 10))
+        step += draw(st.integers(0, 2))
+        bodies = tuple(BodyPose(n, draw(finite), draw(finite), draw(finite), draw(st.floats(1e-3, 5)),
+                                draw(st.floats(1e-3, 5)), draw(st.booleans()), draw(st.booleans()))
+                       for n in draw(st.permutations(names)))
+        out.append(Frame(t, step, draw(st.text(max_size=20)), bodies, (draw(finite), draw(finite)),
+                         draw(st.sampled_from([None, *names]))))
+    return out
+
+
+@FUZZ
+@given(valid_frames(), st.dictionaries(GOOD_NAMES, st.one_of(st.integers(), st.text(), finite), max_size=3))
+def test_fuzz_valid_frames_files_round_trip(tmp_path: Path, frames: list[Frame], meta: dict) -> None:
+    path = tmp_path / "trace.json"
+    save_frames(path, frames, meta)
+    loaded = outcome("frames", True, lambda: load_frames(path))
+    assert loaded == (frames, meta)
+
+
+def test_save_frames_refuses_what_load_frames_would(tmp_path: Path) -> None:
+    frames = _frames()
+    bad = [Frame(math.nan, 0, "", frames[0].bodies, (0.0, 0.0), None)]
+    outcome("frames", False, lambda: save_frames(tmp_path / "t.json", bad), error=InvalidTrace,
+            names=("cannot save",))
+    assert not (tmp_path / "t.json").exists()
+
+
+# ----------------------------------------------------------------------------- CLI
+@st.composite
+def cli_arguments(draw: st.DrawFn) -> tuple[list[str], bool]:
+    """``hpn demo`` arguments: one flag possibly malformed; well-formed ones run in the kinematic twin."""
+    problem = draw(st.sampled_from(["wash", "wash_all", "pack"]))
+    argv = ["demo", problem, "--world", "kinematic", "--quiet"]
+    flag = draw(st.sampled_from(["--seed", "--objects", "--cook", "--nudge", "--out", "--problem", "--disturb",
+                                 "--none"]))
+    if flag == "--seed":
+        value, ok = draw(st.one_of(st.integers(0, 3).map(lambda v: (str(v), True)),
+                                   st.sampled_from(["-1", "1.5", "abc", "", "1e3", "nan", "0x1"]).map(
+                                       lambda v: (v, False))))
+        return [*argv, "--seed", value], ok
+    if flag == "--objects":
+        value, ok = draw(st.one_of(st.integers(1, 3).map(lambda v: (str(v), True)),
+                                   st.sampled_from(["0", "-3", "2.5", "many", "", "501", "99999999999"]).map(
+                                       lambda v: (v, False))))
+        return [*argv, "--objects", value], ok
+    if flag == "--cook":  # only the cook problem takes --cook: any value here is refused
+        value = draw(st.sampled_from(["abc", "0", "-1", "1.5", "1", "2"]))
+        return [*argv, "--cook", value], False
+    if flag == "--nudge":
+        value, ok = draw(st.one_of(
+            st.sampled_from(["1:t0:0.5", "2:t0:-0.25", "3:t0:0"]).map(lambda v: (v, True)),
+            st.sampled_from(["3:t0:nan", "3:t0:inf", "3:t0:-inf", "3:zz:0.5", "0:t0:0.5", "-2:t0:0.5",
+                             "x:t0:0.5", "3::0.5", "3:t0", "3:t0:0.5:1", "", "3:t0:abc", "1.5:t0:0.5"]).map(
+                lambda v: (v, False))))
+        return [*argv, "--nudge", value], ok
+    if flag == "--out":  # the kinematic twin records no frames; a physics demo with a bad path
+        value = draw(st.sampled_from(["movie.avi", "/nonexistent/dir/x.gif", "movie", "x.gif"]))
+        if value == "x.gif":
+            return [*argv, "--out", value], False
+        return ["demo", problem, "--out", value], False
+    if flag == "--problem":
+        return ["demo", draw(st.sampled_from(["bogus", "", "WASH", "--objects"]))], False
+    if flag == "--disturb":
+        return [*argv, "--disturb"], False
+    return argv, True
+
+
+@FEW
+@given(cli_arguments())
+def test_fuzz_cli(capsys: pytest.CaptureFixture[str], case: tuple[list[str], bool]) -> None:
+    argv, valid = case
+    calls: list[int] = []
+    real = hpn.cli.hpn
+
+    def watched(*args: Any, **kwargs: Any) -> Any:
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    tally = COUNTS.setdefault("cli", Tally())
+    capsys.readouterr()
+    with mock.patch.object(hpn.cli, "hpn", watched):
+        try:
+            rc = hpn.cli.main(argv)
+        except BaseException as e:  # noqa: BLE001 - nothing may escape main()
+            raise AssertionError(f"main({argv}) raised {type(e).__name__}: {e}") from e
+    out, err = capsys.readouterr()
+    assert "Traceback" not in out + err
+    if valid:  # well formed: it runs (a nudged run may end unsolved, status 1)
+        tally.good += 1
+        assert rc in (0, 1) and calls, (argv, rc, err)
+        tally.good_ok += 1
+        return
+    tally.bad += 1
+    assert rc == 2, (argv, rc, err)
+    assert not calls, f"{argv}: planning started before the input was refused"
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "error:" in lines[0], (argv, err)
+    flag = next((a for a in argv if a.startswith("--") and a not in ("--world", "--quiet")), "problem")
+    assert flag in lines[0] or "problem" in lines[0], (argv, lines[0])
+    tally.bad_clear += 1
+
+
+def test_cli_out_into_a_missing_folder_is_refused_before_simulating(capsys: pytest.CaptureFixture[str],
+                                                                    tmp_path: Path) -> None:
+    with mock.patch.object(hpn.cli, "PhysicsKitchen", side_effect=AssertionError("simulated")):
+        rc = hpn.cli.main(["demo", "wash", "--out", str(tmp_path / "missing" / "x.gif")])
+    err = capsys.readouterr().err
+    tally = COUNTS.setdefault("cli", Tally())
+    tally.bad += 1
+    assert rc == 2 and "--out" in err and "does not exist" in err and len(err.strip().splitlines()) == 1
+    tally.bad_clear += 1
