@@ -1,11 +1,35 @@
-"""Hypothesis strategies for kitchen states and fluents (one module, shared by the tests)."""
+"""Hypothesis strategies for kitchen states, fluents and regression cases (one module, shared by the tests).
+
+The strategies build the interesting cases directly instead of drawing
+blindly and discarding (an ``assume`` that throws away most examples tests
+almost nothing):
+
+* :func:`related_pairs`: two fluents about the *same* object or about
+  overlapping / nested spans, with coordinates at the tolerances where the
+  inference rules switch (``TOL``, ``SEP``, ``CLEAR``); the first one mostly
+  holds in the drawn state (so ``entails`` is tested where it matters).
+* :func:`kitchen_cases`: an operator instance (PickPlace, Wash, Cook; concrete
+  or abstract at level 0) and a goal made of its target, fluents that hold in
+  the state (most survive the step; some the step makes false, which
+  regression must catch), fluents that hold after the step, and fluents about
+  the moved object and its path, so the pre-image usually holds in the state.
+* :func:`thermo_cases`: a user domain (a thermostat) whose operator's
+  precondition is drawn *equal to*, *entailed by* or *entailing* its own
+  target, at level 0 or 1, with a state that satisfies the pre-image a sound
+  regression must give.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 from hypothesis import strategies as st
 
-from hpn.fluents.kitchen import Clean, ClearX, Cooked, In, ObjLoc, Overlaps
-from hpn.geometry import Interval, snap
+from hpn import REJECT, Bindings, Domain, Fluent, Goal, Operator, Outcome, Pre, kitchen_domain
+from hpn.fluents.kitchen import CLEAR, SEP, Clean, ClearX, Cooked, In, ObjLoc, Overlaps
+from hpn.geometry import EPS, TOL, Interval, snap, swept_volume
+from hpn.operators.base import OperatorInstance
 from hpn.state import ObjectState, State
 
 COUNTER = Interval(0.0, 10.0)
@@ -15,20 +39,30 @@ NAMES = ("a", "b", "c", "d")
 coord = st.integers(0, 400).map(lambda i: snap(i * 0.025))
 width = st.integers(8, 40).map(lambda i: snap(i * 0.025))
 
+#: Distances at which the kitchen's inference rules switch (and a few just beyond).
+_EDGES = (0.0, EPS, TOL, SEP, CLEAR, CLEAR + TOL, CLEAR + TOL + 2e-6, 2 * CLEAR, 0.05, 0.3)
+#: An offset: exactly at a tolerance edge (either sign) or small and arbitrary.
+offset = st.one_of(
+    st.sampled_from(sorted({s * e for e in _EDGES for s in (1.0, -1.0)})),
+    st.integers(-300, 300).map(lambda i: i * 1e-4),
+)
 
+
+# ------------------------------------------------------------------ states
 @st.composite
 def states(draw: st.DrawFn, min_objects: int = 1, max_objects: int = 4) -> State:
     """A valid layout: non-overlapping objects on the counter, random attributes."""
     n = draw(st.integers(min_objects, max_objects))
     widths = [draw(width) for _ in range(n)]
     slack = COUNTER.length - sum(widths)
-    cuts = sorted(draw(st.lists(st.floats(0, 1), min_size=n, max_size=n)))
+    # Free space before each object and after the last, in shares (the simplest draw spreads them evenly;
+    # a share of 0 puts an object against its neighbour or the counter's end).
+    shares = [draw(st.integers(0, 8).map(lambda i: (i + 4) % 9)) for _ in range(n + 1)]
+    total = sum(shares) or 1
     objs = []
     x = 0.0
-    prev = 0.0
-    for name, w, c in zip(NAMES, widths, cuts):
-        x += (c - prev) * slack
-        prev = c
+    for name, w, share in zip(NAMES, widths, shares):
+        x += slack * share / total
         objs.append(ObjectState(name, snap(x), w, draw(st.booleans()), draw(st.booleans())))
         x += w
     s = State(COUNTER, REGIONS, tuple(objs))
@@ -39,14 +73,71 @@ def states(draw: st.DrawFn, min_objects: int = 1, max_objects: int = 4) -> State
     return s
 
 
+def gap_around(s: State, name: str) -> tuple[float, float]:
+    """The free stretch of counter that ``name`` lies in: from its left neighbour's right edge to its right one's left edge."""
+    order = s.in_counter_order()
+    i = [o.name for o in order].index(name)
+    lo = order[i - 1].hi if i > 0 else s.counter.lo
+    hi = order[i + 1].x if i + 1 < len(order) else s.counter.hi
+    return lo, hi
+
+
+def free_gaps(s: State) -> list[tuple[float, float]]:
+    """The free stretches of the counter between objects (and its ends)."""
+    out, x = [], s.counter.lo
+    for o in s.in_counter_order():
+        if o.x > x:
+            out.append((x, o.x))
+        x = max(x, o.hi)
+    if s.counter.hi > x:
+        out.append((x, s.counter.hi))
+    return out
+
+
+@st.composite
+def placed_in(draw: st.DrawFn, s: State, name: str, region: Interval) -> State:
+    """``s`` with ``name`` moved into ``region`` if some free part of it has room (else ``s``)."""
+    o = s[name]
+    others = State(s.counter, s.regions, tuple(p for p in s.objects if p.name != name))
+    room = [(max(a, region.lo), min(b, region.hi)) for a, b in free_gaps(others)]
+    room = [(a, b) for a, b in room if b - a >= o.width]
+    if not room:
+        return s
+    a, b = draw(st.sampled_from(room))
+    x = snap(a + draw(st.floats(0, 1)) * (b - a - o.width))
+    if x + o.width > b + 1e-12:
+        x = a
+    return s.with_object(ObjectState(name, x, o.width, o.clean, o.cooked))
+
+
+# ------------------------------------------------------------------ fluents
 spans = st.one_of(
     st.sampled_from(REGIONS),
     st.tuples(coord, coord).map(lambda t: Interval(min(t), max(t) + 0.05)),
 )
 
 
+def subsets(names: Any) -> st.SearchStrategy:
+    """Sets of object names (the empty set when there are none)."""
+    names = sorted(names)
+    return st.frozensets(st.sampled_from(names)) if names else st.just(frozenset())
+
+
+def _interval(lo: float, hi: float) -> Interval:
+    lo, hi = snap(lo), snap(hi)
+    return Interval(min(lo, hi), max(lo, hi))
+
+
+@st.composite
+def perturbed(draw: st.DrawFn, span: Interval) -> Interval:
+    """The span itself (named regions keep their name), or its ends moved by tolerance-sized offsets."""
+    if draw(st.integers(0, 3)) == 0:
+        return span
+    return _interval(span.lo + draw(offset), span.hi + draw(offset))
+
+
 def fluents_for(state: State) -> st.SearchStrategy:
-    """Fluents about the objects of ``state`` (true or false in it)."""
+    """Fluents about the objects of ``state`` (true or false in it), unrelated to each other."""
     objs = st.sampled_from([o.obj for o in state.objects])
     names = st.frozensets(st.sampled_from(state.names))
     near = st.one_of(coord, st.sampled_from([o.x for o in state.objects]))
@@ -58,3 +149,333 @@ def fluents_for(state: State) -> st.SearchStrategy:
         st.builds(Clean, objs),
         st.builds(Cooked, objs),
     )
+
+
+@st.composite
+def fluent_about(draw: st.DrawFn, s: State, name: str, span: Interval) -> Fluent:
+    """A fluent (true or false) about object ``name`` or about ``span``, placed near their edges."""
+    o = s[name].obj
+    w = o.width
+    kind = draw(st.sampled_from(("ObjLoc", "In", "Overlaps", "ClearX", "ClearX", "Clean", "Cooked")))
+    if kind == "ObjLoc":
+        anchor = draw(st.sampled_from((s[name].x, span.lo, span.hi - w, span.lo - w, span.hi,
+                                       *(p.x for p in s.objects), *(p.hi for p in s.objects))))
+        return ObjLoc(o, anchor + draw(offset))
+    if kind == "In":
+        return In(o, draw(st.one_of(st.just(span), st.sampled_from(REGIONS))))
+    if kind == "Overlaps":
+        return Overlaps(o, span, draw(st.booleans()))
+    if kind == "ClearX":
+        return ClearX(span, draw(subsets(s.names)))
+    return (Clean if kind == "Clean" else Cooked)(o)
+
+
+def span_of(f: Fluent, s: State) -> Interval:
+    """The counter interval a fluent is about (an object's place for ObjLoc, Clean and Cooked)."""
+    if isinstance(f, ObjLoc):
+        return _interval(f.lo, f.hi)
+    if isinstance(f, In):
+        return f.region
+    if isinstance(f, (Overlaps, ClearX)):
+        return f.span
+    o = s[f.obj.name]  # type: ignore[attr-defined]
+    return _interval(o.x, o.hi)
+
+
+@st.composite
+def true_fluent(draw: st.DrawFn, s: State, name: str | None = None) -> Fluent:
+    """A fluent that holds in ``s`` by construction (about ``name`` if given), close to where it stops holding."""
+    o = s[name] if name is not None else draw(st.sampled_from(s.objects))
+    lo, hi = gap_around(s, o.name)
+    inside = st.sampled_from((0.0, TOL, SEP, CLEAR, 0.05, 0.3))
+    kind = draw(st.sampled_from(("ObjLoc", "In", "In", "Overlaps", "NotOverlaps", "ClearX", "ClearX", "attr")))
+    if kind == "ObjLoc":
+        return ObjLoc(o.obj, o.x + draw(st.sampled_from((0.0, TOL, -TOL, TOL / 2, -TOL / 2))))
+    if kind == "In":
+        regions = [r for r in s.regions if r.contains(o.x, o.hi, tol=TOL)]
+        grown = _interval(o.x - draw(st.sampled_from((-TOL, 0.0, TOL, SEP, 0.05, 0.5))),
+                          o.hi + draw(st.sampled_from((-TOL, 0.0, TOL, SEP, 0.05, 0.5))))
+        return In(o.obj, draw(st.sampled_from([grown, *regions])))
+    if kind == "Overlaps":
+        a = o.x + draw(st.floats(-1.0, max(o.width - 2 * CLEAR, 0.0)).map(snap))
+        b = max(a, o.x) + 2 * CLEAR + draw(st.floats(0.0, 1.0).map(snap))
+        return Overlaps(o.obj, _interval(a, b), True)
+    if kind == "NotOverlaps":
+        # A span ending at most CLEAR into o, from the left or from the right.
+        into = min(CLEAR, draw(inside))
+        length = draw(st.floats(0.0, 1.5).map(snap))
+        if draw(st.booleans()):
+            return Overlaps(o.obj, _interval(o.x + into - length, o.x + into), False)
+        return Overlaps(o.obj, _interval(o.hi - into, o.hi - into + length), False)
+    if kind == "ClearX":
+        # A stretch of the free gap next to o, ends up to CLEAR into the neighbours; o itself excluded or not.
+        a = lo - min(CLEAR, draw(inside))
+        b = hi + min(CLEAR, draw(inside))
+        include_o = draw(st.booleans())
+        if include_o:
+            return ClearX(_interval(a, b), frozenset({o.name}) | draw(subsets(s.names)))
+        left = draw(st.booleans())
+        span = _interval(a, o.x + min(CLEAR, draw(inside))) if left else _interval(o.hi - min(CLEAR, draw(inside)), b)
+        return ClearX(span, draw(subsets(n for n in s.names if n != o.name)))
+    return Clean(o.obj) if o.clean else (Cooked(o.obj) if o.cooked else ObjLoc(o.obj, o.x))
+
+
+#: Small amounts by which a span is grown (positive) or shrunk (negative) around a containment edge.
+_margin = st.sampled_from((0.0, EPS, -EPS, TOL, -TOL, SEP, CLEAR, -CLEAR, CLEAR + TOL, 0.05, 0.3))
+
+
+@st.composite
+def weaker(draw: st.DrawFn, f: Fluent, s: State) -> Fluent:
+    """A fluent that ``f`` (nearly) entails: same object, spans grown or shrunk by tolerance-sized margins.
+
+    Near the edges some of these are *not* entailed: that is the point, the
+    inference rules must tell which.
+    """
+    m1, m2 = draw(_margin), draw(_margin)
+    if isinstance(f, ObjLoc):
+        o, lo, hi = f.obj, f.lo, f.hi
+        pick = draw(st.integers(0, 2))
+        if pick == 0:
+            return In(o, _interval(lo - m1, hi + m2))
+        if pick == 1:
+            return Overlaps(o, _interval(lo + m1, hi - m2), True)
+        gap = abs(m1)
+        if draw(st.booleans()):
+            return Overlaps(o, _interval(hi + gap, hi + gap + 0.5), False)  # a span to its right
+        return Overlaps(o, _interval(lo - gap - 0.5, lo - gap), False)  # ... or to its left
+    if isinstance(f, In):
+        if draw(st.booleans()):
+            return In(f.obj, _interval(f.region.lo - m1, f.region.hi + m2))
+        return Overlaps(f.obj, _interval(f.region.lo - m1, f.region.hi + m2), draw(st.booleans()))
+    if isinstance(f, Overlaps):
+        if f.value:
+            return Overlaps(f.obj, _interval(f.span.lo - m1, f.span.hi + m2), True)
+        return Overlaps(f.obj, _interval(f.span.lo + m1, f.span.hi - m2), False)
+    if isinstance(f, ClearX):
+        inner = _interval(f.span.lo + m1, f.span.hi - m2)
+        outside = [n for n in s.names if n not in f.excluded]
+        if outside and draw(st.booleans()):
+            return Overlaps(s[draw(st.sampled_from(outside))].obj, inner, False)
+        return ClearX(inner, f.excluded | draw(subsets(s.names)))
+    return f
+
+
+@st.composite
+def related_pairs(draw: st.DrawFn) -> tuple[State, Fluent, Fluent]:
+    """A state and two fluents about the same object or overlapping spans; the first mostly holds.
+
+    The second is a (nearly) entailed variant of the first, or any fluent
+    about the same object / a span near the first's.
+    """
+    s = draw(states())
+    o = draw(st.sampled_from(s.objects))
+    f = draw(st.one_of(true_fluent(s, o.name), true_fluent(s, o.name),
+                       fluent_about(s, o.name, draw(perturbed(span_of(ObjLoc(o.obj, o.x), s))))))
+    if draw(st.booleans()):
+        return s, f, draw(weaker(f, s))
+    span = draw(perturbed(span_of(f, s)))
+    subject = getattr(f, "obj", None)
+    same = subject.name if subject is not None and draw(st.integers(0, 3)) else draw(st.sampled_from(s.names))
+    g = draw(fluent_about(s, same, span))
+    return s, f, g
+
+
+# ------------------------------------------------------------------ kitchen regression cases
+@dataclass(frozen=True)
+class Case:
+    """A regression case: ``inst`` regressed from ``goal``; ``state`` is where the pre-image is tested."""
+
+    state: State
+    domain: Domain
+    inst: OperatorInstance
+    goal: Goal
+    kind: str  # for statistics: what was drawn
+
+    def __repr__(self) -> str:  # what Hypothesis prints for a falsifying example
+        objs = ", ".join(f"{o.name}[{o.x:g}, {o.hi:g}]{' clean' if o.clean else ''}{' cooked' if o.cooked else ''}"
+                         for o in self.state.in_counter_order())
+        return f"Case({self.kind}: {self.inst!r}; goal {self.goal}; state {objs})"
+
+    def _repr_pretty_(self, p: Any, cycle: bool) -> None:
+        p.text(repr(self))
+
+
+def _effect_state(s: State, inst: OperatorInstance) -> State:
+    """The state the step's effects describe (for drawing goal fluents that hold after it)."""
+    o = s[inst.bindings.obj.name]
+    if inst.name == "PickPlace":
+        return s.with_object(ObjectState(o.name, inst.bindings.loc, o.width, o.clean, o.cooked))
+    if inst.name == "Wash":
+        return s.with_object(ObjectState(o.name, o.x, o.width, True, o.cooked))
+    return s.with_object(ObjectState(o.name, o.x, o.width, o.clean, True))
+
+
+@st.composite
+def kitchen_cases(draw: st.DrawFn, abstract: bool | None = None) -> Case:
+    """A kitchen operator instance, a goal it is regressed from, and a state that mostly satisfies the pre-image.
+
+    ``abstract`` True: level 0 (PickPlace without its path precondition, Wash
+    and Cook without being in the sink / on the stove); False: concrete;
+    None: either.
+    """
+    s = draw(states(min_objects=2))
+    kind = draw(st.sampled_from(("PickPlace", "PickPlace", "Wash", "Cook")))
+    o = draw(st.sampled_from(s.objects))
+    is_abstract = draw(st.booleans()) if abstract is None else abstract
+    if kind != "PickPlace":
+        # Mostly put it where the concrete step needs it (abstract steps get there by refinement),
+        # clean if it is to be cooked, and not yet washed / cooked (so the step has work to do).
+        # (Hypothesis favours small integers: "< 3" is the common branch.)
+        if draw(st.integers(0, 3)) < 3 and (not is_abstract or draw(st.booleans())):
+            s = draw(placed_in(s, o.name, s.region("sink" if kind == "Wash" else "stove")))
+        p = s[o.name]
+        clean = p.clean if kind == "Wash" else draw(st.integers(0, 3)) < 3
+        s = s.with_object(ObjectState(o.name, p.x, p.width,
+                                      clean and not (kind == "Wash" and draw(st.integers(0, 3)) < 3),
+                                      p.cooked and not (kind == "Cook" and draw(st.integers(0, 3)) < 3)))
+        o = s[o.name]
+    d = kitchen_domain(s)
+    op = d.operator(kind)
+    level = 0 if is_abstract else op.max_level
+    if kind == "PickPlace":
+        lo, hi = gap_around(s, o.name)
+        choices = [
+            st.floats(0, 1).map(lambda u: snap(lo + u * max(hi - lo - o.width, 0.0))),  # a clear path
+            st.sampled_from((lo, hi - o.width)).flatmap(lambda x: offset.map(lambda e: snap(x + e))),  # at a neighbour
+            coord,  # anywhere (the path may be blocked)
+        ]
+        if draw(st.integers(0, 7)) == 7:
+            loc = o.x  # no move
+        else:
+            loc = draw(st.one_of(*choices).filter(lambda x: s.counter.lo <= x and x + o.width <= s.counter.hi))
+        pick = draw(st.integers(0, 5))
+        # Mostly from where it is; sometimes from where it is to go (the precondition ObjLoc(o, l_start)
+        # then equals the target) or from a little off.
+        start = loc if pick == 5 else (snap(max(0.0, o.x + draw(offset))) if pick == 4 else o.x)
+        target: Fluent = ObjLoc(o.obj, loc)
+        b = Bindings.of(obj=o.obj, loc=loc, l_start=start)
+        label = f"PickPlace@{level}" + (" start=target" if start == loc else "")
+    else:
+        target = (Clean if kind == "Wash" else Cooked)(o.obj)
+        b = Bindings.of(obj=o.obj)
+        label = f"{kind}@{level}"
+    inst = OperatorInstance(op, target, b, level)
+    after = _effect_state(s, inst)
+    path = swept_volume(o.x, after[o.name].x, o.width)
+    sources = st.one_of(
+        true_fluent(s),  # holds before: usually survives (regression must catch those that do not)
+        true_fluent(s, o.name),  # ... about the object that moves
+        true_fluent(after),  # holds after the step
+        true_fluent(after, o.name),
+        st.sampled_from(s.names).flatmap(lambda n: fluent_about(s, n, path)),  # about the path
+        fluents_for(s),  # unrelated
+    )
+    # What abstract Wash/Cook keep: attributes (true before or after the step).
+    attrs = st.sampled_from([f for p in s.objects for f in (Clean(p.obj), Cooked(p.obj)) if f.holds(s) or f.holds(after)]
+                            or [target])
+    if level < op.max_level and kind != "PickPlace":
+        sources = st.one_of(attrs, attrs, sources)
+    extra = draw(st.lists(sources, min_size=0, max_size=4))
+    return Case(s, d, inst, Goal(frozenset([target, *extra])), label)
+
+
+# ------------------------------------------------------------------ a user domain: a thermostat
+@dataclass(frozen=True, slots=True)
+class AtLeast(Fluent):
+    """temp >= t (entails AtLeast(u) for u <= t)."""
+
+    t: float
+
+    def holds(self, state: Any) -> bool:
+        return bool(state["temp"] >= self.t - 1e-9)
+
+    def _entails(self, other: Fluent) -> bool:
+        return isinstance(other, AtLeast) and other.t <= self.t
+
+    def _contradicts(self, other: Fluent) -> bool:
+        return isinstance(other, AtMost) and other.t < self.t
+
+
+@dataclass(frozen=True, slots=True)
+class AtMost(Fluent):
+    """temp <= t."""
+
+    t: float
+
+    def holds(self, state: Any) -> bool:
+        return bool(state["temp"] <= self.t + 1e-9)
+
+    def _entails(self, other: Fluent) -> bool:
+        return isinstance(other, AtMost) and other.t >= self.t
+
+
+def _below(b: Bindings, f: Fluent) -> Fluent | object:
+    """AtMost(u) through heating to t: still true before if t <= u, made false otherwise."""
+    assert isinstance(f, AtMost)
+    return f if b.t <= f.t else REJECT
+
+
+class Thermostat:
+    """The thermostat world: ``("heat", t, need)`` raises the temperature to ``t`` if it is at least ``need``."""
+
+    def __init__(self, temp: float) -> None:
+        self.temp = temp
+
+    def observe(self) -> dict:
+        return {"temp": self.temp}
+
+    def execute(self, command: tuple) -> Outcome:
+        _, t, need = command
+        if self.temp < need - 1e-9:
+            return Outcome(False, "too cold", f"heating to {t} needs {need}, it is {self.temp}")
+        self.temp = max(self.temp, t)
+        return Outcome(True)
+
+
+def heat_operator(delta: float, level: int) -> Operator:
+    """``H``: achieves AtLeast(t); precondition AtLeast(t - delta) at ``level``.
+
+    ``delta == 0``: the precondition is the target itself; ``delta > 0``: it is
+    entailed by the target; ``delta < 0``: it entails the target.
+    """
+    return Operator(
+        name="H",
+        target=AtLeast,
+        pre=(Pre(level, lambda b: AtLeast(b.t - delta), "warm enough"),),
+        primitive=lambda b: ("heat", b.t, b.t - delta),
+        regressors={AtMost: _below},
+    )
+
+
+@dataclass(frozen=True)
+class ThermoCase:
+    temp: float
+    domain: Domain
+    inst: OperatorInstance
+    goal: Goal
+    delta: float
+
+    def __repr__(self) -> str:
+        return (f"ThermoCase(temp={self.temp:g}; {self.inst!r} needs {self.inst.preconditions()} "
+                f"(delta={self.delta:g}, level {self.inst.op.pre[0].level}); goal {self.goal})")
+
+    def _repr_pretty_(self, p: Any, cycle: bool) -> None:
+        p.text(repr(self))
+
+
+@st.composite
+def thermo_cases(draw: st.DrawFn) -> ThermoCase:
+    """A concrete H instance whose precondition is equal to / entailed by / entailing its target, and a goal."""
+    delta = draw(st.sampled_from((0.0, 0.0, 1.0, 0.5, -1.0)))
+    op = heat_operator(delta, draw(st.sampled_from((0, 1))))
+    t = float(draw(st.integers(0, 6)))
+    goal = [AtLeast(t)]
+    if draw(st.booleans()):
+        goal.append(AtMost(float(draw(st.integers(0, 8)))))
+    if draw(st.booleans()):
+        goal.append(AtLeast(float(draw(st.integers(0, 8)))))
+    # Temperatures around every threshold in play (where a missing precondition shows).
+    marks = sorted({t, t - delta, *(g.t for g in goal)})
+    temp = draw(st.sampled_from(marks).flatmap(lambda m: st.sampled_from((m - 1.0, m - 0.5, m, m + 0.5))))
+    inst = OperatorInstance(op, AtLeast(t), Bindings.of(t=t), op.max_level)
+    return ThermoCase(temp, Domain("thermo", (op,)), inst, Goal(frozenset(goal)), delta)

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-from hypothesis import given, settings
-from hypothesis import strategies as st
+import pytest
+from hypothesis import event, given, settings
 
 from hpn import ClearX, Goal, In, Interval, Obj, ObjLoc, Overlaps
+from hpn.fluents.kitchen import SEP
+from hpn.geometry import EPS, TOL
 from hpn.state import ObjectState, State
-from tests.strategies import REGIONS, fluents_for, states
+from tests.strategies import REGIONS, related_pairs, states
 
 STOVE = Interval(3.0, 4.0, "stove")
 A, B = Obj("a", 0.5), Obj("b", 0.5)
@@ -40,33 +42,82 @@ def test_goal_canonical_form() -> None:
     assert ObjLoc(A, -0.0) == ObjLoc(A, 0.0) and repr(ObjLoc(A, -0.0)) == "ObjLoc(a, 0)"
 
 
-@st.composite
-def state_and_two(draw: st.DrawFn) -> tuple[State, object, object]:
-    s = draw(states())
-    return s, draw(fluents_for(s)), draw(fluents_for(s))
+def known_tolerance_edge(f: object, g: object) -> bool:
+    """Pairs in the 2·EPS window of the known bug (see ``test_known_bug_*``): separation just above SEP.
+
+    ObjLoc / In of the *same* object contradict when their placements are
+    more than ``SEP`` apart, but both hold when they are up to
+    ``2 * (TOL + EPS)`` apart. Only that sliver is excused here, so the
+    property tests still guard everything else.
+    """
+    if not (isinstance(f, (ObjLoc, In)) and isinstance(g, (ObjLoc, In)) and f.obj == g.obj):
+        return False
+
+    def placements(h: object) -> tuple[float, float]:
+        if isinstance(h, ObjLoc):
+            return h.loc, h.loc
+        return h.region.lo, h.region.hi - h.obj.width  # type: ignore[attr-defined]
+
+    (a0, a1), (b0, b1) = placements(f), placements(g)
+    apart = max(b0 - a1, a0 - b1)
+    return SEP < apart <= SEP + 4 * EPS
 
 
 @settings(max_examples=400, deadline=None)
-@given(state_and_two())
+@given(related_pairs())
 def test_contradicts_is_symmetric(case: tuple) -> None:
     _, f, g = case
     assert f.contradicts(g) == g.contradicts(f)
 
 
 @settings(max_examples=400, deadline=None)
-@given(state_and_two())
+@given(related_pairs())
 def test_entails_agrees_with_holds(case: tuple) -> None:
     s, f, g = case
+    event("f holds and entails a different g" if f.holds(s) and f.entails(g) and f != g else "other")
     if f.holds(s) and f.entails(g):
         assert g.holds(s), f"{f} holds and entails {g}, but {g} is false"
 
 
 @settings(max_examples=400, deadline=None)
-@given(state_and_two())
+@given(related_pairs())
 def test_contradicting_fluents_never_hold_together(case: tuple) -> None:
     s, f, g = case
-    if f.contradicts(g):
+    if f.contradicts(g) and not known_tolerance_edge(f, g):
         assert not (f.holds(s) and g.holds(s)), f"{f} and {g} contradict but both hold"
+
+
+def test_the_pair_strategy_makes_related_pairs() -> None:
+    """The pairs are about the same object / nearby spans, and often entail or contradict (not f == g)."""
+    seen: dict[str, int] = {}
+
+    @settings(max_examples=300, deadline=None, database=None, derandomize=True)
+    @given(related_pairs())
+    def collect(case: tuple) -> None:
+        s, f, g = case
+        for key, hit in (("distinct", f != g), ("entails", f != g and f.holds(s) and f.entails(g)),
+                         ("contradicts", f.holds(s) and f.contradicts(g)),
+                         ("same object", getattr(f, "obj", None) is not None and getattr(f, "obj", 0) == getattr(g, "obj", 1))):
+            seen[key] = seen.get(key, 0) + bool(hit)
+
+    collect()
+    assert seen["distinct"] >= 240 and seen["same object"] >= 120, seen
+    assert seen["entails"] >= 45 and seen["contradicts"] >= 30, seen
+
+
+@pytest.mark.xfail(strict=True, reason="known bug (reported): ObjLoc/In of one object contradict at a separation "
+                                      "of SEP + float noise although both hold (SEP = 2 * TOL leaves no room for EPS)")
+@pytest.mark.parametrize("which", ["ObjLoc/ObjLoc", "In/In", "ObjLoc/In"])
+def test_known_bug_fluents_that_both_hold_are_called_contradictory(which: str) -> None:
+    x = 3.2
+    s = State(Interval(0.0, 10.0), REGIONS, (ObjectState("a", x, 0.2),))
+    a = s["a"].obj
+    right, left = Interval(x + TOL, x + TOL + 0.2), Interval(x - TOL - 0.5, x - TOL + 0.2)
+    f, g = {"ObjLoc/ObjLoc": (ObjLoc(a, x + TOL), ObjLoc(a, x - TOL)),
+            "In/In": (In(a, right), In(a, left)),
+            "ObjLoc/In": (ObjLoc(a, x + TOL), In(a, left))}[which]
+    assert f.holds(s) and g.holds(s)
+    assert not f.contradicts(g)
 
 
 @settings(max_examples=200, deadline=None)

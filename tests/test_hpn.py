@@ -22,7 +22,9 @@ from hpn import (
     plan,
     problems,
 )
+from hpn.geometry import swept_volume
 from hpn.state import ObjectState
+from hpn.world.commands import Transfer
 
 
 
@@ -92,11 +94,38 @@ def test_recovery_from_a_nudge() -> None:
     assert r.plan_calls > clean.plan_calls  # ... which took new PLAN calls
 
 
-def test_random_nudges_are_survived() -> None:
+def test_a_nudge_back_into_a_cleared_path_is_survived() -> None:
+    """Clutter pushed back into the path it was cleared from: monitoring must see it and clear it again.
+
+    Read off the undisturbed run: the transfer that finished clearing t0's way
+    (the last one before t0's first move), and t0's path. Right after it, the
+    cleared object is pushed back to where it came from (into the path), so
+    the next step's pre-image (its path clear) no longer holds.
+    """
     p = problems.make("wash", objects=4, seed=1)
-    r, world = run(p, faults=Faults(nudge_rate=0.3, nudge_scale=0.3, seed=7))
+    clean, clean_world = run(p)
+    first_t0 = next(e for e in clean_world.trace if isinstance(e.command, Transfer) and e.command.obj == "t0")
+    k = first_t0.step - 1  # the transfer that cleared t0's way
+    cleared = clean_world.trace[k - 1].command
+    assert isinstance(cleared, Transfer) and cleared.obj != "t0"
+    nudge = Nudge(after_step=k, obj=cleared.obj, dx=cleared.start - cleared.target)
+    r, world = run(p, faults=Faults(nudges=(nudge,)))
+    # The nudge happened, and put the object on t0's path.
+    assert world.trace[k - 1].disturbed == (cleared.obj,)
+    pushed = world.trace[k - 1].state[cleared.obj]
+    path = swept_volume(first_t0.command.start, first_t0.command.target, p.state["t0"].width)
+    assert path.overlap(pushed.x, pushed.hi) > 0.1, (path, pushed)
+    # Blind replay of the undisturbed primitives with the same nudge collides.
+    blind = KinematicKitchen(p.state, Faults(nudges=(nudge,)))
+    outcomes = [blind.execute(e.command) for e in clean_world.trace]
+    assert any(o.fault == "collision" for o in outcomes)
+    # HPN notices before moving t0, clears the path again and reaches the goal.
     assert r.solved, r.failure
     assert p.goal.holds(world.observe())
+    assert all(e.outcome.ok for e in world.trace), "a primitive was refused: the nudge went unnoticed"
+    assert [e.command for e in world.trace] != [e.command for e in clean_world.trace]
+    assert r.primitive_steps > clean.primitive_steps
+    assert world.trace[k].command.obj == cleared.obj  # the very next primitive moves it out again
 
 
 def test_swap_is_refused_fast_naming_the_order() -> None:

@@ -77,17 +77,34 @@ def test_the_swept_volume_is_physical() -> None:
 
 
 def test_wash_only_in_the_sink_cook_only_clean_on_the_stove() -> None:
-    p = problems.make("wash", objects=2, seed=0)
-    s = p.state
+    # A free counter: every transfer below has a clear path (and must succeed).
+    s = _state((ObjectState("a", 3.0, 0.4), ObjectState("b", 0.2, 0.4, clean=True),
+                ObjectState("c", 4.05, 0.4)))
+    sink, stove = s.region("sink"), s.region("stove")
     w = PhysicsKitchen(s)
-    t0 = s["t0"]
-    out = w.execute(RunWash("t0"))
-    assert not out.ok and out.fault == "not in sink" and not w.observe()["t0"].clean
-    stove = s.region("stove")
-    out = w.execute(Transfer("t0", t0.x, stove.lo + 0.01))
-    if out.ok:  # path may be blocked by clutter in this layout
-        out = w.execute(RunCook("t0"))
-        assert not out.ok and out.fault == "not clean" and not w.observe()["t0"].cooked
+
+    def at(name: str, lo: float) -> None:
+        out = w.execute(Transfer(name, w.observe()[name].x, lo))
+        assert out.ok, out
+        o = w.observe()[name]
+        assert abs(o.x - lo) < 1e-3
+
+    out = w.execute(RunWash("a"))  # a lies between the sink and the stove
+    assert not out.ok and out.fault == "not in sink" and not w.observe()["a"].clean
+    at("a", stove.lo + 0.05)
+    assert stove.contains(w.observe()["a"].x, w.observe()["a"].hi)
+    out = w.execute(RunCook("a"))  # on the stove, but dirty
+    assert not out.ok and out.fault == "not clean"
+    assert not w.observe()["a"].cooked and not w.observe()["c"].cooked
+    at("a", sink.lo + 0.3)
+    out = w.execute(RunWash("a"))
+    assert out.ok and w.observe()["a"].clean and not w.observe()["b"].cooked
+    at("a", stove.lo + 0.05)
+    out = w.execute(RunCook("a"))
+    final = w.observe()
+    assert out.ok and final["a"].cooked
+    assert not final["c"].cooked  # dirty, though on the stove
+    assert not final["b"].cooked  # clean, but not on the stove
 
 
 def test_a_grasp_that_slips_is_a_fault_and_moves_nothing() -> None:
@@ -146,12 +163,33 @@ def test_frames_round_trip_without_the_simulator(tmp_path) -> None:  # type: ign
     assert frames == w.frames and meta == {"problem": "wash"}
 
 
+SEEDS = range(50)  # the README's table: 50 seeds of cook(6, 3) with Disturbances.default(seed)
+
+
 @pytest.mark.slow
 def test_recovery_from_disturbances_beats_open_loop() -> None:
-    seeds = range(12)
-    closed = [run_one("cook", 6, 3, s, "hierarchical", 30.0, 1000, "physics", True, False) for s in seeds]
-    blind = [run_one("cook", 6, 3, s, "hierarchical", 30.0, 1000, "physics", True, True) for s in seeds]
-    n_closed, n_blind = sum(r.solved for r in closed), sum(r.solved for r in blind)
-    assert n_closed >= 11, [r.note for r in closed if not r.solved]
-    assert n_blind <= n_closed - 4
-    assert any(r.replans > 0 for r in closed)  # monitoring did something
+    """The README's physics table, measured: HPN 50/50 under real shoves and slips; open loop far worse.
+
+    About 50 s: every seed is run with monitoring (HPN), open loop (the
+    primitives of an undisturbed kinematic run, replayed unobserved) and open
+    loop retrying slipped grasps. Disturbances are counted from the world's
+    trace, so a run without shoves or slips cannot pass for a recovery.
+    """
+    def runs(open_loop: bool, retry: bool) -> list:  # type: ignore[type-arg]
+        return [run_one("cook", 6, 3, s, "hierarchical", 30.0, 1000, "physics", True, open_loop, retry) for s in SEEDS]
+
+    closed, blind, retry = runs(False, False), runs(True, False), runs(True, True)
+    n = len(SEEDS)
+    # The disturbances really happened, in every kind of run (same seeds, same profile).
+    for rows in (closed, blind, retry):
+        assert sum(r.shoves for r in rows) >= 2 * n, [r.shoves for r in rows]
+        assert sum(r.slips for r in rows) >= n // 3, [r.slips for r in rows]
+        assert sum(1 for r in rows if r.shoves) >= 0.8 * n
+    # HPN recovered from them: every run solved, most of them after being shoved or after a slip.
+    assert sum(r.solved for r in closed) == n, [(r.seed, r.note) for r in closed if not r.solved]
+    assert sum(1 for r in closed if r.solved and r.shoves and r.slips) >= n // 4
+    assert sum(r.replans > 0 for r in closed) >= n // 4  # monitoring did something
+    # Without monitoring the same disturbances defeat most runs; retrying grasps helps only so far.
+    n_blind, n_retry = sum(r.solved for r in blind), sum(r.solved for r in retry)
+    assert n_blind <= 0.6 * n, n_blind
+    assert n_blind <= n_retry <= n - 5, (n_blind, n_retry)

@@ -99,7 +99,7 @@ def _subtract(pieces: Pieces, cuts: list[tuple[float, float]]) -> Pieces:
     cuts = sorted(cuts)
     out: Pieces = []
     for a, b in pieces:
-        start: float | None = a
+        start, alive = a, True
         for lo, hi in cuts:
             if b <= lo + EPS:
                 break
@@ -107,12 +107,11 @@ def _subtract(pieces: Pieces, cuts: list[tuple[float, float]]) -> Pieces:
                 continue
             if start <= lo:
                 out.append((start, lo))
-            if b >= hi:
-                start = hi
-            else:
-                start = None
+            if b < hi:
+                alive = False
                 break
-        if start is not None:
+            start = hi
+        if alive:
             out.append((start, b))
     return out
 
@@ -129,12 +128,12 @@ def allowed_pieces(obj: Obj, within: Interval, state: State, goal: Goal,
     pieces: Pieces = [(within.lo, within.hi - w)] if within.hi - w >= within.lo - EPS else []
     by_type = goal.index.by_type
     cuts = [(r.lo - w, r.hi) for r in avoid]
-    cuts += [(f.span.lo - w, f.span.hi) for f in by_type.get(ClearX, ())
-             if obj.name not in f.excluded]  # type: ignore[attr-defined]
-    cuts += [(f.span.lo - w, f.span.hi) for f in by_type.get(Overlaps, ())
-             if f.obj == obj and not f.value]  # type: ignore[attr-defined]
-    cuts += [(f.loc - w, f.loc + f.obj.width) for f in by_type.get(ObjLoc, ())
-             if f.obj != obj]  # type: ignore[attr-defined]
+    clear: list[ClearX] = by_type.get(ClearX, [])  # type: ignore[assignment]
+    away: list[Overlaps] = by_type.get(Overlaps, [])  # type: ignore[assignment]
+    placed: list[ObjLoc] = by_type.get(ObjLoc, [])  # type: ignore[assignment]
+    cuts += [(f.span.lo - w, f.span.hi) for f in clear if obj.name not in f.excluded]
+    cuts += [(f.span.lo - w, f.span.hi) for f in away if f.obj == obj and not f.value]
+    cuts += [(f.loc - w, f.loc + f.obj.width) for f in placed if f.obj != obj]
     pieces = _subtract(pieces, cuts)
     # No passing: everything left of obj must fit to its left, and likewise right.
     lay = layout(state)
