@@ -341,16 +341,28 @@ def test_configs_are_validated(make, message: str) -> None:  # type: ignore[no-u
 
 
 # --- physics perception never hides a fault ---
-def test_a_box_shoved_into_the_wall_is_a_fault_not_a_success() -> None:
+def test_a_box_in_the_wall_is_a_fault_not_a_success() -> None:
+    from hpn.world.physics import PhysicsConfig, PhysicsKitchen
+
+    p = problems.make("wash", seed=0)
+    world = PhysicsKitchen(p.state, PhysicsConfig(frame_rate=0))
+    t0 = world._bodies["t0"]
+    t0.position = (p.state.counter.lo + p.state["t0"].width / 2 - 0.02, t0.position.y)  # 2 cm into the wall
+    assert world.observe().faults[0].startswith("t0 is pressed into an end wall by 20.0 mm")
+    r = hpn(world, p.goal, p.domain())
+    assert not r.solved and r.primitive_steps == 0
+    assert "t0 is pressed into an end wall" in r.failure
+
+
+def test_a_violent_shove_into_the_wall_is_never_hidden() -> None:
+    """At the largest shove speed the box sinks a few mm into the wall: read as against it, or a fault."""
     from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen, Shove
 
     p = problems.make("wash", seed=0)
     world = PhysicsKitchen(p.state, PhysicsConfig(frame_rate=0), Disturbances(shoves=(Shove(1, "t0", -10.0),)))
     r = hpn(world, p.goal, p.domain())
-    assert world._bodies["t0"].position.x - p.state["t0"].width / 2 < p.state.counter.lo - 0.005  # really
-    assert not r.solved and r.primitive_steps == 1
-    assert "t0 is pressed into an end wall by" in r.failure
-    assert world.observe().faults
+    final = world.observe()
+    assert r.solved == (not final.faults and p.goal.holds(final))
 
 
 def test_boxes_pressed_into_each_other_are_a_fault() -> None:

@@ -10,8 +10,10 @@ state (whose objects never overlap) satisfies both.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import ClassVar
 
+from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent, fluent_class
 from hpn.geometry import EPS, TOL, Interval, snap
 from hpn.state import Obj, State
@@ -49,9 +51,9 @@ def _placements(obj: Obj, region: Interval) -> tuple[float, float] | None:
 
 def _check(obj: object, span: object, who: str) -> None:
     if not isinstance(obj, Obj):
-        raise TypeError(f"{who}: expected an Obj, got {obj!r}")
+        raise InvalidProblem(f"{who}: expected an Obj (e.g. problem.obj('t0')), got {obj!r}")
     if span is not None and not isinstance(span, Interval):
-        raise TypeError(f"{who}: expected an Interval, got {span!r}")
+        raise InvalidProblem(f"{who}: expected an Interval (e.g. problem.region('sink')), got {span!r}")
 
 
 @fluent_class
@@ -199,6 +201,8 @@ class Overlaps(Fluent):
 
     def __post_init__(self) -> None:
         _check(self.obj, self.span, "Overlaps")
+        if not isinstance(self.value, bool):
+            raise InvalidProblem(f"Overlaps: value must be True or False, got {self.value!r}")
 
     @property
     def subject(self) -> str:
@@ -241,9 +245,13 @@ class ClearX(Fluent):
 
     def __post_init__(self) -> None:
         if not isinstance(self.span, Interval):
-            raise TypeError(f"ClearX: expected an Interval, got {self.span!r}")
+            raise InvalidProblem(f"ClearX: expected an Interval, got {self.span!r}")
         if not isinstance(self.excluded, frozenset):
+            if isinstance(self.excluded, (str, bytes)) or not isinstance(self.excluded, Iterable):
+                raise InvalidProblem(f"ClearX: excluded must be a set of object names, got {self.excluded!r}")
             object.__setattr__(self, "excluded", frozenset(self.excluded))
+        if not all(isinstance(n, str) for n in self.excluded):
+            raise InvalidProblem(f"ClearX: excluded must hold object names (str), got {sorted(map(repr, self.excluded))}")
 
     def offenders(self, state: State) -> list[str]:
         """Return the objects (not excluded) that overlap the span now."""

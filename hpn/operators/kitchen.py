@@ -67,6 +67,8 @@ def kitchen_domain(state: State) -> Domain:
     >>> [op.name for op in d.operators]
     ['PickPlace', 'In', 'Clear', 'Park', 'Wash', 'Cook']
     """
+    if not isinstance(state, State):
+        raise InvalidProblem(f"kitchen_domain needs a kitchen State, got {type(state).__name__}")
     for name in ("sink", "stove"):
         if name not in state.region_names:
             raise InvalidProblem(f"the kitchen needs a region named {name!r} (has {list(state.region_names)})")

@@ -124,7 +124,10 @@ class KinematicKitchen:
             self._state = s.with_object(ObjectState(o.name, command.target, o.width, o.clean, o.cooked))
             return Outcome(True)
         if isinstance(command, (RunWash, RunCook)):
-            region = s.region("sink" if isinstance(command, RunWash) else "stove")
+            where = "sink" if isinstance(command, RunWash) else "stove"
+            if where not in s.region_names:
+                return Outcome(False, f"no {where}", f"this kitchen has no region named {where!r}")
+            region = s.region(where)
             inside = [o for o in s.objects if region.contains(o.x, o.hi, tol=TOL + EPS)]
             new = s
             for o in inside:

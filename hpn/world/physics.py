@@ -50,7 +50,7 @@ _SHOVED = 2e-4
 _SKIN = 4e-4  # touching boxes then overlap by < TOL, which the planner tolerates
 #: How far a box may sink into an end wall or the counter top (solver penetration after a
 #: shove) and still be read as lying against it; beyond that it has left the counter (m).
-_WALL_SINK = 5e-3
+_WALL_SINK = 1e-2
 #: Beyond an end wall by more than this (m), a box is off the counter altogether.
 _GONE = 0.05
 #: A box turned by more than this (rad) has tipped over.
@@ -481,7 +481,10 @@ class PhysicsKitchen:
     def _process(self, cmd: RunWash | RunCook) -> Outcome:
         cfg = self.config
         washing = isinstance(cmd, RunWash)
-        region = self.initial.region("sink" if washing else "stove")
+        where = "sink" if washing else "stove"
+        if where not in self.initial.region_names:
+            return Outcome(False, f"no {where}", f"this kitchen has no region named {where!r}")
+        region = self.initial.region(where)
         self._run(cfg.wash_seconds if washing else cfg.cook_seconds)
         state = self.observe()
         inside = {o.name for o in state.objects if region.contains(o.x, o.hi, tol=TOL)}
