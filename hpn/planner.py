@@ -86,6 +86,9 @@ class _Node:
     parent: _Node | None
     op: OperatorInstance | None
     new: tuple[Fluent, ...] = ()  # fluents not yet checked for consistency
+    pending: list[Fluent] | None = None  # fluents whose successors are not yet generated (reversed)
+    base: float = 0.0  # sum of the violations of the goal's fluents (h without re-achievement charges)
+    dooming: bool = False  # some false fluent's achievers all disturb: h needs the full computation
 
 
 def plan(
@@ -156,25 +159,43 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
             v = holds[f] = f.holds(state)
         return v
 
-    def h_of(g: Goal) -> float:
+    def violations(f: Fluent) -> int:
+        v = viol.get(f)
+        if v is None:
+            v = viol[f] = f.violations(state)
+        return v
+
+    def h_of(node: _Node) -> float:
+        """Set ``node.base`` and ``node.dooming`` and return h (false fluents, plus what they doom)."""
         total: float = 0
         dooming: list[Fluent] = []
-        for f in g.fluents:
-            v = viol.get(f)
-            if v is None:
-                v = viol[f] = f.violations(state)
+        for f in node.goal.fluents:
+            v = violations(f)
             if v:
                 total += v
                 if may_doom(f):
                     dooming.append(f)
+        node.base, node.dooming = total, bool(dooming)
         if config.reachieve_penalty and dooming:
             # True fluents that every way of achieving a false one disturbs will have
             # to be re-achieved: count their penalty now, not when it is paid (otherwise
             # A* enumerates every subset of re-achievements before going on).
-            for f in g.fluents:
+            for f in node.goal.fluents:
                 if not viol[f] and f.reachievable and any(_doomed(x, f) for x in dooming):
                     total += config.reachieve_penalty + _cheapest(f)
         return total
+
+    def h_child(child: _Node, parent: _Node) -> float:
+        """h of a successor from its parent's, visiting only the fluents that changed."""
+        if parent.dooming:
+            return h_of(child)
+        before, after = parent.goal.fluents, child.goal.fluents
+        added = after - before
+        if any(violations(f) and may_doom(f) for f in added):
+            return h_of(child)
+        child.base = (parent.base - sum(violations(f) for f in before - after)
+                      + sum(violations(f) for f in added))
+        return child.base
 
     achievers_of: dict[Fluent, tuple[Operator, ...]] = {}
 
@@ -219,49 +240,77 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         return r
 
     def expand(node: _Node) -> bool:
-        """Push the successors of ``node``; return False if the deadline passed meanwhile."""
-        fluents = node.goal if rank is None else sorted(node.goal.fluents, key=rank_of)
-        for f in fluents:
-            true_now = is_true(f)
-            if true_now and not f.reachievable:
-                continue
-            for op in achievers(f):
-                lvl = levels.level(f, op)
-                extra = config.reachieve_penalty if true_now else 0.0
-                for inst in op.instances(f, state, node.goal, lvl, deadline):
-                    if time.perf_counter() > deadline:
-                        return False
-                    learned: tuple[Fluent, ...] = ()
-                    if memory:
-                        if memory.blocks(inst):
-                            dead_ends["excluded after a failure"] += 1
-                            continue
-                        learned = memory.extra(inst)
-                    r = pre_image(node.goal, inst, canonical=True, extra=learned)
-                    if isinstance(r, Rejected):
-                        dead_ends[str(r)] += 1
-                        continue
-                    pre, new = r
-                    if pre in closed:
-                        dead_ends["pre-image already explored"] += 1
-                        continue
-                    if _dominates_ancestor(pre, node):
-                        dead_ends["achieves nothing: pre-image as strong as an earlier goal"] += 1
-                        continue
-                    g = node.g + op.cost + extra
-                    if g >= best_g.get(pre, float("inf")):
-                        continue
-                    best_g[pre] = g
-                    child = _Node(pre, g, h_of(pre), node, inst, new)
-                    # Keys rounded: float noise in cost sums must not break FIFO ties.
-                    heapq.heappush(open_heap, (round(g + child.h, 9), round(child.h, 9), next(counter), child))
+        """Push the successors of ``node`` for its next fluents; False if the deadline passed meanwhile.
+
+        Partial expansion: the successors achieving one fluent (in rank
+        order) are pushed, and if others remain the node goes back on the
+        heap behind them with its own f and h, to generate the next fluent's
+        successors only if the search returns to it. Nothing is lost
+        (every successor is generated eventually), but a node with fifty
+        false fluents no longer costs fifty fluents' worth of regressions
+        when its first choice leads on.
+        """
+        if node.pending is None:
+            order = node.goal if rank is None else sorted(node.goal.fluents, key=rank_of)
+            # False fluents first (they must be achieved); true ones only to re-achieve.
+            node.pending = [f for f in order if not is_true(f)] + [f for f in order if is_true(f) and f.reachievable]
+            node.pending.reverse()  # popped from the end
+        pending = node.pending
+        while pending:
+            f = pending.pop()
+            pushed = push_successors(node, f)
+            if pushed is None:
+                return False
+            if pushed and pending:
+                heapq.heappush(open_heap, (round(node.g + node.h, 9), round(node.h, 9), next(counter), node, True))
+                return True
         return True
+
+    def push_successors(node: _Node, f: Fluent) -> int | None:
+        """Push the successors of ``node`` that achieve ``f``; return how many (None: out of time)."""
+        pushed = 0
+        true_now = is_true(f)
+        for op in achievers(f):
+            lvl = levels.level(f, op)
+            extra = config.reachieve_penalty if true_now else 0.0
+            for inst in op.instances(f, state, node.goal, lvl, deadline):
+                if time.perf_counter() > deadline:
+                    return None
+                learned: tuple[Fluent, ...] = ()
+                if memory:
+                    if memory.blocks(inst):
+                        dead_ends["excluded after a failure"] += 1
+                        continue
+                    learned = memory.extra(inst)
+                r = pre_image(node.goal, inst, canonical=True, extra=learned)
+                if isinstance(r, Rejected):
+                    dead_ends[str(r)] += 1
+                    continue
+                pre, new = r
+                if pre in closed:
+                    dead_ends["pre-image already explored"] += 1
+                    continue
+                if _dominates_ancestor(pre, node):
+                    dead_ends["achieves nothing: pre-image as strong as an earlier goal"] += 1
+                    continue
+                g = node.g + op.cost + extra
+                if g >= best_g.get(pre, float("inf")):
+                    continue
+                best_g[pre] = g
+                child = _Node(pre, g, 0.0, node, inst, new)
+                child.h = h_child(child, node)
+                # Keys rounded: float noise in cost sums must not break FIFO ties.
+                heapq.heappush(open_heap, (round(g + child.h, 9), round(child.h, 9), next(counter), child, False))
+                pushed += 1
+        return pushed
 
     counter = itertools.count()
     # Regression keeps goals free of fluents entailed by others; start that way.
     root = _Node(goal.simplified(deadline), 0.0, 0, None, None)
-    root.h = h_of(root.goal)
-    open_heap: list[tuple[float, float, int, _Node]] = [(round(root.h, 9), round(root.h, 9), next(counter), root)]
+    root.h = h_of(root)
+    # Entries: (f, h, FIFO counter, node, resume); resume=True continues a partial expansion.
+    open_heap: list[tuple[float, float, int, _Node, bool]] = [
+        (round(root.h, 9), round(root.h, 9), next(counter), root, False)]
     best_g: dict[Goal, float] = {root.goal: 0.0}
     closed: set[Goal] = set()
     dead_ends: Counter[str] = Counter()
@@ -269,7 +318,16 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
     expansions = 0
     stop = "exhausted"
     while open_heap:
-        node = heapq.heappop(open_heap)[-1]
+        *_, node, resume = heapq.heappop(open_heap)
+        if resume:
+            expansions += 1
+            if expansions >= config.max_expansions:
+                stop = "node budget"
+                break
+            if time.perf_counter() > deadline or not expand(node):
+                stop = "time budget"
+                break
+            continue
         if node.goal in closed:
             continue
         if node.new:
@@ -279,6 +337,7 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
                 dead_ends[str(bad)] += 1
                 closed.add(node.goal)
                 continue
+            node.goal.know("consistent")  # its parent was, and no new fluent contradicts another
         if node.h == 0 and all(is_true(f) for f in node.goal.fluents):
             return Plan(goal, _extract(node), expansions, time.perf_counter() - t0)
         closed.add(node.goal)

@@ -95,7 +95,9 @@ def pre_image(goal: Goal, step: OperatorInstance, *, canonical: bool = False,
     kept = [b for b in kept if not any(a._entails(b) for a in new)]
     if len(new) > 1:
         new = simplify(new)
-    return Goal(frozenset(kept + new)), tuple(new)
+    pre = Goal(frozenset(kept + new))
+    pre.know("simple")
+    return pre, tuple(new)
 
 
 def _target_only_pre_image(goal: Goal, step: OperatorInstance, disturbs: Any,
@@ -143,7 +145,9 @@ def _target_only_pre_image(goal: Goal, step: OperatorInstance, disturbs: Any,
             kept = kept.difference(drop)
         if len(new) > 1:
             new = simplify(new)
-    return Goal(kept.union(new)), tuple(new)
+    pre = Goal(kept.union(new))
+    pre.know("simple")
+    return pre, tuple(new)
 
 
 def inconsistency(pre: Goal, new: tuple[Fluent, ...], checker: Checker | None = None) -> Rejected | None:

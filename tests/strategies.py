@@ -128,12 +128,23 @@ def _interval(lo: float, hi: float) -> Interval:
     return Interval(min(lo, hi), max(lo, hi))
 
 
+#: How far a span reaches into another one: around the distances where "overlaps" and "clear" switch.
+INTO = (0.0, EPS, TOL / 2, TOL, SEP, CLEAR - TOL, CLEAR, CLEAR + TOL / 2, CLEAR + TOL, CLEAR + TOL + 2e-6, 0.05)
+
+
 @st.composite
 def perturbed(draw: st.DrawFn, span: Interval) -> Interval:
-    """The span itself (named regions keep their name), or its ends moved by tolerance-sized offsets."""
-    if draw(st.integers(0, 3)) == 0:
+    """A span related to ``span``: itself (a region keeps its name), its ends moved by tolerance-sized
+    offsets, or a span reaching a tolerance-sized distance into it from either side."""
+    pick = draw(st.integers(0, 3))
+    if pick == 0:
+        return _interval(span.lo + draw(offset), span.hi + draw(offset))
+    if pick == 1:
         return span
-    return _interval(span.lo + draw(offset), span.hi + draw(offset))
+    e, length = draw(st.sampled_from(INTO)), draw(st.sampled_from((0.0, 0.1, 0.5, 2.0)))
+    if pick == 2:
+        return _interval(span.hi - e, span.hi - e + length)
+    return _interval(span.lo + e - length, span.lo + e)
 
 
 def fluents_for(state: State) -> st.SearchStrategy:
@@ -220,8 +231,12 @@ def true_fluent(draw: st.DrawFn, s: State, name: str | None = None) -> Fluent:
     return Clean(o.obj) if o.clean else (Cooked(o.obj) if o.cooked else ObjLoc(o.obj, o.x))
 
 
-#: Small amounts by which a span is grown (positive) or shrunk (negative) around a containment edge.
-_margin = st.sampled_from((0.0, EPS, -EPS, TOL, -TOL, SEP, CLEAR, -CLEAR, CLEAR + TOL, 0.05, 0.3))
+#: Small amounts by which a span is grown (positive) or shrunk (negative) around a containment edge:
+#: multiples of TOL / 2 up to 3 TOL, a float-noise nudge, and the CLEAR-sized ones.
+_margin = st.one_of(
+    st.integers(-6, 6).map(lambda k: k * TOL / 2),
+    st.sampled_from((EPS, -EPS, 2 * EPS, CLEAR, -CLEAR, CLEAR + TOL, -(CLEAR + TOL), 0.05, 0.3)),
+)
 
 
 @st.composite
@@ -362,7 +377,20 @@ def kitchen_cases(draw: st.DrawFn, abstract: bool | None = None) -> Case:
     inst = OperatorInstance(op, target, b, level)
     after = _effect_state(s, inst)
     path = swept_volume(o.x, after[o.name].x, o.width)
+    moved = after[o.name]
+    # Spans reaching a tolerance-sized distance into the object's new place, from either side.
+    into = st.sampled_from((0.0, TOL, SEP, CLEAR, CLEAR + TOL / 2, CLEAR + TOL, CLEAR + TOL + 2e-6, 0.05))
+    edge_span = st.one_of(
+        st.tuples(into, st.floats(0.0, 2.0).map(snap)).map(lambda t: _interval(moved.x + t[0] - t[1], moved.x + t[0])),
+        st.tuples(into, st.floats(0.0, 2.0).map(snap)).map(lambda t: _interval(moved.hi - t[0], moved.hi - t[0] + t[1])),
+    )
+    at_edges = st.one_of(
+        st.builds(ClearX, edge_span, subsets(n for n in s.names if n != o.name)),
+        st.builds(Overlaps, st.just(o.obj), edge_span, st.booleans()),
+    )
     sources = st.one_of(
+        at_edges,  # where "clear" and "overlaps" switch, at the step's destination
+        at_edges,
         true_fluent(s),  # holds before: usually survives (regression must catch those that do not)
         true_fluent(s, o.name),  # ... about the object that moves
         true_fluent(after),  # holds after the step

@@ -153,6 +153,19 @@ class Goal:
     fluents: frozenset[Fluent]
     _order: tuple[Fluent, ...] | None = field(init=False, repr=False, compare=False, hash=False, default=None)
     _index: GoalIndex | None = field(init=False, repr=False, compare=False, hash=False, default=None)
+    #: Known facts about this goal object: "consistent" (no two fluents contradict, as found by
+    #: the planner's checks) and "simple" (no fluent entails another). Both are state-independent.
+    _known: set[str] | None = field(init=False, repr=False, compare=False, hash=False, default=None)
+
+    def know(self, fact: str) -> None:
+        """Record a state-independent fact (``"consistent"``, ``"simple"``) established about this goal."""
+        if self._known is None:
+            object.__setattr__(self, "_known", {fact})
+        else:
+            self._known.add(fact)
+
+    def _is(self, fact: str) -> bool:
+        return self._known is not None and fact in self._known
 
     @property
     def index(self) -> GoalIndex:
@@ -208,6 +221,8 @@ class Goal:
         Quadratic in the goal's size; raises :class:`TimeoutError` once
         ``time.perf_counter()`` passes ``deadline``.
         """
+        if self._is("consistent"):
+            return None
         fl = self._sorted
         for i, a in enumerate(fl):
             if deadline < math.inf and time.perf_counter() > deadline:
@@ -215,6 +230,7 @@ class Goal:
             for b in fl[i + 1 :]:
                 if a.contradicts(b):
                     return (a, b)
+        self.know("consistent")
         return None
 
     def check_consistent(self) -> None:
@@ -225,7 +241,11 @@ class Goal:
 
     def simplified(self, deadline: float = math.inf) -> Goal:
         """Return the goal without fluents entailed by another of its fluents."""
-        return Goal(frozenset(simplify(self._sorted, deadline)))
+        if self._is("simple"):
+            return self
+        g = Goal(frozenset(simplify(self._sorted, deadline)))
+        g.know("simple")
+        return g
 
     def __repr__(self) -> str:
         return "{" + ", ".join(map(repr, self._sorted)) + "}"
