@@ -128,9 +128,10 @@ def kitchen_domain(state: State) -> Domain:
     return Domain(
         "kitchen",
         (pick_place, in_region, clear, park, wash, cook),
-        checker=OrderingChecker.for_state,
+        # Both depend on the state only: PLAN calls made from one observation share them.
+        checker=lambda s: s.memo("ordering", OrderingChecker.for_state),
         validate_goal=validate_kitchen_goal,
-        goal_order=counter_order,
+        goal_order=lambda s: s.memo("counter_order", counter_order),
     )
 
 
@@ -153,7 +154,15 @@ def counter_order(state: State) -> Callable[[Fluent], float]:
         spots = list(generate_park_locs(b, state, Goal.of(f)))
         return spots[0] if spots else state[f.obj.name].x
 
+    ranks: dict[Fluent, float] = {}
+
     def rank(f: Fluent) -> float:
+        r = ranks.get(f)
+        if r is None:
+            r = ranks[f] = _rank(f)
+        return r
+
+    def _rank(f: Fluent) -> float:
         obj = getattr(f, "obj", None)
         if obj is None or obj.name not in state:
             span = getattr(f, "span", None)
