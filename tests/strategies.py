@@ -231,6 +231,51 @@ def true_fluent(draw: st.DrawFn, s: State, name: str | None = None) -> Fluent:
     return Clean(o.obj) if o.clean else (Cooked(o.obj) if o.cooked else ObjLoc(o.obj, o.x))
 
 
+def witnesses(f: Fluent, s: State) -> list[State]:
+    """States made from ``s`` in which ``f`` holds *at the edges of its tolerance* (valid layouts).
+
+    For a fluent about one object's place (ObjLoc, In, Overlaps) the object is
+    put at each extreme position where ``f`` still holds (objects it would
+    overlap are taken off the counter); for ClearX, each object outside the
+    span's exclusions is in turn put where it just touches the span; ``s``
+    itself is included when ``f`` holds in it. An inference rule that is too
+    generous by a tolerance shows on these states, not on random ones.
+    """
+    out = [s] if f.holds(s) else []
+    placements: list[tuple[str, float]] = []
+    if isinstance(f, ObjLoc):
+        placements = [(f.obj.name, f.loc + d) for d in (-TOL, TOL)]
+    elif isinstance(f, In):
+        placements = [(f.obj.name, f.region.lo - TOL), (f.obj.name, f.region.hi - f.obj.width + TOL)]
+    elif isinstance(f, Overlaps):
+        w, sp = f.obj.width, f.span
+        into = CLEAR + 2e-6 if f.value else CLEAR  # just enough / as much as allowed
+        placements = [(f.obj.name, sp.lo - w + into), (f.obj.name, sp.hi - into)]
+        if not f.value:
+            placements += [(f.obj.name, sp.lo - w - 0.1), (f.obj.name, sp.hi + 0.1)]
+    elif isinstance(f, ClearX):
+        for p in s.objects:
+            if p.name not in f.excluded:
+                placements += [(p.name, f.span.lo - p.width + CLEAR), (p.name, f.span.hi - CLEAR)]
+    for name, x in placements:
+        if name not in s:
+            continue
+        o = s[name]
+        x = snap(x)
+        if x < s.counter.lo or x + o.width > s.counter.hi:
+            continue
+        keep = tuple(p for p in s.objects if p.name != name and (p.hi <= x + 1e-9 or p.x >= x + o.width - 1e-9))
+        w = State(s.counter, s.regions, (*keep, ObjectState(name, x, o.width, o.clean, o.cooked)))
+        if f.holds(w):
+            out.append(w)
+    return out
+
+
+def mentions(f: Fluent, s: State) -> bool:
+    """True if every object ``f`` names is in ``s`` (so it can be evaluated there)."""
+    return all(n in s for n in f.objects()) and (getattr(f, "obj", None) is None or f.obj.name in s)  # type: ignore[attr-defined]
+
+
 #: Small amounts by which a span is grown (positive) or shrunk (negative) around a containment edge:
 #: multiples of TOL / 2 up to 3 TOL, a float-noise nudge, and the CLEAR-sized ones.
 _margin = st.one_of(

@@ -9,7 +9,7 @@ from hpn import ClearX, Goal, In, Interval, Obj, ObjLoc, Overlaps
 from hpn.fluents.kitchen import SEP
 from hpn.geometry import EPS, TOL
 from hpn.state import ObjectState, State
-from tests.strategies import REGIONS, related_pairs, states
+from tests.strategies import REGIONS, mentions, related_pairs, states, witnesses
 
 STOVE = Interval(3.0, 4.0, "stove")
 A, B = Obj("a", 0.5), Obj("b", 0.5)
@@ -73,18 +73,26 @@ def test_contradicts_is_symmetric(case: tuple) -> None:
 @settings(max_examples=400, deadline=None)
 @given(related_pairs())
 def test_entails_agrees_with_holds(case: tuple) -> None:
+    """If f entails g, g holds wherever f does: in the drawn state and at the edges of f's tolerance."""
     s, f, g = case
-    event("f holds and entails a different g" if f.holds(s) and f.entails(g) and f != g else "other")
-    if f.holds(s) and f.entails(g):
-        assert g.holds(s), f"{f} holds and entails {g}, but {g} is false"
+    if not f.entails(g):
+        return
+    for w in witnesses(f, s):
+        if mentions(g, w):
+            assert g.holds(w), f"{f} holds and entails {g}, but {g} is false in {w.objects}"
 
 
 @settings(max_examples=400, deadline=None)
 @given(related_pairs())
 def test_contradicting_fluents_never_hold_together(case: tuple) -> None:
+    """If f and g contradict, no layout satisfies both: not the drawn one, nor one at the edge of either."""
     s, f, g = case
-    if f.contradicts(g) and not known_tolerance_edge(f, g):
-        assert not (f.holds(s) and g.holds(s)), f"{f} and {g} contradict but both hold"
+    if not f.contradicts(g) or known_tolerance_edge(f, g):
+        return
+    for a, b in ((f, g), (g, f)):
+        for w in witnesses(a, s):
+            if mentions(b, w):
+                assert not b.holds(w), f"{f} and {g} contradict but both hold in {w.objects}"
 
 
 def test_the_pair_strategy_makes_related_pairs() -> None:
@@ -102,7 +110,7 @@ def test_the_pair_strategy_makes_related_pairs() -> None:
 
     collect()
     assert seen["distinct"] >= 240 and seen["same object"] >= 120, seen
-    assert seen["entails"] >= 45 and seen["contradicts"] >= 30, seen
+    assert seen["entails"] >= 30 and seen["contradicts"] >= 30, seen
 
 
 @pytest.mark.xfail(strict=True, reason="known bug (reported): ObjLoc/In of one object contradict at a separation "

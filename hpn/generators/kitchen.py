@@ -15,9 +15,9 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from hpn.fluents.base import Goal
-from hpn.fluents.kitchen import ClearX, Clean, Cooked, In, ObjLoc, Overlaps
+from hpn.fluents.kitchen import CLEAR, ClearX, Clean, Cooked, In, ObjLoc, Overlaps
 from hpn.fluents.ordering import OrderingChecker
-from hpn.geometry import EPS, Interval, snap, swept_volume
+from hpn.geometry import EPS, TOL, Interval, snap, swept_volume
 from hpn.operators.base import Bindings
 from hpn.state import Obj, ObjectState, State
 
@@ -180,6 +180,22 @@ def locs_in_region(obj: Obj, region: Interval, state: State, goal: Goal, *, excl
 def generate_locs_in_region(b: Bindings, state: State, goal: Goal) -> Iterable[float]:
     """Choose ``l`` for ``In(obj, region)``: places in the region, never where it is now."""
     return locs_in_region(b.obj, b.region, state, goal, exclude_current=True)
+
+
+def generate_overlapping_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]:
+    """Choose ``l`` for ``Overlaps(obj, span)``: left edges at which ``obj`` overlaps ``span`` clearly.
+
+    Inside the span when the object fits (nearest first), else straddling it;
+    "clearly" is more than the contact tolerance, so that ``holds`` agrees.
+    """
+    obj: Obj = b.obj
+    span: Interval = b.span
+    margin = CLEAR + TOL + 1e-5  # beyond the snapping grid (1e-6)
+    lo, hi = span.lo + margin - obj.width, span.hi - margin  # open range of left edges
+    if hi <= lo:
+        return []
+    reach = Interval(max(state.counter.lo, lo), min(state.counter.hi, hi + obj.width))
+    return locs_in_region(obj, reach, state, goal, exclude_current=True)
 
 
 def generate_start_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]:

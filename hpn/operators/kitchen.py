@@ -1,11 +1,15 @@
-"""The kitchen's operators: PickPlace, In, Clear, Park, Wash, Cook.
+"""The kitchen's operators: PickPlace, In, Clear, Park, Overlap, Wash, Cook.
 
 Levels give the hierarchy. PickPlace plans at level 0 without its swept-volume
 precondition, which is postponed to level 1 (where the hierarchy pays; an own
 level for ``ObjLoc(o, l_start)``, which nearly always holds, would cost a PLAN
 call per move for nothing). Wash and Cook postpone being in the sink / on the
-stove to level 1. In, Clear and Park are definitional: they have no primitive
-and a single level, and executing them only checks their subgoal.
+stove to level 1. In, Clear, Park and Overlap are definitional: they have no
+primitive, and executing them only checks their subgoal. In, Clear and
+Overlap postpone their preconditions to level 1, so that an abstract plan can
+order them after the abstract Wash/Cook steps that move things around (a
+goal ``{Clean(a), ClearX(sink)}`` washes ``a`` first, then clears the sink
+of whatever is in it *then*).
 """
 
 from __future__ import annotations
@@ -16,7 +20,12 @@ from hpn.domain import Domain
 from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen import ClearX, Clean, Cooked, In, ObjLoc, Overlaps
 from hpn.fluents.ordering import OrderingChecker
-from hpn.generators.kitchen import generate_locs_in_region, generate_park_locs, generate_start_locs
+from hpn.generators.kitchen import (
+    generate_locs_in_region,
+    generate_overlapping_locs,
+    generate_park_locs,
+    generate_start_locs,
+)
 from hpn.geometry import EPS, Interval, swept_volume
 from hpn.errors import InvalidProblem
 from hpn.operators.base import REJECT, Bindings, Choose, Operator, Pre, _Reject
@@ -42,9 +51,15 @@ def regress_clearx_through_pickplace(b: Bindings, f: Fluent) -> Fluent | None | 
 
 
 def _offenders(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Obj, ...]]:
-    """Choose P for Clear(r, X): the objects now in r and not in X (none: no instance)."""
+    """Choose P for Clear(r, X): the objects now in r and not in X.
+
+    Possibly none: an abstract Clear may be planned for a region that is
+    clear now but that the plan fills before (washing in the sink, then
+    ``ClearX(sink)``); its refinement, planned in the state of that time,
+    sees the offenders then.
+    """
     p = ClearX(b.span, b.excluded).offenders(state)
-    return [tuple(state[n].obj for n in sorted(p))] if p else []
+    return [tuple(state[n].obj for n in sorted(p))]
 
 
 def _clear_pre(b: Bindings) -> list[Fluent]:
@@ -65,7 +80,7 @@ def kitchen_domain(state: State) -> Domain:
     >>> from hpn import problems
     >>> d = kitchen_domain(problems.make("wash", seed=0).state)
     >>> [op.name for op in d.operators]
-    ['PickPlace', 'In', 'Clear', 'Park', 'Wash', 'Cook']
+    ['PickPlace', 'In', 'Clear', 'Park', 'Overlap', 'Wash', 'Cook']
     """
     if not isinstance(state, State):
         raise InvalidProblem(f"kitchen_domain needs a kitchen State, got {type(state).__name__}")
@@ -97,7 +112,7 @@ def kitchen_domain(state: State) -> Domain:
         name="Clear",
         target=ClearX,
         choose=(Choose("offenders", _offenders, limit=1),),
-        pre=(Pre(0, _clear_pre, "offenders out, nothing else in"),),
+        pre=(Pre(1, _clear_pre, "offenders out, nothing else in"),),
         cost=0.0,
     )
     park = Operator(
@@ -106,6 +121,14 @@ def kitchen_domain(state: State) -> Domain:
         applies=lambda f: not f.value,  # type: ignore[attr-defined]
         choose=(Choose("l", generate_park_locs, limit=3),),
         pre=(Pre(0, lambda b: ObjLoc(b.obj, b.l), "parked"),),
+        cost=0.0,
+    )
+    overlap = Operator(
+        name="Overlap",
+        target=Overlaps,
+        applies=lambda f: f.value,  # type: ignore[attr-defined]
+        choose=(Choose("l", generate_overlapping_locs, limit=3),),
+        pre=(Pre(1, lambda b: ObjLoc(b.obj, b.l), "placed over"),),
         cost=0.0,
     )
     wash = Operator(
@@ -127,7 +150,7 @@ def kitchen_domain(state: State) -> Domain:
     )
     return Domain(
         "kitchen",
-        (pick_place, in_region, clear, park, wash, cook),
+        (pick_place, in_region, clear, park, overlap, wash, cook),
         # Both depend on the state only: PLAN calls made from one observation share them.
         checker=lambda s: s.memo("ordering", OrderingChecker.for_state),
         validate_goal=validate_kitchen_goal,
