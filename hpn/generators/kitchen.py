@@ -57,6 +57,17 @@ class _Layout:
         """Total width of order[i:j]."""
         return self.prefix[j] - self.prefix[i]
 
+    def grazes(self, lo: float, hi: float, but: str) -> bool:
+        """Return True if an object other than ``but`` overlaps ``[lo, hi]`` by (EPS, CLEAR + EPS]."""
+        j = bisect.bisect_left(self.xs, hi - EPS) - 1
+        while j >= 0 and self.xs[j] + self.max_width > lo + EPS:
+            o = self.order[j]
+            ov = min(hi, o.hi) - max(lo, o.x)
+            if EPS < ov <= CLEAR + EPS and o.name != but:
+                return True
+            j -= 1
+        return False
+
     def hits(self, lo: float, hi: float, but: str) -> bool:
         """Return True if an object other than ``but`` overlaps ``[lo, hi]`` by more than EPS."""
         j = bisect.bisect_left(self.xs, hi - EPS) - 1  # objects starting before hi - EPS
@@ -174,7 +185,11 @@ def locs_in_region(obj: Obj, region: Interval, state: State, goal: Goal, *, excl
     pieces = allowed_pieces(obj, region, state, goal)
     free = _nearest(free_of_others(pieces, obj, state), x, exclude)
     busy = _nearest(pieces, x, exclude)
-    return free + [p for p in busy if p not in free]
+    lay = layout(state)
+    # A busy place must overlap each neighbour clearly (it is then an offender that
+    # ClearX makes move) or not at all: a sliver below the contact tolerance would be
+    # ignored by ClearX and planned as a real overlap.
+    return free + [p for p in busy if p not in free and not lay.grazes(p, p + obj.width, obj.name)]
 
 
 def generate_locs_in_region(b: Bindings, state: State, goal: Goal) -> Iterable[float]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Protocol
 
 from hpn.errors import InvalidProblem
-from hpn.geometry import EPS
+from hpn.geometry import EPS, TOL
 from hpn.state import State
 from hpn.world.commands import Command, Outcome
 
@@ -50,5 +50,9 @@ def check_layout(state: State) -> None:
             raise InvalidProblem(f"object {o.name!r} [{o.x:g}, {o.hi:g}] is off the counter [{c.lo:g}, {c.hi:g}]")
     order = state.in_counter_order()
     for a, b in zip(order, order[1:]):
-        if a.hi > b.x + EPS:
-            raise InvalidProblem(f"objects {a.name!r} and {b.name!r} overlap at the start")
+        # Touching boxes, as a physical world perceives them, may overlap by its tolerance
+        # (TOL): any state a world can end in must be a valid start. More is an overlap.
+        if a.hi > b.x + TOL + EPS:
+            raise InvalidProblem(
+                f"objects {a.name!r} and {b.name!r} overlap at the start by {1000 * (a.hi - b.x):.2f} mm "
+                f"(touching objects may overlap by at most the perception tolerance, {1000 * TOL:g} mm)")
