@@ -80,7 +80,8 @@ class OrderingChecker:
                 per_obj.setdefault(f.obj.name, []).append(f)  # type: ignore[attr-defined]
         prev_end = counter.lo
         left: list[str] = []
-        for o in state.in_counter_order():
+        order = state.in_counter_order()
+        for i, o in enumerate(order):
             w = o.width
             allowed: Pieces = ((counter.lo, counter.hi - w),)
             mine = per_obj.get(o.name, ())  # the intersection does not depend on order
@@ -110,10 +111,19 @@ class OrderingChecker:
             lo = prev_end - CLEAR if left else prev_end
             x = next((max(a, lo) for a, b in allowed if b >= lo - EPS), None)
             if x is None:
-                names = " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))
+                if relevant:
+                    what = f"{o.name} cannot satisfy " + " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))
+                else:
+                    # Everything from o rightwards must fit between the left objects and the end.
+                    short = lo + sum(p.width for p in order[i:]) - counter.hi
+                    what = (f"no room is left for {o.name} (width {w:g}) on the counter"
+                            + (f" (the objects from {o.name} rightwards need {short:.3g} m more)"
+                               if short > 0 else ""))
+                because = sorted((f for n in left for f in per_obj.get(n, ())), key=Fluent.sort_key)
                 return (
-                    f"{o.name} cannot satisfy {names}: objects never pass each other along the "
-                    f"counter, and {', '.join(left)} (left of {o.name}) already reach x={prev_end:g}"
+                    f"{what}: objects never pass each other along the counter, and "
+                    f"{', '.join(left)} (left of {o.name}) already reach x={prev_end:g}"
+                    + (f" to satisfy {' ∧ '.join(map(repr, because))}" if because else "")
                 )
             prev_end = x + w
             left.append(o.name)

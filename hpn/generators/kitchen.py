@@ -315,14 +315,17 @@ def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]
     object, less room for the objects in between, which keeps free counter
     contiguous and lets independently planned parkings pack without
     colliding); then, in the same order, places that need other objects
-    moved. Never in the sink or on the stove.
+    moved. Last of all, places in the sink or on the stove: where the work
+    happens, but parking may use any place the goal being regressed does not
+    need (a cooked object parked on the stove's far end while the next one
+    cooks beside it, when the counter ends there).
     """
     obj: Obj = b.obj
     span: Interval = b.span
     w = obj.width
     here = state[obj.name].x
-    taboo = tuple(state.region(n) for n in WORK_REGIONS if n in state.region_names)
-    busy = allowed_pieces(obj, state.counter, state, goal, (span, *taboo))
+    work = tuple(state.region(n) for n in WORK_REGIONS if n in state.region_names)
+    busy = allowed_pieces(obj, state.counter, state, goal, (span,))
 
     storage = state.region(STORAGE) if STORAGE in state.region_names else None
 
@@ -334,9 +337,11 @@ def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]
     def knock_on(p: float) -> bool:
         return lay.hits(min(here, p), max(here, p) + w, obj.name)
 
-    def preference(p: float) -> tuple[bool, bool, float, float]:
-        k = knock_on(p)
-        return (k, in_storage(p), -abs(p - here), p)
+    def in_work(p: float) -> bool:
+        return any(r.overlap(p, p + w) > EPS for r in work)
+
+    def preference(p: float) -> tuple[bool, bool, bool, float, float]:
+        return (in_work(p), knock_on(p), in_storage(p), -abs(p - here), p)
 
     free = free_of_others(busy, obj, state)
     cands = _park_points(free, obj, here, state) + _park_points(busy, obj, here, state)

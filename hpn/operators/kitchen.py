@@ -27,7 +27,7 @@ from hpn.generators.kitchen import (
     generate_start_locs,
 )
 from hpn.geometry import EPS, Interval, swept_volume
-from hpn.errors import InvalidProblem
+from hpn.errors import InconsistentGoal, InvalidProblem
 from hpn.operators.base import REJECT, Bindings, Choose, Operator, Pre, _Reject
 from hpn.state import Obj, State
 from hpn.world.commands import RunCook, RunWash, Transfer
@@ -199,7 +199,33 @@ def counter_order(state: State) -> Callable[[Fluent], float]:
 
 
 def validate_kitchen_goal(goal: Goal, state: State) -> None:
-    """Raise InvalidProblem if a goal fluent names an unknown object or region, or a wrong width."""
+    """Raise InvalidProblem if a goal fluent names an unknown object or region, or a wrong width.
+
+    Also raise :class:`~hpn.errors.InconsistentGoal` for work that can never
+    be done in this layout: an object that must get clean (cooked) must at
+    some time lie in the sink (on the stove), with every other object where
+    the no-passing order lets it be; if even that visit alone is impossible,
+    no plan exists, and the goal is refused before any primitive runs.
+    """
+    _validate_names(goal, state)
+    check = state.memo("ordering", OrderingChecker.for_state)
+    for f in goal:
+        if not isinstance(f, (Clean, Cooked)):
+            continue
+        o = state[f.obj.name]
+        visits = []
+        if not o.clean and "sink" in state.region_names:
+            visits.append(("sink", "washed"))
+        if isinstance(f, Cooked) and not o.cooked and "stove" in state.region_names:
+            visits.append(("stove", "cooked"))
+        for region, done in visits:
+            why = check([In(f.obj, state.region(region))])
+            if why is not None:
+                raise InconsistentGoal(
+                    f"{f} can never hold: {o.name} must be in the {region} to be {done}, and {why}", (f,))
+
+
+def _validate_names(goal: Goal, state: State) -> None:
     regions = {state.region(n) for n in state.region_names}
     for f in goal:
         for name in sorted(f.objects()):
