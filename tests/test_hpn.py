@@ -160,11 +160,12 @@ def test_object_wider_than_the_stove_fails_quickly_naming_it() -> None:
     big = ObjectState("big", p.state.counter.hi - stove.length - 0.3, stove.length + 0.2, clean=True)
     state = p.state.with_object(big) if "big" in p.state else type(p.state)(
         p.state.counter, p.state.regions, (*p.state.objects, big))
-    r = hpn(KinematicKitchen(state), Goal.of(Cooked(big.obj)), problems.kitchen_domain(state))
-    assert not r.solved
-    assert Cooked(big.obj) in r.unachieved
-    assert "big" in r.failure and "stove" in r.failure
-    assert r.plan_calls < 20
+    world = KinematicKitchen(state)
+    # Refused before any work: the object can never lie on the stove.
+    with pytest.raises(InconsistentGoal, match="Cooked\\(big\\) can never hold: big must be in the stove") as e:
+        hpn(world, Goal.of(Cooked(big.obj)), problems.kitchen_domain(state))
+    assert e.value.fluents == (Cooked(big.obj),)
+    assert world.trace == []
 
 
 def test_planner_budget_gives_structured_failure() -> None:
