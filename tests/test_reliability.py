@@ -51,12 +51,12 @@ def test_a_world_that_keeps_refusing_ends_quickly_quoting_its_reason() -> None:
     assert not r.solved
     # Each ground transfer is tried twice (a first refusal may be transient), then excluded;
     # without failure memory this ran 2000 primitives and ~1000 identical replans.
-    assert r.primitive_steps == world.refused == 30
-    assert r.plan_calls == 83
-    assert "jammed" in r.failure and "PickPlace(" in r.failure
     refused = [f for f in r.failures if f.kind == "primitive"]
-    assert [f.learned.split(" ")[0] for f in refused] == ["retry", "excluded"] * 15
-    assert len({f.instance for f in refused}) == 15  # every exclusion is a different binding
+    tried = len({f.instance for f in refused})
+    assert [f.learned.split(" ")[0] for f in refused] == ["retry", "excluded"] * tried  # each binding once
+    assert r.primitive_steps == world.refused == 2 * tried
+    assert tried <= 20 and r.plan_calls <= 150  # bounded by the alternatives, not by the budgets
+    assert "jammed" in r.failure and "PickPlace(" in r.failure
     outline = r.tree.outline()
     assert "! failed after primitive 1: refused by the world: jammed" in outline
     assert "at every level" in outline

@@ -120,7 +120,7 @@ def kitchen_domain(state: State) -> Domain:
         target=Overlaps,
         applies=lambda f: not f.value,  # type: ignore[attr-defined]
         choose=(Choose("l", generate_park_locs, limit=3),),
-        pre=(Pre(0, lambda b: ObjLoc(b.obj, b.l), "parked"),),
+        pre=(Pre(1, lambda b: ObjLoc(b.obj, b.l), "parked"),),
         cost=0.0,
     )
     overlap = Operator(

@@ -1,0 +1,189 @@
+"""Feasible kitchen problems off the beaten path: each is solved and executed in both worlds,
+or refused at once with a reason; random solvable layouts (a witness plan first, then the goal)."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from hpn import (
+    ClearX,
+    Clean,
+    Cooked,
+    Goal,
+    In,
+    InconsistentGoal,
+    Interval,
+    KinematicKitchen,
+    Overlaps,
+    hpn,
+    problems,
+)
+from hpn.state import ObjectState, State
+from hpn.world.base import check_layout
+from hpn.world.commands import RunCook, RunWash, Transfer
+
+
+def _worlds(state: State):  # type: ignore[no-untyped-def]
+    from hpn.world.physics import PhysicsConfig, PhysicsKitchen
+
+    return [KinematicKitchen(state), PhysicsKitchen(state, PhysicsConfig(frame_rate=0))]
+
+
+def _solve_in_both(state: State, goal: Goal) -> list[int]:
+    """Solve in the kinematic and the physics world; return the primitive counts."""
+    steps = []
+    domain = problems.kitchen_domain(state)
+    for world in _worlds(state):
+        r = hpn(world, goal, domain)
+        assert r.solved, f"{type(world).__name__}: {r.failure}"
+        final = world.observe()
+        assert goal.holds(final) and not final.faults
+        assert all(e.outcome.ok for e in world.trace), [e.outcome for e in world.trace if not e.outcome.ok]
+        check_layout(State(final.counter, final.regions, final.objects))  # a valid start state again
+        steps.append(r.primitive_steps)
+    return steps
+
+
+def test_clearing_a_region_the_plan_itself_fills() -> None:
+    p = problems.make("wash", seed=0)
+    a, sink = p.obj("t0"), p.region("sink")
+    assert _solve_in_both(p.state, Goal.of(Clean(a), ClearX(sink, frozenset()))) == [6, 6]
+    assert _solve_in_both(p.state, Goal.of(Clean(a), ClearX(sink, frozenset()), In(a, p.region("warehouse")))) == [6, 6]
+
+
+def test_clearing_a_region_that_is_empty_now() -> None:
+    p = problems.make("wash", objects=1, seed=0)
+    a, stove = p.obj("t0"), p.region("stove")
+    assert _solve_in_both(p.state, Goal.of(Cooked(a), ClearX(stove, frozenset()))) == [5, 5]
+
+
+def test_positive_overlaps_has_an_achiever() -> None:
+    p = problems.make("wash", seed=0)
+    assert _solve_in_both(p.state, Goal.of(Overlaps(p.obj("t0"), p.region("stove"), True))) == [4, 4]
+
+
+def test_zero_slack_packing_plans_no_overlap() -> None:
+    p = problems.make("pack", objects=3, seed=0)
+    s = p.state
+    wh = Interval(0.0, sum(o.width for o in s.objects), "warehouse")
+    tight = State(s.counter, tuple(wh if r.name == "warehouse" else r for r in s.regions), s.objects)
+    world = KinematicKitchen(tight)
+    goal = Goal(frozenset(In(o.obj, wh) for o in tight.objects))
+    assert hpn(world, goal, problems.kitchen_domain(tight)).solved
+    order = world.observe().in_counter_order()
+    assert max(a.hi - b.x for a, b in zip(order, order[1:])) <= 1e-9  # abutting, never overlapping
+    _solve_in_both(tight, goal)
+
+
+def _stove_at_the_end() -> State:
+    wh, sink, stove = Interval(0.0, 2.0, "warehouse"), Interval(3.0, 4.0, "sink"), Interval(4.3, 5.3, "stove")
+    return State(Interval(0.0, 5.3), (wh, sink, stove), (ObjectState("t0", 0.1, 0.5), ObjectState("t1", 0.8, 0.5)))
+
+
+def test_two_items_cooked_on_a_stove_at_the_counter_end() -> None:
+    s = _stove_at_the_end()
+    # The first one cooked waits at the stove's far end while the second cooks beside it.
+    assert _solve_in_both(s, Goal.of(Cooked(s["t0"].obj), Cooked(s["t1"].obj))) == [9, 9]
+
+
+def test_work_that_can_never_be_done_is_refused_before_any_primitive() -> None:
+    s = _stove_at_the_end()
+    wide = State(s.counter, s.regions, (ObjectState("t0", 0.1, 0.5), ObjectState("t1", 0.8, 0.6)))
+    world = KinematicKitchen(wide)
+    with pytest.raises(InconsistentGoal, match="Cooked\\(t0\\) can never hold: t0 must be in the stove") as e:
+        hpn(world, Goal.of(Cooked(wide["t0"].obj), Cooked(wide["t1"].obj)), problems.kitchen_domain(wide))
+    assert "no room is left for t1" in str(e.value) and "need 0.096 m more" in str(e.value)
+    assert world.trace == []
+
+
+def _short_counter(frac: float) -> tuple[State, Goal]:
+    """cook(6, 3) with the free counter right of the stove cut to ``frac`` times the clutter's width."""
+    p = problems.make("cook", objects=6, cook=3, seed=0)
+    s = p.state
+    clutter = sum(o.width for o in s.objects if o.name.startswith("c"))
+    return State(Interval(s.counter.lo, s.region("stove").hi + frac * clutter), s.regions, s.objects), p.goal
+
+
+def test_scarce_parking_is_solved_down_to_the_limit() -> None:
+    state, goal = _short_counter(1.3)  # less free counter than clutter plus targets: parking packs tight
+    assert _solve_in_both(state, goal) == [20, 20]
+
+
+def test_scarce_parking_past_the_limit_says_how_much_is_missing() -> None:
+    state, goal = _short_counter(1.2)
+    with pytest.raises(InconsistentGoal, match="no room is left for c0 .* need 0.023 m more"):
+        hpn(KinematicKitchen(state), goal, problems.kitchen_domain(state))
+
+
+# --- random solvable layouts: a witness plan is executed first, the goal is what it achieved ---
+REGIONS = (Interval(0.0, 2.0, "warehouse"), Interval(3.5, 4.5, "sink"), Interval(4.8, 5.8, "stove"))
+COUNTER = Interval(0.0, 8.0)
+
+
+def _room(s: State, name: str) -> tuple[float, float]:
+    """Left edges ``name`` can be carried to without passing (or hitting) a neighbour."""
+    order = s.in_counter_order()
+    i = next(k for k, o in enumerate(order) if o.name == name)
+    lo = order[i - 1].hi if i > 0 else COUNTER.lo
+    hi = (order[i + 1].x if i + 1 < len(order) else COUNTER.hi) - order[i].width
+    return lo, hi
+
+
+@st.composite
+def witnessed(draw: st.DrawFn) -> tuple[State, Goal]:
+    """A random layout, then random purposeful work (carry to a region, wash, cook) that succeeds."""
+    n = draw(st.integers(1, 4))
+    objs, x = [], 0.0
+    for i in range(n):
+        w = draw(st.integers(30, 60)) / 100
+        x += draw(st.integers(5, 120)) / 100
+        if x + w > COUNTER.hi:
+            break
+        objs.append(ObjectState(f"o{i}", round(x, 2), w))
+        x += w
+    start = State(COUNTER, REGIONS, tuple(objs))
+    world = KinematicKitchen(start)
+    for _ in range(draw(st.integers(1, 8))):
+        s = world.observe()
+        o = draw(st.sampled_from(s.objects))
+        region = draw(st.sampled_from(REGIONS + (COUNTER,)))
+        lo, hi = _room(s, o.name)
+        lo, hi = max(lo, region.lo), min(hi, region.hi - o.width)
+        if hi < lo:
+            continue
+        target = round(lo + draw(st.floats(0, 1)) * (hi - lo), 3)
+        target = min(max(target, lo), hi)
+        assert world.execute(Transfer(o.name, o.x, target)).ok
+        if region.name == "sink":
+            world.execute(RunWash(o.name))
+        elif region.name == "stove":
+            world.execute(RunCook(o.name))
+    end = world.observe()
+    wanted: list = []
+    for o in end.objects:
+        if o.cooked and not start[o.name].cooked:
+            wanted.append(Cooked(o.obj))
+        elif o.clean and not start[o.name].clean:
+            wanted.append(Clean(o.obj))
+        region = next((r for r in REGIONS if r.contains(o.x, o.hi)), None)
+        if region is not None and draw(st.booleans()):
+            wanted.append(In(o.obj, region))
+        elif region is None and draw(st.booleans()):
+            wanted += [Overlaps(o.obj, r, False) for r in REGIONS]
+    if not wanted:
+        o = end.objects[0]
+        wanted.append(Overlaps(o.obj, REGIONS[1], False))
+    return start, Goal(frozenset(wanted))
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(witnessed())
+def test_random_solvable_layouts_are_solved(case: tuple[State, Goal]) -> None:
+    start, goal = case
+    world = KinematicKitchen(start)
+    r = hpn(world, goal, problems.kitchen_domain(start))
+    assert r.solved, f"{goal} from {start.objects}: {r.failure}"
+    assert goal.holds(world.observe())
+    assert all(e.outcome.ok for e in world.trace)
