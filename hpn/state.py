@@ -7,6 +7,7 @@ the kinematic twin's table), never from commanded targets.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass, field, replace
 from collections.abc import Callable
 from typing import Any, TypeVar
@@ -14,7 +15,7 @@ from typing import Any, TypeVar
 T = TypeVar("T")
 
 from hpn.errors import InvalidProblem
-from hpn.geometry import Interval, is_real, number_error, snap
+from hpn.geometry import EPS, Interval, is_real, number_error, snap
 
 
 def _check_name(kind: str, name: Any) -> None:
@@ -158,6 +159,10 @@ class State:
             v = self._memo[key] = make(self)
         return v  # type: ignore[return-value]
 
+    def layout(self) -> Layout:
+        """The objects in counter order with prefix sums, for fast geometric queries (built once)."""
+        return self.memo("layout", Layout.of)
+
     def in_counter_order(self) -> tuple[ObjectState, ...]:
         """Objects sorted by left edge: the order that can never change (no passing)."""
         return self._order
@@ -165,3 +170,62 @@ class State:
     def with_object(self, obj: ObjectState) -> State:
         """Return a copy with one object's state replaced."""
         return replace(self, objects=tuple(obj if o.name == obj.name else o for o in self.objects))
+
+
+@dataclass(frozen=True, slots=True)
+class Layout:
+    """The objects of one state in counter order, with prefix sums: built once per state."""
+
+    order: tuple[ObjectState, ...]
+    xs: tuple[float, ...]
+    his: tuple[float, ...]
+    rank: dict[str, int]
+    prefix: tuple[float, ...]  # prefix[i]: total width of order[:i]
+    max_width: float
+
+    @staticmethod
+    def of(state: State) -> Layout:
+        order = state.in_counter_order()
+        prefix = [0.0]
+        for o in order:
+            prefix.append(prefix[-1] + o.width)
+        return Layout(order, tuple(o.x for o in order), tuple(o.hi for o in order),
+                       {o.name: i for i, o in enumerate(order)}, tuple(prefix),
+                       max((o.width for o in order), default=0.0))
+
+    def width_between(self, i: int, j: int) -> float:
+        """Total width of order[i:j]."""
+        return self.prefix[j] - self.prefix[i]
+
+    def grazes(self, lo: float, hi: float, but: str, tol: float) -> bool:
+        """Return True if an object other than ``but`` overlaps ``[lo, hi]`` by (EPS, tol + EPS]."""
+        j = bisect.bisect_left(self.xs, hi - EPS) - 1
+        while j >= 0 and self.xs[j] + self.max_width > lo + EPS:
+            o = self.order[j]
+            ov = min(hi, o.hi) - max(lo, o.x)
+            if EPS < ov <= tol + EPS and o.name != but:
+                return True
+            j -= 1
+        return False
+
+    def overlapping(self, lo: float, hi: float, more_than: float) -> list[str]:
+        """Names of the objects overlapping ``[lo, hi]`` by more than ``more_than``, in counter order."""
+        out = []
+        j = bisect.bisect_left(self.xs, hi - more_than) - 1
+        while j >= 0 and self.xs[j] + self.max_width > lo + more_than:
+            o = self.order[j]
+            if min(hi, o.hi) - max(lo, o.x) > more_than:
+                out.append(o.name)
+            j -= 1
+        out.reverse()
+        return out
+
+    def hits(self, lo: float, hi: float, but: str) -> bool:
+        """Return True if an object other than ``but`` overlaps ``[lo, hi]`` by more than EPS."""
+        j = bisect.bisect_left(self.xs, hi - EPS) - 1  # objects starting before hi - EPS
+        while j >= 0 and self.xs[j] + self.max_width > lo + EPS:
+            o = self.order[j]
+            if o.hi > lo + EPS and o.name != but:
+                return True
+            j -= 1
+        return False

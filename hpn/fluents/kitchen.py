@@ -255,11 +255,8 @@ class ClearX(Fluent):
 
     def offenders(self, state: State) -> list[str]:
         """Return the objects (not excluded) that overlap the span now."""
-        return [
-            o.name
-            for o in state.objects
-            if o.name not in self.excluded and self.span.overlap(o.x, o.hi) > CLEAR + EPS
-        ]
+        ex = self.excluded
+        return sorted(n for n in state.layout().overlapping(self.span.lo, self.span.hi, CLEAR + EPS) if n not in ex)
 
     def holds(self, state: State) -> bool:
         return not self.offenders(state)

@@ -12,14 +12,13 @@ from __future__ import annotations
 
 import bisect
 from collections.abc import Iterable
-from dataclasses import dataclass
 
 from hpn.fluents.base import Goal
 from hpn.fluents.kitchen import CLEAR, ClearX, Clean, Cooked, In, ObjLoc, Overlaps
 from hpn.fluents.ordering import OrderingChecker
 from hpn.geometry import EPS, TOL, Interval, snap, swept_volume
 from hpn.operators.base import Bindings
-from hpn.state import Obj, ObjectState, State
+from hpn.state import Layout, Obj, State
 
 Pieces = list[tuple[float, float]]
 
@@ -32,56 +31,9 @@ STORAGE = "warehouse"
 PARK_GAP = 4e-3
 
 
-@dataclass(frozen=True, slots=True)
-class _Layout:
-    """The objects of one state in counter order, with prefix sums: built once per state."""
-
-    order: tuple[ObjectState, ...]
-    xs: tuple[float, ...]
-    his: tuple[float, ...]
-    rank: dict[str, int]
-    prefix: tuple[float, ...]  # prefix[i]: total width of order[:i]
-    max_width: float
-
-    @staticmethod
-    def of(state: State) -> _Layout:
-        order = state.in_counter_order()
-        prefix = [0.0]
-        for o in order:
-            prefix.append(prefix[-1] + o.width)
-        return _Layout(order, tuple(o.x for o in order), tuple(o.hi for o in order),
-                       {o.name: i for i, o in enumerate(order)}, tuple(prefix),
-                       max((o.width for o in order), default=0.0))
-
-    def width_between(self, i: int, j: int) -> float:
-        """Total width of order[i:j]."""
-        return self.prefix[j] - self.prefix[i]
-
-    def grazes(self, lo: float, hi: float, but: str) -> bool:
-        """Return True if an object other than ``but`` overlaps ``[lo, hi]`` by (EPS, CLEAR + EPS]."""
-        j = bisect.bisect_left(self.xs, hi - EPS) - 1
-        while j >= 0 and self.xs[j] + self.max_width > lo + EPS:
-            o = self.order[j]
-            ov = min(hi, o.hi) - max(lo, o.x)
-            if EPS < ov <= CLEAR + EPS and o.name != but:
-                return True
-            j -= 1
-        return False
-
-    def hits(self, lo: float, hi: float, but: str) -> bool:
-        """Return True if an object other than ``but`` overlaps ``[lo, hi]`` by more than EPS."""
-        j = bisect.bisect_left(self.xs, hi - EPS) - 1  # objects starting before hi - EPS
-        while j >= 0 and self.xs[j] + self.max_width > lo + EPS:
-            o = self.order[j]
-            if o.hi > lo + EPS and o.name != but:
-                return True
-            j -= 1
-        return False
-
-
-def layout(state: State) -> _Layout:
-    """The :class:`_Layout` of ``state`` (memoised on the state)."""
-    return state.memo("layout", _Layout.of)
+def layout(state: State) -> Layout:
+    """The :class:`~hpn.state.Layout` of ``state`` (memoised on the state)."""
+    return state.layout()
 
 
 def _cut(pieces: Pieces, lo: float, hi: float) -> Pieces:
@@ -189,7 +141,7 @@ def locs_in_region(obj: Obj, region: Interval, state: State, goal: Goal, *, excl
     # A busy place must overlap each neighbour clearly (it is then an offender that
     # ClearX makes move) or not at all: a sliver below the contact tolerance would be
     # ignored by ClearX and planned as a real overlap.
-    return free + [p for p in busy if p not in free and not lay.grazes(p, p + obj.width, obj.name)]
+    return free + [p for p in busy if p not in free and not lay.grazes(p, p + obj.width, obj.name, CLEAR)]
 
 
 def generate_locs_in_region(b: Bindings, state: State, goal: Goal) -> Iterable[float]:
