@@ -31,10 +31,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import statistics
 import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 from tqdm import tqdm
 
@@ -72,6 +75,7 @@ class Row:
     real_time_factor: float = 0.0
     shoves: int = 0
     slips: int = 0
+    bound: int = 0
     note: str = ""
 
     @property
@@ -82,6 +86,27 @@ class Row:
 
 #: How many more times ``--retry-grasp`` re-executes a transfer whose grasp slipped.
 GRASP_RETRIES = 3
+
+
+def lower_bound(p: problems.Problem) -> int:
+    """A simple lower bound on the primitive steps of a ``cook`` problem (0 for other problems).
+
+    Each object to cook that is neither cooked nor clean needs at least five
+    primitives (to the sink, wash, to the stove, cook, back to storage), and
+    each clutter object lying between the storage and the stove's far end
+    (on the path, in the sink, on the stove) at least one move. This is the
+    bound the scale targets are stated against; it is not tight: cooked one at
+    a time, every target but the last must also leave the stove to the right
+    before the next one can use it (objects never pass each other), so plans
+    need about one more move per target.
+    """
+    if p.name != "cook":
+        return 0
+    s = p.state
+    targets = {f.obj.name for f in p.goal if isinstance(f, problems.Cooked)}
+    stove, lo = s.region("stove"), min(s[n].x for n in targets)
+    bound = sum(5 if not s[n].clean else 3 for n in targets if not s[n].cooked)
+    return bound + sum(1 for o in s.objects if o.name not in targets and lo < o.hi and o.x < stove.hi)
 
 
 def make_world(state: State, world: str, disturb: bool, seed: int) -> World:
@@ -107,7 +132,7 @@ def run_one(name: str, objects: int | None, cook: int | None, seed: int, mode: s
         cfg = HPNConfig(planner=PlannerConfig(max_seconds=budget))
     w = make_world(p.state, world, disturb, seed)
     t0 = time.perf_counter()
-    base = dict(world=world, disturb=disturb, open_loop=open_loop, retry_grasp=retry_grasp)
+    base = dict(world=world, disturb=disturb, open_loop=open_loop, retry_grasp=retry_grasp, bound=lower_bound(p))
     try:
         if open_loop:
             r, ok, steps = _open_loop(p, w, cfg, GRASP_RETRIES if retry_grasp else 0)
@@ -199,6 +224,17 @@ def _count_or(text: str, what: str) -> int:
         raise argparse.ArgumentTypeError(f"{e} (want {what})") from None
 
 
+def _plot_path(text: str) -> str:
+    """A .png/.pdf/.svg path in an existing, writable folder (checked before any run)."""
+    path = Path(text)
+    if path.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise argparse.ArgumentTypeError(f"{text!r}: use a .png, .pdf or .svg file name")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir() or not os.access(folder, os.W_OK):
+        raise argparse.ArgumentTypeError(f"{text!r}: folder {str(folder)!r} does not exist or is not writable")
+    return text
+
+
 def _seconds(text: str) -> float:
     """A finite number of seconds > 0."""
     try:
@@ -210,14 +246,15 @@ def _seconds(text: str) -> float:
     return x
 
 
-HEAD = ("problem", "n", "k", "seed", "mode", "solved", "plans", "longest", "prims", "expanded", "plan s",
-        "replans", "shoves", "slips", "sim s", "x real")
+HEAD = ("problem", "n", "k", "seed", "mode", "solved", "plans", "longest", "prims", "bound", "expanded",
+        "plan s", "replans", "shoves", "slips", "sim s", "x real")
 
 
 def _cells(r: Row) -> tuple[str, ...]:
     return (r.problem, "-" if r.objects is None else str(r.objects), "-" if r.cook is None else str(r.cook),
             str(r.seed), r.run_kind, "yes" if r.solved else "NO", str(r.plans),
-            str(r.longest_plan), str(r.primitive_steps), str(r.expansions), f"{r.plan_seconds:.2f}",
+            str(r.longest_plan), str(r.primitive_steps), str(r.bound) if r.bound else "-", str(r.expansions),
+            f"{r.plan_seconds:.2f}",
             str(r.replans), str(r.shoves), str(r.slips), f"{r.sim_seconds:.0f}" if r.sim_seconds else "-",
             f"{r.real_time_factor:.0f}" if r.real_time_factor else "-")
 
@@ -300,6 +337,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             if r.note:
                 print(f"note: {r.problem} n={r.objects} k={r.cook} seed={r.seed} {r.run_kind}: {r.note[:300]}")
     print(summary(rows), file=sys.stderr if a.json else sys.stdout)
+    table = scaling(rows)
+    if table:
+        print(table, file=sys.stderr if a.json else sys.stdout)
+    if a.plot is not None:
+        plot(rows, a.plot)
+        print(f"wrote {a.plot}", file=sys.stderr if a.json else sys.stdout)
     return 0
 
 
@@ -324,9 +367,63 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--retry-grasp", action="store_true",
                     help=f"with --open-loop: re-execute a transfer whose grasp slipped (up to {GRASP_RETRIES} "
                          "more times)")
+    ap.add_argument("--plot", type=_plot_path, default=None, metavar="FILE.png",
+                    help="draw expansions and planning seconds against n, per mode (matplotlib, headless)")
     ap.add_argument("--progress", action="store_true", help="show a progress bar on standard error")
     ap.add_argument("--json", action="store_true", help="print one JSON row per run (as each run finishes)")
     return ap
+
+
+def scaling(rows: Sequence[Row]) -> str:
+    """Per kind of run and size: medians of planning seconds, expansions per primitive, steps over the bound.
+
+    The last column compares the median planning time at each size with the
+    smallest size's, measured in the same run.
+    """
+    out = []
+    for kind in dict.fromkeys(r.run_kind for r in rows):
+        sizes = sorted({r.objects for r in rows if r.run_kind == kind and r.objects is not None and r.solved})
+        if len(sizes) < 2:
+            continue
+        out.append(f"{kind}: n  plan s (median)  expanded/prim  prims/bound  plan time vs n={sizes[0]}")
+        base = None
+        for n in sizes:
+            mine = [r for r in rows if r.run_kind == kind and r.objects == n and r.solved]
+            secs = statistics.median(r.plan_seconds for r in mine)
+            base = secs if base is None else base
+            per = statistics.median(r.expansions / max(r.primitive_steps, 1) for r in mine)
+            over = (f"{statistics.median(r.primitive_steps / r.bound for r in mine):.3f}"
+                    if all(r.bound for r in mine) else "-")
+            out.append(f"  {n:>4}  {secs:>8.3f}  {per:>13.2f}  {over:>11}  {secs / base if base else 0:>8.1f}x")
+    return "\n".join(out)
+
+
+def plot(rows: Sequence[Row], path: str) -> None:
+    """Draw expansions and planning seconds against the number of objects, one line per kind of run.
+
+    Draws on a :class:`matplotlib.figure.Figure` (Agg canvas): no window and no global backend change.
+    Unsolved runs are drawn hollow (they stopped at a budget).
+    """
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(9, 3.6), layout="constrained")
+    axes = fig.subplots(1, 2)
+    for kind in dict.fromkeys(r.run_kind for r in rows):
+        mine = [r for r in rows if r.run_kind == kind and r.objects is not None]
+        for ax, value in zip(axes, (lambda r: r.expansions, lambda r: r.plan_seconds)):
+            xs = sorted({r.objects for r in mine if r.objects is not None})
+            med = [statistics.median(value(r) for r in mine if r.objects == n) for n in xs]
+            line, = ax.plot(xs, med, marker="o", label=kind)
+            bad = [(r.objects, value(r)) for r in mine if not r.solved]
+            if bad:
+                ax.scatter(*zip(*bad), facecolors="none", edgecolors=line.get_color(), s=60, zorder=3)
+    for ax, label in zip(axes, ("nodes expanded (whole run)", "planning seconds (whole run)")):
+        ax.set_xlabel("objects n (cook n, n/2)" if rows and rows[0].problem == "cook" else "objects n")
+        ax.set_ylabel(label)
+        ax.set_yscale("log")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.savefig(path, dpi=110)
 
 
 def summary(rows: Sequence[Row]) -> str:
