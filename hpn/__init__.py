@@ -1,9 +1,10 @@
 """hpn: Hierarchical Planning in the Now (Kaelbling & Lozano-Pérez, ICRA 2011) in a 1D kitchen.
 
-``import hpn`` loads neither pymunk nor networkx nor matplotlib: the physics
-names (``PhysicsKitchen``, ``PhysicsConfig``, ``Disturbances``, ``Shove``) are
-imported from :mod:`hpn.world.physics` on first use (PEP 562), networkx when a
-plan tree is turned into a graph, matplotlib when something is drawn.
+``import hpn`` loads neither pymunk nor networkx nor matplotlib nor numpy:
+the physics names (``PhysicsKitchen``, ``PhysicsConfig``, ``Disturbances``,
+``Shove``), the kinematic world (``KinematicKitchen``, ``Faults``, ``Nudge``)
+and ``problems`` are imported on first use (PEP 562), networkx when a plan
+tree is turned into a graph, matplotlib when something is drawn.
 
 >>> from hpn import problems, KinematicKitchen, hpn
 >>> p = problems.make("cook", objects=4, cook=1, seed=0)
@@ -12,9 +13,9 @@ plan tree is turned into a graph, matplotlib when something is drawn.
 True
 """
 
+import importlib
 from typing import TYPE_CHECKING, Any
 
-from hpn import problems
 from hpn.domain import Domain
 from hpn.errors import (
     ExecutionFault,
@@ -40,18 +41,24 @@ from hpn.regression import Rejected, regress
 from hpn.state import Obj, ObjectState, State
 from hpn.world.base import World
 from hpn.world.commands import Outcome, RunCook, RunWash, Transfer
-from hpn.world.kinematic import Faults, KinematicKitchen, Nudge
 from hpn.world.trace import BodyPose, Frame, load_frames, save_frames
 
 if TYPE_CHECKING:
+    from hpn import problems
+    from hpn.world.kinematic import Faults, KinematicKitchen, Nudge
     from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen, Shove
 
-#: Names loaded on first access, and the module that defines them (kept out of ``import hpn``).
+#: Names loaded on first access, and the module that defines them (kept out of ``import hpn``:
+#: pymunk for the physics world, numpy for the kinematic world and the problems).
 _LAZY = {
     "Disturbances": "hpn.world.physics",
     "PhysicsConfig": "hpn.world.physics",
     "PhysicsKitchen": "hpn.world.physics",
     "Shove": "hpn.world.physics",
+    "Faults": "hpn.world.kinematic",
+    "KinematicKitchen": "hpn.world.kinematic",
+    "Nudge": "hpn.world.kinematic",
+    "problems": "hpn.problems",  # the module itself
 }
 
 __all__ = [
@@ -67,13 +74,12 @@ __all__ = [
 
 
 def __getattr__(name: str) -> Any:
-    """Import a lazily loaded public name (the physics world) on first access."""
+    """Import a lazily loaded public name (physics, the kinematic world, problems) on first access."""
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'hpn' has no attribute {name!r}")
-    import importlib
-
-    value = getattr(importlib.import_module(module), name)
+    mod = importlib.import_module(module)
+    value = mod if module == f"hpn.{name}" else getattr(mod, name)
     globals()[name] = value  # later lookups do not come here
     return value
 

@@ -23,7 +23,7 @@ from typing import Any
 
 from hpn.checks import check_int, check_real
 from hpn.domain import Domain
-from hpn.errors import InconsistentGoal, InvalidConfig, InvalidDomain, PlanningFailure
+from hpn.errors import HPNError, InconsistentGoal, InvalidConfig, InvalidDomain, PlanningFailure
 from hpn.fluents.base import Fluent, Goal, as_goal, check_evaluable, fluent_fields
 from hpn.hierarchy import Levels
 from hpn.memory import Memory
@@ -156,14 +156,23 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
     def is_true(f: Fluent) -> bool:
         v = holds.get(f)
         if v is None:
-            v = holds[f] = f.holds(state)
+            v = holds[f] = bool(_evaluate(f, "holds"))
         return v
 
     def violations(f: Fluent) -> int:
         v = viol.get(f)
         if v is None:
-            v = viol[f] = f.violations(state)
+            v = viol[f] = _evaluate(f, "violations")
         return v
+
+    def _evaluate(f: Fluent, method: str) -> Any:
+        """``f.holds(state)`` or ``f.violations(state)``; a raise names the fluent (a user's fluent may)."""
+        try:
+            return getattr(f, method)(state)
+        except HPNError:
+            raise
+        except Exception as e:
+            raise InvalidDomain(f"{type(f).__name__}.{method} raised {type(e).__name__} on {f}: {e}") from e
 
     def h_of(node: _Node) -> float:
         """Set ``node.base`` and ``node.dooming`` and return h (false fluents, plus what they doom)."""

@@ -5,9 +5,9 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from typing import Any
 
-from hpn.errors import InvalidDomain
+from hpn.errors import HPNError, InvalidDomain
 from hpn.fluents.base import Fluent, Goal, simplify
-from hpn.operators.base import REJECT, OperatorInstance
+from hpn.operators.base import REJECT, OperatorInstance, raised
 
 Checker = Callable[[Iterable[Fluent]], "str | None"]
 
@@ -62,13 +62,13 @@ def pre_image(goal: Goal, step: OperatorInstance, *, canonical: bool = False,
                 return Rejected(f"{step.name} makes {f} false")
             if any(e.entails(f) for e in effects):
                 continue
-        if disturbs is not None and disturbs(step.bindings, f):
+        if disturbs is not None and _call(step, "disturbs", disturbs, f):
             return Rejected(f"{step.name} at level {step.level} may disturb {f}")
         fn = regressors.get(type(f))
         if fn is None:
             kept.append(f)
             continue
-        r = fn(step.bindings, f)
+        r = _call(step, f"regressor for {type(f).__name__}", fn, f)
         if r is REJECT:
             return Rejected(f"{step.name} makes {f} false")
         if r is None:
@@ -112,7 +112,7 @@ def _target_only_pre_image(goal: Goal, step: OperatorInstance, disturbs: Any,
     target, b = step.target, step.bindings
     if disturbs is not None:
         for f in goal:
-            if f != target and disturbs(b, f):
+            if f != target and _call(step, "disturbs", disturbs, f):
                 return Rejected(f"{step.name} at level {step.level} may disturb {f}")
     idx = goal.index
     removed = {target}
@@ -121,7 +121,7 @@ def _target_only_pre_image(goal: Goal, step: OperatorInstance, disturbs: Any,
         for f in idx.by_type.get(cls, ()):
             if f == target:
                 continue
-            r = fn(b, f)
+            r = _call(step, f"regressor for {cls.__name__}", fn, f)
             if r is REJECT:
                 return Rejected(f"{step.name} makes {f} false")
             if r is None:
@@ -148,6 +148,16 @@ def _target_only_pre_image(goal: Goal, step: OperatorInstance, disturbs: Any,
     pre = Goal(kept.union(new))
     pre.know("simple")
     return pre, tuple(new)
+
+
+def _call(step: OperatorInstance, part: str, fn: Any, f: Fluent) -> Any:
+    """Call a regression callback of ``step`` on ``f``; a raise becomes an InvalidDomain naming the part."""
+    try:
+        return fn(step.bindings, f)
+    except HPNError:
+        raise
+    except Exception as e:
+        raise raised(step.op, part, e) from e
 
 
 def inconsistency(pre: Goal, new: tuple[Fluent, ...], checker: Checker | None = None) -> Rejected | None:

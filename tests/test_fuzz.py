@@ -235,7 +235,7 @@ def test_fuzz_layouts_in_a_world(counter: tuple[float, float], regions: list[tup
 @given(st.one_of(st.sampled_from(problems.names()).map(lambda v: (v, True)),
                  st.sampled_from(["", "Wash", "cook ", None, 3, "swap2"]).map(lambda v: (v, False))),
        st.one_of(st.none().map(lambda v: (v, True)), st.integers(1, 6).map(lambda v: (v, True)),
-                 st.sampled_from([0, -3, 1.5, 2.0, True, "3", math.nan, 501, 10**9]).map(lambda v: (v, False))),
+                 st.sampled_from([0, -3, 1.5, 2.0, True, "3", math.nan, problems.MAX_OBJECTS + 1, 10**9]).map(lambda v: (v, False))),
        st.one_of(st.none().map(lambda v: (v, True)), st.integers(1, 6).map(lambda v: (v, True)),
                  st.sampled_from([0, -1, 1.0, False, "2"]).map(lambda v: (v, False))),
        st.one_of(st.integers(0, 2**40).map(lambda v: (v, True)),
@@ -600,7 +600,7 @@ def cli_arguments(draw: st.DrawFn) -> tuple[list[str], bool]:
         return [*argv, "--seed", value], ok
     if flag == "--objects":
         value, ok = draw(st.one_of(st.integers(1, 3).map(lambda v: (str(v), True)),
-                                   st.sampled_from(["0", "-3", "2.5", "many", "", "501", "99999999999"]).map(
+                                   st.sampled_from(["0", "-3", "2.5", "many", "", str(problems.MAX_OBJECTS + 1), "99999999999"]).map(
                                        lambda v: (v, False))))
         return [*argv, "--objects", value], ok
     if flag == "--cook":  # only the cook problem takes --cook: any value here is refused
@@ -669,3 +669,160 @@ def test_cli_out_into_a_missing_folder_is_refused_before_simulating(capsys: pyte
     tally.bad += 1
     assert rc == 2 and "--out" in err and "does not exist" in err and len(err.strip().splitlines()) == 1
     tally.bad_clear += 1
+
+
+# ----------------------------------------------------------------------------- goals
+def _wash() -> problems.Problem:
+    return problems.make("wash", seed=0)
+
+
+WASH = _wash()
+T0, SINK = WASH.obj("t0"), WASH.region("sink")
+
+
+@st.composite
+def labelled_goals(draw: st.DrawFn) -> tuple[Any, bool]:
+    """Goals as a user might pass them: right, coercible, or wrong in type, names or geometry."""
+    from hpn import Clean, ClearX, Cooked, Goal, In, Overlaps
+
+    # Mutually consistent, so that every goal built from them is well formed.
+    good_fluents = [Clean(T0), In(T0, SINK), Cooked(T0), Overlaps(T0, WASH.region("warehouse"), False),
+                    ClearX(WASH.region("stove"), frozenset())]
+    bad_fluents = [Cooked(Obj("ghost", 0.5)), Clean(Obj("t0", T0.width + 0.1)), In(T0, Interval(0.0, 1.0, "oven")),
+                   In(T0, Interval(SINK.lo, SINK.hi + 0.5, "sink")), ClearX(SINK, frozenset({"ghost"}))]
+    kind = draw(st.sampled_from(["goal", "fluent", "list", "set", "tuple", "garbage", "mixed", "unknown",
+                                 "contradictory"]))
+    some = draw(st.lists(st.sampled_from(good_fluents), min_size=1, max_size=3, unique=True))
+    if kind == "goal":
+        return Goal(frozenset(some)), True
+    if kind == "fluent":
+        return some[0], True
+    if kind in ("list", "set", "tuple"):
+        return {"list": list, "set": set, "tuple": tuple}[kind](some), True
+    if kind == "garbage":
+        return draw(st.sampled_from([None, "Clean(t0)", 3, 1.5, {}, {"Clean": T0}, [], (), b"x", object()])), False
+    if kind == "mixed":
+        return [*some, draw(st.sampled_from([None, "x", 3, T0, SINK]))], False
+    if kind == "unknown":
+        return [*some, draw(st.sampled_from(bad_fluents))], False
+    return [In(T0, SINK), In(T0, WASH.region("stove"))], False
+
+
+@FEW
+@given(labelled_goals())
+def test_fuzz_goals(case: tuple[Any, bool]) -> None:
+    from hpn import plan
+
+    goal, valid = case
+    outcome("goals", valid, lambda: plan(WASH.state, goal, WASH.domain()), error=InvalidProblem)
+
+
+@FEW
+@given(st.sampled_from(["In", "Overlaps", "ClearX", "Clean", "Cooked", "ObjLoc"]),
+       st.sampled_from([None, "t0", 3, ("t0",), 1.5]), st.sampled_from([None, "sink", (1, 2), 3, "ab"]))
+def test_fuzz_fluent_arguments(kind: str, obj: Any, span: Any) -> None:
+    import hpn
+
+    cls = getattr(hpn, kind)
+    args = {"In": (obj, span), "Overlaps": (obj, span), "ClearX": (span, obj), "Clean": (obj,), "Cooked": (obj,),
+            "ObjLoc": (obj, span)}[kind]
+    outcome("goals", False, lambda: cls(*args), error=InvalidProblem)
+
+
+# ----------------------------------------------------------------------------- user operators
+@dataclass(frozen=True, slots=True)
+class Warm(hpn_fluent := __import__("hpn").Fluent):  # type: ignore[misc, valid-type]
+    t: float
+
+    def holds(self, state: dict) -> bool:
+        return state["temp"] >= self.t - 1e-9
+
+    def _entails(self, other: Any) -> bool:
+        return isinstance(other, Warm) and other.t <= self.t
+
+
+class Heater:
+    """A tiny world: each ("heat", start) command raises the temperature by one degree."""
+
+    def __init__(self) -> None:
+        self.temp = 0.0
+
+    def observe(self) -> dict:
+        return {"temp": self.temp}
+
+    def execute(self, command: Any) -> Any:
+        from hpn import Outcome
+
+        self.temp += 1.0
+        return Outcome(True)
+
+
+GARBAGE: list[Any] = [None, 3, "x", 1.5, [1.0], {"a": 1}, object(), [[1.0]], b"x"]
+
+
+@st.composite
+def labelled_operators(draw: st.DrawFn) -> tuple[dict[str, Any], bool, str]:
+    """Keyword arguments of an Operator: the thermostat's, with at most one part broken."""
+    from hpn import Choose, Pre
+
+    good: dict[str, Any] = dict(
+        name="Heat", target=Warm, choose=(Choose("start", lambda b, s, g: [b.t - 1.0], limit=1),),
+        pre=(Pre(1, lambda b: Warm(b.start), "warm"),), primitive=lambda b: ("heat", b.start), cost=1.0)
+    part = draw(st.sampled_from(["none", "none", "name", "target", "choose", "generator", "limit", "pre", "make",
+                                 "level", "side_effects", "cost", "primitive", "regressors", "disturbs"]))
+    junk = draw(st.sampled_from(GARBAGE))
+    bad = dict(good)
+    if part == "none":
+        return good, True, ""
+    if part == "generator":
+        bad["choose"] = (Choose("start", lambda b, s, g, j=junk: j if not isinstance(j, list) else j, limit=1),)
+        if isinstance(junk, list) and junk and isinstance(junk[0], float):
+            return good, True, ""  # a list of numbers is a fine candidate list
+    elif part == "limit":
+        bad["choose"] = (Choose("start", good["choose"][0].generator, limit=draw(st.sampled_from([0, -1, 1.5, None]))),)
+    elif part == "make":
+        bad["pre"] = (Pre(0, lambda b, j=junk: j, "warm"),)
+    elif part == "level":
+        bad["pre"] = (Pre(draw(st.sampled_from([-1, 1.5, "1", None, True])), lambda b: Warm(b.start), "warm"),)
+    elif part == "side_effects":
+        bad["side_effects"] = draw(st.sampled_from([lambda b, j=junk: j, junk]))
+    elif part == "regressors":
+        bad["regressors"] = draw(st.sampled_from([{Warm: lambda b, f, j=junk: j}, {int: lambda b, f: f}, {Warm: junk}]))
+    elif part == "disturbs":
+        bad["disturbs"] = junk
+    elif part == "name" and isinstance(junk, str) and junk:
+        return dict(good, name=junk), True, ""  # any non-empty string is a name
+    elif part == "primitive" and junk is None:
+        return dict(good, primitive=None), True, ""  # a definitional operator: well formed
+    else:
+        bad[part] = junk if part != "cost" else draw(st.sampled_from([math.nan, -1.0, math.inf, "1", None]))
+    return bad, False, part
+
+
+@FUZZ
+@given(labelled_operators(), st.booleans())
+def test_fuzz_user_operators(case: tuple[dict[str, Any], bool, str], run_hpn: bool) -> None:
+    from hpn import Domain, Goal, InvalidDomain, Operator, hpn, plan
+
+    kwargs, valid, part = case
+    goal = Goal.of(Warm(3.0))
+
+    def build_and_run() -> Any:
+        domain = Domain("thermo", (Operator(**kwargs),))
+        if run_hpn:
+            r = hpn(Heater(), goal, domain)
+            assert r.solved or kwargs["primitive"] is None, r.failure  # definitional: nothing to run
+            return r
+        return plan({"temp": 0.0}, goal, domain)
+
+    # Some broken parts are only met when the search calls them (a generator's or a
+    # regressor's return): the error then comes from PLAN, still an InvalidDomain.
+    try:
+        outcome("operators", valid, build_and_run, error=InvalidDomain)
+    except AssertionError as e:
+        if "malformed input accepted" in str(e) and part in ("regressors", "side_effects", "disturbs", "make"):
+            # A broken part that this goal never exercises is not an error (the regressor of a
+            # fluent kind the goal lacks, a precondition at a level never planned ...).
+            COUNTS["operators"].bad -= 1
+            return
+        raise

@@ -18,7 +18,7 @@ from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from hpn.errors import InvalidDomain
+from hpn.errors import HPNError, InvalidDomain
 from hpn.fluents.base import Fluent, Goal, check_fluent_class, fluent_fields
 
 
@@ -166,8 +166,17 @@ class Operator:
             check_fluent_class(self.target)
         except InvalidDomain as e:
             raise InvalidDomain(f"{who}: target: {e}") from None
-        object.__setattr__(self, "choose", tuple(self.choose))
-        object.__setattr__(self, "pre", tuple(self.pre))
+        for part in ("choose", "pre"):
+            value = getattr(self, part)
+            if isinstance(value, (Choose, Pre)):
+                value = (value,)
+            if value is None or isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable):
+                raise InvalidDomain(f"{who}: {part} must be a sequence of {'Choose' if part == 'choose' else 'Pre'}"
+                                    f"(...) entries, got {value!r}")
+            object.__setattr__(self, part, tuple(value))
+        if not isinstance(self.regressors, Mapping):
+            raise InvalidDomain(f"{who}: regressors must be a mapping from fluent class to fn(bindings, fluent), "
+                                f"got {self.regressors!r}")
         seen: set[str] = set()
         for c in self.choose:
             if not isinstance(c, Choose):
@@ -236,14 +245,29 @@ class Operator:
             yield b
             return
         c = self.choose[i]
-        values = c.generator(b, state, goal)
-        if not isinstance(values, Iterable):
+        part = f"generator of {c.name!r}"
+        try:
+            values = c.generator(b, state, goal)
+        except HPNError:
+            raise
+        except Exception as e:
+            raise raised(self, part, e) from e
+        if not isinstance(values, Iterable) or isinstance(values, (str, bytes, Mapping)):
             raise InvalidDomain(
                 f"operator {self.name!r}: generator of {c.name!r} returned {type(values).__name__}, "
                 "expected an iterable of candidate values"
             )
         n = 0
-        for v in values:
+        it = iter(values)
+        while True:
+            try:
+                v = next(it)
+            except StopIteration:
+                break
+            except HPNError:
+                raise
+            except Exception as e:
+                raise raised(self, part, e) from e
             try:
                 hash(v)
             except TypeError:
@@ -255,6 +279,11 @@ class Operator:
             n += 1
             if n >= c.limit or time.perf_counter() > deadline:
                 break
+
+
+def raised(op: Operator, part: str, e: Exception) -> InvalidDomain:
+    """The error for a user callback of ``op`` that raised: names the operator and the part."""
+    return InvalidDomain(f"operator {op.name!r}: {part} raised {type(e).__name__}: {e}")
 
 
 def _as_fluents(op: Operator, what: str, made: Any) -> tuple[Fluent, ...]:
@@ -296,10 +325,15 @@ class OperatorInstance:
 
     def effects(self) -> tuple[Fluent, ...]:
         """The target and side effects."""
-        side = () if self.op.side_effects is None else _as_fluents(
-            self.op, "side_effects", self.op.side_effects(self.bindings)
-        )
-        return (self.target, *side)
+        if self.op.side_effects is None:
+            return (self.target,)
+        try:
+            made = self.op.side_effects(self.bindings)
+        except HPNError:
+            raise
+        except Exception as e:
+            raise raised(self.op, "side_effects", e) from e
+        return (self.target, *_as_fluents(self.op, "side_effects", made))
 
     def preconditions(self, level: int | None = None) -> tuple[Fluent, ...]:
         """The preconditions with label ``<= level`` (default: this instance's level)."""
@@ -307,7 +341,13 @@ class OperatorInstance:
         out: list[Fluent] = []
         for i, p in enumerate(self.op.pre):
             if p.level <= lvl:
-                out.extend(_as_fluents(self.op, f"precondition {p.name or i}", p.make(self.bindings)))
+                try:
+                    made = p.make(self.bindings)
+                except HPNError:
+                    raise
+                except Exception as e:
+                    raise raised(self.op, f"precondition {p.name or i}", e) from e
+                out.extend(_as_fluents(self.op, f"precondition {p.name or i}", made))
         return tuple(out)
 
     def primitive(self) -> Any:
