@@ -162,23 +162,28 @@ def fluents_for(state: State) -> st.SearchStrategy:
     )
 
 
+#: The kinds of kitchen fluent the pair strategies draw (``attr``: Clean or Cooked).
+KINDS = ("ObjLoc", "In", "Overlaps", "NotOverlaps", "ClearX", "attr")
+
+
 @st.composite
-def fluent_about(draw: st.DrawFn, s: State, name: str, span: Interval) -> Fluent:
+def fluent_about(draw: st.DrawFn, s: State, name: str, span: Interval, kind: str | None = None) -> Fluent:
     """A fluent (true or false) about object ``name`` or about ``span``, placed near their edges."""
     o = s[name].obj
     w = o.width
-    kind = draw(st.sampled_from(("ObjLoc", "In", "Overlaps", "ClearX", "ClearX", "Clean", "Cooked")))
+    if kind is None:
+        kind = draw(st.sampled_from(("ObjLoc", "In", "Overlaps", "NotOverlaps", "ClearX", "ClearX", "attr")))
     if kind == "ObjLoc":
         anchor = draw(st.sampled_from((s[name].x, span.lo, span.hi - w, span.lo - w, span.hi,
                                        *(p.x for p in s.objects), *(p.hi for p in s.objects))))
         return ObjLoc(o, anchor + draw(offset))
     if kind == "In":
         return In(o, draw(st.one_of(st.just(span), st.sampled_from(REGIONS))))
-    if kind == "Overlaps":
-        return Overlaps(o, span, draw(st.booleans()))
+    if kind in ("Overlaps", "NotOverlaps"):
+        return Overlaps(o, span, kind == "Overlaps")
     if kind == "ClearX":
         return ClearX(span, draw(subsets(s.names)))
-    return (Clean if kind == "Clean" else Cooked)(o)
+    return draw(st.sampled_from((Clean, Cooked)))(o)
 
 
 def span_of(f: Fluent, s: State) -> Interval:
@@ -194,12 +199,13 @@ def span_of(f: Fluent, s: State) -> Interval:
 
 
 @st.composite
-def true_fluent(draw: st.DrawFn, s: State, name: str | None = None) -> Fluent:
+def true_fluent(draw: st.DrawFn, s: State, name: str | None = None, kind: str | None = None) -> Fluent:
     """A fluent that holds in ``s`` by construction (about ``name`` if given), close to where it stops holding."""
     o = s[name] if name is not None else draw(st.sampled_from(s.objects))
     lo, hi = gap_around(s, o.name)
     inside = st.sampled_from((0.0, TOL, SEP, CLEAR, 0.05, 0.3))
-    kind = draw(st.sampled_from(("ObjLoc", "In", "In", "Overlaps", "NotOverlaps", "ClearX", "ClearX", "attr")))
+    if kind is None:
+        kind = draw(st.sampled_from(("ObjLoc", "In", "In", "Overlaps", "NotOverlaps", "ClearX", "ClearX", "attr")))
     if kind == "ObjLoc":
         return ObjLoc(o.obj, o.x + draw(st.sampled_from((0.0, TOL, -TOL, TOL / 2, -TOL / 2))))
     if kind == "In":
@@ -228,7 +234,9 @@ def true_fluent(draw: st.DrawFn, s: State, name: str | None = None) -> Fluent:
         left = draw(st.booleans())
         span = _interval(a, o.x + min(CLEAR, draw(inside))) if left else _interval(o.hi - min(CLEAR, draw(inside)), b)
         return ClearX(span, draw(subsets(n for n in s.names if n != o.name)))
-    return Clean(o.obj) if o.clean else (Cooked(o.obj) if o.cooked else ObjLoc(o.obj, o.x))
+    if o.clean or o.cooked:
+        return Clean(o.obj) if o.clean and (not o.cooked or draw(st.booleans())) else Cooked(o.obj)
+    return draw(st.sampled_from((Clean, Cooked)))(o.obj)  # false: attributes cannot be made true by placing
 
 
 def witnesses(f: Fluent, s: State) -> list[State]:
@@ -284,60 +292,82 @@ _margin = st.one_of(
 )
 
 
+def kind_of(f: Fluent) -> str:
+    """The :data:`KINDS` entry of a fluent."""
+    if isinstance(f, Overlaps):
+        return "Overlaps" if f.value else "NotOverlaps"
+    if isinstance(f, (Clean, Cooked)):
+        return "attr"
+    return type(f).__name__
+
+
 @st.composite
-def weaker(draw: st.DrawFn, f: Fluent, s: State) -> Fluent:
-    """A fluent that ``f`` (nearly) entails: same object, spans grown or shrunk by tolerance-sized margins.
+def weaker(draw: st.DrawFn, f: Fluent, s: State, kind: str | None = None) -> Fluent | None:
+    """A fluent of ``kind`` that ``f`` (nearly) entails: same object, spans grown or shrunk by
+    tolerance-sized margins; None if ``f`` entails nothing of that kind.
 
     Near the edges some of these are *not* entailed: that is the point, the
     inference rules must tell which.
     """
     m1, m2 = draw(_margin), draw(_margin)
+    options: dict[str, Any] = {}
     if isinstance(f, ObjLoc):
         o, lo, hi = f.obj, f.lo, f.hi
-        pick = draw(st.integers(0, 2))
-        if pick == 0:
-            return In(o, _interval(lo - m1, hi + m2))
-        if pick == 1:
-            return Overlaps(o, _interval(lo + m1, hi - m2), True)
         gap = abs(m1)
-        if draw(st.booleans()):
-            return Overlaps(o, _interval(hi + gap, hi + gap + 0.5), False)  # a span to its right
-        return Overlaps(o, _interval(lo - gap - 0.5, lo - gap), False)  # ... or to its left
-    if isinstance(f, In):
-        if draw(st.booleans()):
-            return In(f.obj, _interval(f.region.lo - m1, f.region.hi + m2))
-        return Overlaps(f.obj, _interval(f.region.lo - m1, f.region.hi + m2), draw(st.booleans()))
-    if isinstance(f, Overlaps):
+        options = {
+            "In": lambda: In(o, _interval(lo - m1, hi + m2)),
+            "Overlaps": lambda: Overlaps(o, _interval(lo + m1, hi - m2), True),
+            "NotOverlaps": lambda: (Overlaps(o, _interval(hi + gap, hi + gap + 0.5), False) if draw(st.booleans())
+                                    else Overlaps(o, _interval(lo - gap - 0.5, lo - gap), False)),
+        }
+    elif isinstance(f, In):
+        grown = _interval(f.region.lo - m1, f.region.hi + m2)
+        options = {"In": lambda: In(f.obj, grown), "Overlaps": lambda: Overlaps(f.obj, grown, True),
+                   "NotOverlaps": lambda: Overlaps(f.obj, _interval(f.region.hi + abs(m1), f.region.hi + 1.0), False)}
+    elif isinstance(f, Overlaps):
         if f.value:
-            return Overlaps(f.obj, _interval(f.span.lo - m1, f.span.hi + m2), True)
-        return Overlaps(f.obj, _interval(f.span.lo + m1, f.span.hi - m2), False)
-    if isinstance(f, ClearX):
+            options = {"Overlaps": lambda: Overlaps(f.obj, _interval(f.span.lo - m1, f.span.hi + m2), True)}
+        else:
+            options = {"NotOverlaps": lambda: Overlaps(f.obj, _interval(f.span.lo + m1, f.span.hi - m2), False)}
+    elif isinstance(f, ClearX):
         inner = _interval(f.span.lo + m1, f.span.hi - m2)
         outside = [n for n in s.names if n not in f.excluded]
-        if outside and draw(st.booleans()):
-            return Overlaps(s[draw(st.sampled_from(outside))].obj, inner, False)
-        return ClearX(inner, f.excluded | draw(subsets(s.names)))
-    return f
+        options = {"ClearX": lambda: ClearX(inner, f.excluded | draw(subsets(s.names)))}
+        if outside:
+            options["NotOverlaps"] = lambda: Overlaps(s[draw(st.sampled_from(outside))].obj, inner, False)
+    else:
+        options = {"attr": lambda: f}
+    if kind is None:
+        kind = draw(st.sampled_from(sorted(options)))
+    make = options.get(kind)
+    return None if make is None else make()
 
 
 @st.composite
-def related_pairs(draw: st.DrawFn) -> tuple[State, Fluent, Fluent]:
+def related_pairs(draw: st.DrawFn, kinds: tuple[str, str] | None = None) -> tuple[State, Fluent, Fluent]:
     """A state and two fluents about the same object or overlapping spans; the first mostly holds.
 
     The second is a (nearly) entailed variant of the first, or any fluent
-    about the same object / a span near the first's.
+    about the same object / a span near the first's. ``kinds`` fixes the two
+    fluents' :data:`KINDS` (so every combination gets its share of examples).
     """
+    kf, kg = kinds if kinds is not None else (None, None)
     s = draw(states())
     o = draw(st.sampled_from(s.objects))
-    f = draw(st.one_of(true_fluent(s, o.name), true_fluent(s, o.name),
-                       fluent_about(s, o.name, draw(perturbed(span_of(ObjLoc(o.obj, o.x), s))))))
+    if draw(st.integers(0, 2)) < 2:
+        f = draw(true_fluent(s, o.name, kf))
+    else:
+        f = draw(fluent_about(s, o.name, draw(perturbed(span_of(ObjLoc(o.obj, o.x), s))), kf))
+    if kg is None:
+        kg = draw(st.sampled_from(KINDS))
     if draw(st.booleans()):
-        return s, f, draw(weaker(f, s))
+        g = draw(weaker(f, s, kg))
+        if g is not None:
+            return s, f, g
     span = draw(perturbed(span_of(f, s)))
     subject = getattr(f, "obj", None)
-    same = subject.name if subject is not None and draw(st.integers(0, 3)) else draw(st.sampled_from(s.names))
-    g = draw(fluent_about(s, same, span))
-    return s, f, g
+    same = subject.name if subject is not None and draw(st.integers(0, 3)) < 3 else draw(st.sampled_from(s.names))
+    return s, f, draw(fluent_about(s, same, span, kg))
 
 
 # ------------------------------------------------------------------ kitchen regression cases
@@ -371,15 +401,15 @@ def _effect_state(s: State, inst: OperatorInstance) -> State:
 
 
 @st.composite
-def kitchen_cases(draw: st.DrawFn, abstract: bool | None = None) -> Case:
+def kitchen_cases(draw: st.DrawFn, abstract: bool | None = None, operator: str | None = None) -> Case:
     """A kitchen operator instance, a goal it is regressed from, and a state that mostly satisfies the pre-image.
 
     ``abstract`` True: level 0 (PickPlace without its path precondition, Wash
     and Cook without being in the sink / on the stove); False: concrete;
-    None: either.
+    None: either. ``operator`` fixes the operator (default: any).
     """
     s = draw(states(min_objects=2))
-    kind = draw(st.sampled_from(("PickPlace", "PickPlace", "Wash", "Cook")))
+    kind = operator or draw(st.sampled_from(("PickPlace", "PickPlace", "Wash", "Cook")))
     o = draw(st.sampled_from(s.objects))
     is_abstract = draw(st.booleans()) if abstract is None else abstract
     if kind != "PickPlace":

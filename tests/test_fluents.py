@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import pytest
-from hypothesis import event, given, settings
+from hypothesis import given, settings
 
-from hpn import ClearX, Goal, In, Interval, Obj, ObjLoc, Overlaps
-from hpn.fluents.kitchen import SEP
+from hpn import ClearX, Fluent, Goal, In, Interval, Obj, ObjLoc, Overlaps
+from hpn.fluents.kitchen import CLEAR, SEP
 from hpn.geometry import EPS, TOL
 from hpn.state import ObjectState, State
-from tests.strategies import REGIONS, mentions, related_pairs, states, witnesses
+from tests.strategies import KINDS, REGIONS, mentions, related_pairs, states, witnesses
 
 STOVE = Interval(3.0, 4.0, "stove")
 A, B = Obj("a", 0.5), Obj("b", 0.5)
@@ -42,14 +42,24 @@ def test_goal_canonical_form() -> None:
     assert ObjLoc(A, -0.0) == ObjLoc(A, 0.0) and repr(ObjLoc(A, -0.0)) == "ObjLoc(a, 0)"
 
 
-def known_tolerance_edge(f: object, g: object) -> bool:
-    """Pairs in the 2·EPS window of the known bug (see ``test_known_bug_*``): separation just above SEP.
+def known_tolerance_edge(f: object, g: object, state: State) -> bool:
+    """True inside the float-noise windows of the two known bugs (see ``test_known_bug_*``).
 
-    ObjLoc / In of the *same* object contradict when their placements are
-    more than ``SEP`` apart, but both hold when they are up to
-    ``2 * (TOL + EPS)`` apart. Only that sliver is excused here, so the
-    property tests still guard everything else.
+    1. ObjLoc / In of the *same* object contradict when their placements are
+       more than ``SEP`` apart, but both hold up to ``2 * (TOL + EPS)`` apart.
+    2. ``Overlaps(o, S)`` holds when o overlaps S by more than ``CLEAR``,
+       ``¬Overlaps(o, S')`` and ``ClearX(S')`` when by at most ``CLEAR + EPS``:
+       at an overlap in between both hold, though they contradict when S'
+       contains S.
+
+    Only those slivers are excused, so the property tests still guard the rest.
     """
+    for pos, other in ((f, g), (g, f)):
+        if isinstance(pos, Overlaps) and pos.value and pos.obj.name in state and (
+                (isinstance(other, Overlaps) and not other.value and other.obj == pos.obj)
+                or (isinstance(other, ClearX) and pos.obj.name not in other.excluded)):
+            o = state[pos.obj.name]
+            return CLEAR < pos.span.overlap(o.x, o.hi) <= CLEAR + 2 * EPS
     if not (isinstance(f, (ObjLoc, In)) and isinstance(g, (ObjLoc, In)) and f.obj == g.obj):
         return False
 
@@ -63,18 +73,12 @@ def known_tolerance_edge(f: object, g: object) -> bool:
     return SEP < apart <= SEP + 4 * EPS
 
 
-@settings(max_examples=400, deadline=None)
-@given(related_pairs())
-def test_contradicts_is_symmetric(case: tuple) -> None:
-    _, f, g = case
-    assert f.contradicts(g) == g.contradicts(f)
+def check_symmetric(s: State, f: Fluent, g: Fluent) -> None:
+    assert f.contradicts(g) == g.contradicts(f), (f, g)
 
 
-@settings(max_examples=400, deadline=None)
-@given(related_pairs())
-def test_entails_agrees_with_holds(case: tuple) -> None:
+def check_entails(s: State, f: Fluent, g: Fluent) -> None:
     """If f entails g, g holds wherever f does: in the drawn state and at the edges of f's tolerance."""
-    s, f, g = case
     if not f.entails(g):
         return
     for w in witnesses(f, s):
@@ -82,35 +86,63 @@ def test_entails_agrees_with_holds(case: tuple) -> None:
             assert g.holds(w), f"{f} holds and entails {g}, but {g} is false in {w.objects}"
 
 
-@settings(max_examples=400, deadline=None)
-@given(related_pairs())
-def test_contradicting_fluents_never_hold_together(case: tuple) -> None:
+def check_contradicts(s: State, f: Fluent, g: Fluent) -> None:
     """If f and g contradict, no layout satisfies both: not the drawn one, nor one at the edge of either."""
-    s, f, g = case
-    if not f.contradicts(g) or known_tolerance_edge(f, g):
+    if not f.contradicts(g):
         return
     for a, b in ((f, g), (g, f)):
         for w in witnesses(a, s):
-            if mentions(b, w):
+            if mentions(b, w) and not known_tolerance_edge(f, g, w):
                 assert not b.holds(w), f"{f} and {g} contradict but both hold in {w.objects}"
 
 
+PAIRS = [(a, b) for a in KINDS for b in KINDS]
+
+
+@pytest.mark.parametrize("kinds", PAIRS, ids=[f"{a}-{b}" for a, b in PAIRS])
+def test_inference_agrees_with_holds(kinds: tuple[str, str]) -> None:
+    """For every pair of fluent kinds: contradiction is symmetric, entailment and contradiction agree with holds."""
+
+    @settings(max_examples=60, deadline=None)
+    @given(related_pairs(kinds))
+    def check(case: tuple) -> None:
+        s, f, g = case
+        check_symmetric(s, f, g)
+        check_entails(s, f, g)
+        check_contradicts(s, f, g)
+
+    check()
+
+
 def test_the_pair_strategy_makes_related_pairs() -> None:
-    """The pairs are about the same object / nearby spans, and often entail or contradict (not f == g)."""
+    """The pairs are about the same object / nearby spans, and often entail or contradict (not f == g),
+    with layouts at the edges of the first fluent's tolerance to check them on."""
     seen: dict[str, int] = {}
 
     @settings(max_examples=300, deadline=None, database=None, derandomize=True)
     @given(related_pairs())
     def collect(case: tuple) -> None:
         s, f, g = case
-        for key, hit in (("distinct", f != g), ("entails", f != g and f.holds(s) and f.entails(g)),
-                         ("contradicts", f.holds(s) and f.contradicts(g)),
+        for key, hit in (("distinct", f != g), ("entails", f != g and f.entails(g) and len(witnesses(f, s)) >= 2),
+                         ("contradicts", f.contradicts(g) and len(witnesses(f, s)) >= 2),
                          ("same object", getattr(f, "obj", None) is not None and getattr(f, "obj", 0) == getattr(g, "obj", 1))):
             seen[key] = seen.get(key, 0) + bool(hit)
 
     collect()
     assert seen["distinct"] >= 240 and seen["same object"] >= 120, seen
     assert seen["entails"] >= 30 and seen["contradicts"] >= 30, seen
+
+
+@pytest.mark.xfail(strict=True, reason="known bug (reported): Overlaps(o, S) and ¬Overlaps(o, S) both hold when o "
+                                      "overlaps S by a little more than CLEAR (within EPS), though they contradict")
+def test_known_bug_overlaps_and_not_overlaps_both_hold() -> None:
+    s = State(Interval(0.0, 10.0), REGIONS, (ObjectState("a", 4.904, 0.2),))
+    a = s["a"].obj
+    span = Interval(4.9, 4.908)  # 4.908 - 4.9 is a hair above CLEAR in floating point
+    f = Overlaps(a, span, True)
+    for g in (Overlaps(a, span, False), ClearX(span)):
+        assert f.contradicts(g)
+        assert not (f.holds(s) and g.holds(s)), g
 
 
 @pytest.mark.xfail(strict=True, reason="known bug (reported): ObjLoc/In of one object contradict at a separation "

@@ -296,7 +296,8 @@ def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]
         return (in_work(p), knock_on(p), in_storage(p), -abs(p - here), p)
 
     free = free_of_others(busy, obj, state)
-    cands = _park_points(free, obj, here, state) + _park_points(busy, obj, here, state)
+    cands = _park_points(free, obj, here, state) + [
+        p for p in _park_points(busy, obj, here, state) if not lay.grazes(p, p + w, obj.name, CLEAR)]
     return sorted(set(cands), key=preference)
 
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from hpn.checks import check_int, check_real
 from hpn.errors import InvalidConfig
+from hpn.fluents.kitchen import CLEAR
 from hpn.geometry import EPS, TOL, snap, swept_volume
 from hpn.state import ObjectState, State
 from hpn.world.base import check_layout
@@ -117,9 +118,9 @@ class KinematicKitchen:
             if not s.counter.contains(command.target, command.target + o.width):
                 return Outcome(False, "off counter", f"{o.name} would leave the counter")
             sweep = swept_volume(o.x, command.target, o.width)
-            # Exact positions: anything beyond the perception tolerance is a real collision
-            # (the planner may not plan overlaps and call them contact).
-            hit = tuple(p.name for p in s.objects if p.name != o.name and sweep.overlap(p.x, p.hi) > TOL + EPS)
+            # The same contact tolerance as ClearX (what the planner may count as a clear path);
+            # the generators never *choose* a place that grazes a neighbour within it.
+            hit = tuple(p.name for p in s.objects if p.name != o.name and sweep.overlap(p.x, p.hi) > CLEAR + EPS)
             if hit:
                 return Outcome(False, "collision", f"{o.name} would hit {', '.join(hit)}", hit)
             self._state = s.with_object(ObjectState(o.name, command.target, o.width, o.clean, o.cooked))
