@@ -133,9 +133,7 @@ def test_the_pair_strategy_makes_related_pairs() -> None:
     assert seen["entails"] >= 30 and seen["contradicts"] >= 30, seen
 
 
-@pytest.mark.xfail(strict=True, reason="known bug (reported): Overlaps(o, S) and ¬Overlaps(o, S) both hold when o "
-                                      "overlaps S by a little more than CLEAR (within EPS), though they contradict")
-def test_known_bug_overlaps_and_not_overlaps_both_hold() -> None:
+def test_overlaps_and_not_overlaps_never_both_hold() -> None:
     s = State(Interval(0.0, 10.0), REGIONS, (ObjectState("a", 4.904, 0.2),))
     a = s["a"].obj
     span = Interval(4.9, 4.908)  # 4.908 - 4.9 is a hair above CLEAR in floating point
@@ -145,10 +143,8 @@ def test_known_bug_overlaps_and_not_overlaps_both_hold() -> None:
         assert not (f.holds(s) and g.holds(s)), g
 
 
-@pytest.mark.xfail(strict=True, reason="known bug (reported): ObjLoc/In of one object contradict at a separation "
-                                      "of SEP + float noise although both hold (SEP = 2 * TOL leaves no room for EPS)")
 @pytest.mark.parametrize("which", ["ObjLoc/ObjLoc", "In/In", "ObjLoc/In"])
-def test_known_bug_fluents_that_both_hold_are_called_contradictory(which: str) -> None:
+def test_fluents_that_both_hold_are_not_called_contradictory(which: str) -> None:
     x = 3.2
     s = State(Interval(0.0, 10.0), REGIONS, (ObjectState("a", x, 0.2),))
     a = s["a"].obj

@@ -97,11 +97,11 @@ class ObjLoc(Fluent):
     def _contradicts(self, other: Fluent) -> bool:
         if isinstance(other, ObjLoc):
             if other.obj == self.obj:
-                return abs(other.loc - self.loc) > SEP
+                return abs(other.loc - self.loc) > SEP + 2 * EPS  # each holds within TOL + EPS
             return max(0.0, min(self.hi, other.hi) - max(self.lo, other.lo)) > CLEAR
         if isinstance(other, In):
             if other.obj == self.obj:
-                return not other.region.contains(self.lo, self.hi, tol=SEP)
+                return not other.region.contains(self.lo, self.hi, tol=SEP + 2 * EPS)
             rng = _placements(other.obj, other.region)
             if rng is None:
                 return False  # In(other) contradicts itself; not this pair's business
@@ -170,7 +170,7 @@ class In(Fluent):
             if other_rng is None:
                 return False
             if other.obj == self.obj:
-                return (min(rng[1], other_rng[1]) - max(rng[0], other_rng[0])) < -SEP
+                return (min(rng[1], other_rng[1]) - max(rng[0], other_rng[0])) < -SEP - 2 * EPS
             # some placement of each, one left of the other
             wa, wb = self.obj.width, other.obj.width
             a_left = rng[0] + wa <= other_rng[1] + CLEAR
@@ -211,7 +211,7 @@ class Overlaps(Fluent):
     def holds(self, state: State) -> bool:
         o = state[self.obj.name]
         ov = self.span.overlap(o.x, o.hi)
-        return ov > CLEAR if self.value else ov <= CLEAR + EPS
+        return ov > CLEAR + EPS if self.value else ov <= CLEAR + EPS  # never both
 
     def _entails(self, other: Fluent) -> bool:
         if not isinstance(other, Overlaps) or other.obj != self.obj or other.value != self.value:
