@@ -1,0 +1,134 @@
+"""The benchmark command: flags refused before any work, rows streamed, the open-loop baselines as documented."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from hpn import HPNConfig, KinematicKitchen, Outcome, Transfer, bench, problems
+
+
+@pytest.mark.parametrize(
+    ("args", "flag"),
+    [
+        (["--seeds", "-1"], "--seeds"),
+        (["--seeds", "5-2"], "--seeds"),
+        (["--seeds", "1-x"], "--seeds"),
+        (["--budget", "0"], "--budget"),
+        (["--budget", "nan"], "--budget"),
+        (["--budget", "inf"], "--budget"),
+        (["--cook", "abc"], "--cook"),
+        (["--cook", "0"], "--cook"),
+        (["--objects", "0"], "--objects"),
+        (["--objects", "4", "-2"], "--objects"),
+        (["--flat-nodes", "0"], "--flat-nodes"),
+        (["--retry-grasp"], "--retry-grasp"),
+        (["--problem", "nope"], "--problem"),
+    ],
+)
+def test_bad_flags_are_one_line_naming_the_flag(args: list[str], flag: str, monkeypatch: pytest.MonkeyPatch,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    def no_work(*a: object, **k: object) -> None:
+        raise AssertionError("a run started before the flags were checked")
+
+    monkeypatch.setattr(bench, "run_one", no_work)
+    assert bench.main(args) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and flag in lines[0] and "Traceback" not in err, err
+
+
+@pytest.mark.parametrize("args", [["--cook", "5", "--objects", "3"], ["--problem", "wash", "--cook", "2"]])
+def test_problems_that_cannot_be_built_are_refused_before_any_run(args: list[str], monkeypatch: pytest.MonkeyPatch,
+                                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setattr(bench, "run_one", lambda *a, **k: pytest.fail("ran"))
+    assert bench.main(args) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "cook" in err
+
+
+def test_bad_flags_exit_2_from_the_command_line() -> None:
+    r = subprocess.run([sys.executable, "-m", "hpn.bench", "--seeds", "5-2"], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 2 and r.stdout == ""
+    assert len(r.stderr.strip().splitlines()) == 1 and "--seeds" in r.stderr and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("json_rows", [False, True])
+def test_each_row_is_printed_as_its_run_finishes(json_rows: bool, monkeypatch: pytest.MonkeyPatch,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    real = bench.run_one
+    printed: list[str] = []
+    rows_before: list[int] = []
+
+    def rows(text: str) -> list[str]:
+        return [line for line in text.splitlines() if line.lstrip().startswith(("cook ", "{"))]
+
+    def watched(*a: object, **k: object) -> bench.Row:
+        printed.append(capsys.readouterr().out)  # everything printed since the last look
+        rows_before.append(len(rows("".join(printed))))
+        return real(*a, **k)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(bench, "run_one", watched)
+    argv = ["--problem", "cook", "--objects", "4", "--cook", "1", "--seeds", "0-2"] + (["--json"] if json_rows else [])
+    assert bench.main(argv) == 0
+    printed.append(capsys.readouterr().out)
+    assert rows_before == [0, 1, 2], rows_before  # run k starts only after the row of run k-1 is out
+    out = "".join(printed)
+    assert len(rows(out)) == 3
+    if json_rows:
+        assert [json.loads(line)["seed"] for line in rows(out)] == [0, 1, 2]
+    else:
+        assert out.splitlines()[0].split()[:2] == ["problem", "n"] and "solved 3/3" in out
+
+
+class _Slippery:
+    """A kinematic kitchen whose first grasp of every transfer slips (nothing moves)."""
+
+    def __init__(self, state: object) -> None:
+        self.inner = KinematicKitchen(state)  # type: ignore[arg-type]
+        self.tries: dict[Transfer, int] = {}
+        self.commands: list[object] = []
+
+    def observe(self):  # type: ignore[no-untyped-def]
+        return self.inner.observe()
+
+    def execute(self, command: object) -> Outcome:
+        self.commands.append(command)
+        if isinstance(command, Transfer):
+            self.tries[command] = self.tries.get(command, 0) + 1
+            if self.tries[command] == 1:
+                return Outcome(False, "grasp slipped", "slipped")
+        return self.inner.execute(command)  # type: ignore[arg-type]
+
+
+def test_open_loop_replays_the_undisturbed_kinematic_run_and_retry_redoes_slipped_grasps() -> None:
+    p = problems.make("wash", seed=0)
+    twin = KinematicKitchen(p.state)
+    from hpn import hpn
+
+    hpn(twin, p.goal, p.domain())
+    commands = [e.command for e in twin.trace]
+    n_transfers = sum(isinstance(c, Transfer) for c in commands)
+
+    blind = _Slippery(p.state)
+    _, ok, sent = bench._open_loop(p, blind, HPNConfig(), retries=0)
+    assert blind.commands == commands and sent == len(commands)  # the same commands, once each, unobserved
+    assert not ok
+
+    retry = _Slippery(p.state)
+    _, ok, sent = bench._open_loop(p, retry, HPNConfig(), retries=bench.GRASP_RETRIES)
+    assert ok and sent == len(commands) + n_transfers
+    assert [c for c in retry.commands if not isinstance(c, Transfer)] == [c for c in commands
+                                                                          if not isinstance(c, Transfer)]
+
+
+def test_rows_count_shoves_and_slips_in_physics() -> None:
+    row = bench.run_one("cook", 6, 3, 0, "hierarchical", 30.0, 1000, "physics", True)
+    assert row.solved and row.shoves >= 1 and row.slips >= 1, row
+    quiet = bench.run_one("cook", 6, 3, 0, "hierarchical", 30.0, 1000, "physics", False)
+    assert quiet.shoves == 0 and quiet.slips == 0

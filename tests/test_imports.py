@@ -1,0 +1,92 @@
+"""What ``import hpn`` loads: no simulator, no graph library, no plotting, no numpy (each is loaded on use)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import hpn as H
+
+LAZY = ("Disturbances", "PhysicsConfig", "PhysicsKitchen", "Shove", "Faults", "KinematicKitchen", "Nudge")
+
+
+def _python(code: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
+                          timeout=120)
+
+
+def test_import_hpn_loads_neither_pymunk_nor_networkx_nor_matplotlib() -> None:
+    r = _python("""
+        import sys
+        import hpn
+        assert 'pymunk' not in sys.modules
+        heavy = [m for m in ("pymunk", "networkx", "matplotlib", "numpy", "PIL", "tqdm") if m in sys.modules]
+        assert not heavy, heavy
+    """)
+    assert r.returncode == 0, r.stderr
+
+
+def test_lazy_names_load_on_first_use_and_are_listed() -> None:
+    r = _python("""
+        import sys
+        import hpn
+        assert 'pymunk' not in sys.modules and 'numpy' not in sys.modules
+        names = %r
+        assert all(n in hpn.__all__ and n in dir(hpn) for n in (*names, 'problems'))
+        from hpn import PhysicsKitchen
+        assert 'pymunk' in sys.modules
+        import hpn.world.kinematic as kin
+        import hpn.world.physics as phys
+        for n in names:
+            assert getattr(hpn, n) is getattr(kin if n in ('Faults', 'KinematicKitchen', 'Nudge') else phys, n), n
+        assert hpn.problems.make('wash').name == 'wash'
+    """ % (LAZY,))
+    assert r.returncode == 0, r.stderr
+
+
+def test_frames_load_with_pymunk_blocked(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    frames = [H.Frame(0.5, 1, "PickPlace(obj=a)@1", (H.BodyPose("a", 1.25, 0.125, 0.0, 0.5, 0.25, True, False),),
+                      (1.25, 0.2), "a")]
+    path = tmp_path / "trace.json"
+    H.save_frames(path, frames, {"problem": "wash"})
+    r = _python(f"""
+        import sys
+        sys.modules['pymunk'] = None  # any 'import pymunk' now raises ImportError
+        import hpn
+        frames, meta = hpn.load_frames({str(path)!r})
+        assert meta == {{'problem': 'wash'}}, meta
+        assert frames[0].bodies[0].name == 'a' and frames[0].held == 'a', frames
+        print(len(frames))
+    """)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "1"
+
+
+def test_unknown_attribute_is_an_attribute_error() -> None:
+    import pytest
+
+    with pytest.raises(AttributeError, match="no attribute 'Nonexistent'"):
+        H.Nonexistent  # noqa: B018
+
+
+def test_plan_tree_graph_still_builds() -> None:
+    """networkx is imported inside ``to_networkx``: the graph must still come out."""
+    r = H.hpn(H.KinematicKitchen(H.problems.make("wash", seed=0).state), H.problems.make("wash", seed=0).goal,
+              H.problems.make("wash", seed=0).domain())
+    g = r.tree.to_networkx()
+    assert g.number_of_nodes() == len(r.tree) + sum(len(x.steps) for x in r.tree.records)
+
+
+def test_the_package_doctests_are_part_of_the_suite() -> None:
+    """pyproject's pytest options collect the docstring examples of hpn/ (and never hpn/__main__.py)."""
+    import pathlib
+
+    root = pathlib.Path(__file__).resolve().parents[1]
+    r = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider"],
+                       capture_output=True, text=True, cwd=root, timeout=300)
+    ids = r.stdout.splitlines()
+    for doctest in ("hpn/__init__.py::hpn", "hpn/planner.py::hpn.planner.plan",
+                    "hpn/world/physics.py::hpn.world.physics.PhysicsKitchen"):
+        assert doctest in ids, (doctest, r.stdout[-2000:], r.stderr[-2000:])
+    assert not any("__main__" in i for i in ids)

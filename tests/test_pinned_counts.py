@@ -1,0 +1,53 @@
+"""Pinned effort of HPN in the kinematic world: exact, deterministic counts.
+
+Primitive steps, node expansions and PLAN calls of an undisturbed kinematic
+run do not depend on timing or hashing, so they are pinned *exactly*: a loose
+bound (say "<= 150 steps") lets a regression in plan quality pass unseen
+(without the ``disturbs`` check on abstract Wash/Cook, cook(8, 4) takes 41
+steps instead of 27 and every bound in the suite still holds).
+
+A CHANGE OF ANY NUMBER IN ``PINNED`` MUST BE DELIBERATE: when the planner,
+the heuristic, a generator or an operator changes on purpose, re-run
+``python -m pytest tests/test_pinned_counts.py``, check that the new counts
+are what the change is meant to do (and say so in the commit message), then
+update the table (and the README's measurements if they move).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from hpn import KinematicKitchen, hpn, problems
+
+#: (problem, parameters) -> (primitive steps, expansions, PLAN calls, longest plan).
+PINNED: dict[tuple[str, tuple[tuple[str, int], ...]], tuple[int, int, int, int]] = {
+    # Measured at 44bb715.
+    ("cook", (("objects", 4), ("cook", 2))): (13, 54, 27, 6),
+    ("cook", (("objects", 6), ("cook", 3))): (20, 81, 40, 9),
+    ("cook", (("objects", 8), ("cook", 4))): (27, 108, 53, 12),
+    ("cook", (("objects", 20), ("cook", 10), ("seed", 0))): (69, 271, 131, 30),
+    ("wash", ()): (6, 24, 13, 4),
+    ("wash", (("objects", 5), ("seed", 3))): (7, 28, 15, 5),
+    ("wash_all", ()): (11, 46, 23, 6),
+    ("pack", (("objects", 4), ("seed", 1))): (4, 21, 10, 4),
+}
+
+
+def _id(key: tuple) -> str:
+    name, params = key
+    return f"{name}({', '.join(f'{k}={v}' for k, v in params)})"
+
+
+@pytest.mark.parametrize(("key", "expected"), list(PINNED.items()), ids=[_id(k) for k in PINNED])
+def test_pinned_counts_of_undisturbed_kinematic_runs(key: tuple, expected: tuple[int, int, int, int]) -> None:
+    name, params = key
+    p = problems.make(name, **dict(params))
+    world = KinematicKitchen(p.state)
+    r = hpn(world, p.goal, p.domain())
+    assert r.solved, r.failure
+    assert p.goal.holds(world.observe())
+    got = (r.primitive_steps, r.expansions, r.plan_calls, r.longest_plan)
+    assert got == expected, (
+        f"{name}{dict(params)}: (steps, expansions, plan calls, longest plan) = {got}, pinned {expected}; "
+        "if the change is deliberate, update PINNED (see the module docstring)"
+    )
