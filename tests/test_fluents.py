@@ -6,8 +6,7 @@ import pytest
 from hypothesis import given, settings
 
 from hpn import ClearX, Fluent, Goal, In, Interval, Obj, ObjLoc, Overlaps
-from hpn.fluents.kitchen import CLEAR, SEP
-from hpn.geometry import EPS, TOL
+from hpn.geometry import TOL
 from hpn.state import ObjectState, State
 from tests.strategies import KINDS, REGIONS, mentions, related_pairs, states, witnesses
 
@@ -42,37 +41,6 @@ def test_goal_canonical_form() -> None:
     assert ObjLoc(A, -0.0) == ObjLoc(A, 0.0) and repr(ObjLoc(A, -0.0)) == "ObjLoc(a, 0)"
 
 
-def known_tolerance_edge(f: object, g: object, state: State) -> bool:
-    """True inside the float-noise windows of the two known bugs (see ``test_known_bug_*``).
-
-    1. ObjLoc / In of the *same* object contradict when their placements are
-       more than ``SEP`` apart, but both hold up to ``2 * (TOL + EPS)`` apart.
-    2. ``Overlaps(o, S)`` holds when o overlaps S by more than ``CLEAR``,
-       ``¬Overlaps(o, S')`` and ``ClearX(S')`` when by at most ``CLEAR + EPS``:
-       at an overlap in between both hold, though they contradict when S'
-       contains S.
-
-    Only those slivers are excused, so the property tests still guard the rest.
-    """
-    for pos, other in ((f, g), (g, f)):
-        if isinstance(pos, Overlaps) and pos.value and pos.obj.name in state and (
-                (isinstance(other, Overlaps) and not other.value and other.obj == pos.obj)
-                or (isinstance(other, ClearX) and pos.obj.name not in other.excluded)):
-            o = state[pos.obj.name]
-            return CLEAR < pos.span.overlap(o.x, o.hi) <= CLEAR + 2 * EPS
-    if not (isinstance(f, (ObjLoc, In)) and isinstance(g, (ObjLoc, In)) and f.obj == g.obj):
-        return False
-
-    def placements(h: object) -> tuple[float, float]:
-        if isinstance(h, ObjLoc):
-            return h.loc, h.loc
-        return h.region.lo, h.region.hi - h.obj.width  # type: ignore[attr-defined]
-
-    (a0, a1), (b0, b1) = placements(f), placements(g)
-    apart = max(b0 - a1, a0 - b1)
-    return SEP < apart <= SEP + 4 * EPS
-
-
 def check_symmetric(s: State, f: Fluent, g: Fluent) -> None:
     assert f.contradicts(g) == g.contradicts(f), (f, g)
 
@@ -92,7 +60,7 @@ def check_contradicts(s: State, f: Fluent, g: Fluent) -> None:
         return
     for a, b in ((f, g), (g, f)):
         for w in witnesses(a, s):
-            if mentions(b, w) and not known_tolerance_edge(f, g, w):
+            if mentions(b, w):
                 assert not b.holds(w), f"{f} and {g} contradict but both hold in {w.objects}"
 
 

@@ -32,50 +32,17 @@ from hypothesis import strategies as st
 from hpn import (Bindings, Domain, Goal, In, Interval, KinematicKitchen, ObjLoc, Operator, Overlaps,
                  PlanningFailure, Pre, hpn, kitchen_domain, plan, regress)
 from hpn.errors import InvalidProblem
-from hpn.fluents.kitchen import CLEAR
-from hpn.geometry import EPS, TOL, swept_volume
+from hpn.geometry import TOL
 from hpn.operators.base import OperatorInstance
 from hpn.regression import Rejected
 from hpn.state import ObjectState, State
-from hpn.world.commands import Outcome, Transfer
+from hpn.world.commands import Transfer
 from tests.strategies import (COUNTER, REGIONS, AtLeast, Case, ThermoCase, Thermostat, kitchen_cases,
                               thermo_cases)
 
 
 def _pre_image(case: Case) -> Goal | Rejected:
     return regress(case.goal, case.inst, case.domain.checker(case.state) if case.domain.checker else None)
-
-
-def moved_object_window(case: Case) -> bool:
-    """A goal fluent about the object PickPlace moves that its effect neither entails nor contradicts.
-
-    Regression passes such a fluent through as if the step left it alone (and
-    may then drop it as entailed by ``ObjLoc(o, l_start)``), although the step
-    moves its object: a known bug (reported; reproduced by
-    :func:`test_known_bug_a_fluent_about_the_moved_object_is_kept_as_if_unaffected`),
-    excused here only in that tolerance window.
-    """
-    inst = case.inst
-    if inst.name != "PickPlace":
-        return False
-    o, effect = inst.bindings.obj, inst.target
-    return any(isinstance(f, (ObjLoc, In, Overlaps)) and f.obj == o  # type: ignore[attr-defined]
-               and not effect.entails(f) and not effect.contradicts(f) for f in case.goal)
-
-
-def grazing_collision(s: State, command: object, outcome: Outcome) -> bool:
-    """A transfer the kinematic twin refuses as a collision although every object it would touch
-    overlaps the path by at most CLEAR, which PickPlace's precondition ``ClearX(path)`` tolerates.
-
-    A known bug (reported; reproduced by
-    :func:`test_known_bug_a_clear_path_by_clearx_is_a_collision_in_the_twin`): the twin calls
-    anything beyond TOL a collision. Excused here only for such grazing contacts.
-    """
-    if outcome.ok or outcome.fault != "collision" or not isinstance(command, Transfer):
-        return False
-    o = s[command.obj]
-    path = swept_volume(o.x, command.target, o.width)
-    return all(path.overlap(s[n].x, s[n].hi) <= CLEAR + EPS for n in outcome.contacts)
 
 
 def check_concrete(case: Case) -> str:
@@ -86,8 +53,6 @@ def check_concrete(case: Case) -> str:
         return "rejected"
     if not pre.holds(s):
         return "pre-image false in the state"
-    if moved_object_window(case):
-        return "moved object in the tolerance window (known bug)"
     command = inst.primitive()
     if isinstance(command, Transfer):
         # The kinematic twin moves the object from wherever it is; the physical world refuses a
@@ -97,8 +62,6 @@ def check_concrete(case: Case) -> str:
             f"not at the transfer's start {command.start:g}")
     world = KinematicKitchen(s)
     outcome = world.execute(command)
-    if grazing_collision(s, command, outcome):
-        return "grazing contact refused by the world (known bug)"
     assert outcome.ok, f"{inst} refused from a state satisfying its pre-image {pre}: {outcome}"
     after = world.observe()
     assert goal.holds(after), f"{inst}: pre-image {pre} held, but {goal.false_in(after)} false after"
@@ -133,8 +96,6 @@ def check_abstract(case: Case) -> str:
         assert not bad, f"{inst}: pre-image {pre} keeps {bad}, which the step may disturb"
     if not pre.holds(s):
         return "pre-image false in the state"
-    if moved_object_window(case):
-        return "moved object in the tolerance window (known bug)"
     if path_blocked(case):
         # Known gap (reported; reproduced by test_known_gap_abstract_pickplace_keeps_what_clearing_moves).
         return "path blocked (known gap)"
