@@ -13,7 +13,7 @@ cook       ``cook(n, k)``: n objects, k to cook and return to storage, with
 
 The counter is long enough for the problem to be feasible: storage holds the
 targets, and about the total object width of free counter lies on each side
-of the sink-stove stretch (DESIGN §2b, item 10).
+of the sink-stove stretch.
 """
 
 from __future__ import annotations

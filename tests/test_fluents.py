@@ -1,4 +1,4 @@
-"""Fluents: geometric inference from DESIGN §2, and its properties under Hypothesis."""
+"""Fluents: geometric inference (entails, contradicts, holds), and its properties under Hypothesis."""
 
 from __future__ import annotations
 

@@ -178,12 +178,15 @@ def test_planner_budget_gives_structured_failure() -> None:
 
 
 @pytest.mark.slow
-def test_cook_20_10_within_the_step_target() -> None:
-    p = problems.make("cook", objects=20, cook=10, seed=0)
+@pytest.mark.parametrize(("n", "steps", "expansions"), [(20, 69, 271), (40, 139, 537), (100, 349, 1351)])
+def test_cook_scales_linearly(n: int, steps: int, expansions: int) -> None:
+    """cook(n, n/2): 7k - 1 + clutter primitives (each target but the last cooked leaves the stove once),
+    under 4 expansions per primitive; exact, deterministic counts (pinned: a change must be deliberate)."""
+    p = problems.make("cook", objects=n, cook=n // 2, seed=0)
     r, world = run(p)
     assert r.solved, r.failure
     assert p.goal.holds(world.observe())
     assert all(e.outcome.ok for e in world.trace)
-    # DESIGN §2b: a lower bound is ~5 steps per cooked object plus the clutter; the target is 150.
-    assert r.primitive_steps <= 150
-    assert r.expansions <= 1000
+    k = n // 2
+    assert r.primitive_steps == steps == 7 * k - 1 + (n - k)
+    assert r.expansions == expansions and expansions < 4 * steps
