@@ -180,7 +180,7 @@ def test_planner_budget_gives_structured_failure() -> None:
 @pytest.mark.slow
 @pytest.mark.parametrize(("n", "steps", "expansions"), [(20, 69, 271), (40, 139, 537), (100, 349, 1351)])
 def test_cook_scales_linearly(n: int, steps: int, expansions: int) -> None:
-    """cook(n, n/2): 7k - 1 + clutter primitives (each target but the last cooked leaves the stove once),
+    """cook(n, n/2): 6k - 1 + clutter primitives (each target but the last cooked leaves the stove once),
     under 4 expansions per primitive; exact, deterministic counts (pinned: a change must be deliberate)."""
     p = problems.make("cook", objects=n, cook=n // 2, seed=0)
     r, world = run(p)
@@ -188,5 +188,5 @@ def test_cook_scales_linearly(n: int, steps: int, expansions: int) -> None:
     assert p.goal.holds(world.observe())
     assert all(e.outcome.ok for e in world.trace)
     k = n // 2
-    assert r.primitive_steps == steps == 7 * k - 1 + (n - k)
+    assert r.primitive_steps == steps == 6 * k - 1 + (n - k)
     assert r.expansions == expansions and expansions < 4 * steps
