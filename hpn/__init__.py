@@ -35,6 +35,7 @@ from hpn.geometry import Interval, swept_volume
 from hpn.hierarchy import Levels, next_level
 from hpn.operators.base import REJECT, Bindings, Choose, Operator, OperatorInstance, Pre
 from hpn.operators.kitchen import kitchen_domain
+from hpn.memory import Failure, Memory
 from hpn.plan_tree import PlanRecord, PlanTree
 from hpn.planner import Plan, PlannerConfig, Step, plan
 from hpn.regression import Rejected, regress
@@ -63,9 +64,9 @@ _LAZY = {
 
 __all__ = [
     "REJECT", "Bindings", "BodyPose", "Choose", "Disturbances", "Frame", "PhysicsConfig", "PhysicsKitchen",
-    "Shove", "load_frames", "save_frames", "Clean", "ClearX", "Cooked", "Domain", "ExecutionFault", "Faults",
+    "Shove", "load_frames", "save_frames", "Clean", "ClearX", "Cooked", "Domain", "ExecutionFault", "Failure", "Faults",
     "Fluent", "Goal", "HPNConfig", "HPNError", "HPNResult", "In", "InconsistentGoal", "Interval",
-    "InvalidConfig", "InvalidDomain", "InvalidInput", "InvalidProblem", "InvalidTrace", "KinematicKitchen", "Levels", "Nudge", "Obj", "ObjLoc",
+    "InvalidConfig", "InvalidDomain", "InvalidInput", "InvalidProblem", "InvalidTrace", "KinematicKitchen", "Levels", "Memory", "Nudge", "Obj", "ObjLoc",
     "ObjectState", "Operator", "OperatorInstance", "Outcome", "Overlaps", "Plan", "PlanRecord",
     "PlanTree", "PlannerConfig", "PlanningFailure", "Pre", "Rejected", "RunCook", "RunWash", "State",
     "Step", "Transfer", "World", "fluent_class", "hpn", "kitchen_domain", "next_level", "plan", "problems", "regress",
