@@ -359,6 +359,8 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         if time.perf_counter() > deadline or not expand(node):
             stop = "time budget"
             break
+    if stop == "exhausted" and time.perf_counter() > deadline:
+        stop = "time budget"  # generators cut at the deadline may have emptied the frontier
     unachieved = best.goal.false_in(state)
     top = goal.false_in(state)
     common = dead_ends.most_common(3)

@@ -242,6 +242,25 @@ def test_a_slow_generator_cannot_overrun_the_time_budget() -> None:
     assert len(calls) <= 0.2 / 0.02 + 2  # the clock is read between candidates
 
 
+def test_a_slow_generator_whose_candidates_all_fail_later_is_cut_too() -> None:
+    """No instance ever reaches the planner (the second choose has no candidate): the clock is read in binding."""
+    calls: list[int] = []
+
+    def slow(b, state, goal):  # type: ignore[no-untyped-def]
+        for i in itertools.count():
+            calls.append(i)
+            time.sleep(0.02)
+            yield float(i)
+
+    op = Operator(name="Heat", target=AtLeast,
+                  choose=(Choose("start", slow, limit=1000), Choose("other", lambda b, s, g: [], limit=1)),
+                  pre=(Pre(1, lambda b: AtLeast(b.start), "warm"),), primitive=lambda b: ("heat",))
+    with pytest.raises(PlanningFailure) as e:
+        plan({"temp": 0.0}, Goal.of(AtLeast(50.0)), Domain("slow", (op,)), config=PlannerConfig(max_seconds=0.2))
+    assert e.value.reason == "time budget"
+    assert len(calls) <= 0.2 / 0.02 + 2
+
+
 def test_the_run_budget_bounds_every_plan_call() -> None:
     calls: list[int] = []
     class Thermo:
