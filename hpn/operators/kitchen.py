@@ -188,11 +188,17 @@ def counter_order(state: State) -> Callable[[Fluent], float]:
     left-first made its PLAN call try every wrong order, quadratic in n,
     and cook(100, 50) failed its node budget.)
     """
-    def parked_at(f: Overlaps) -> float:
-        """Where the object would be parked: the Park generator's first choice."""
-        b = Bindings.of(obj=f.obj, span=f.span, value=False)
-        spots = list(generate_park_locs(b, state, Goal.of(f)))
-        return spots[0] if spots else state[f.obj.name].x
+    leftward: dict[Interval, bool] = {}
+
+    def parks_left(f: Overlaps) -> bool:
+        """Whether objects leaving ``f.span`` go left: the Park generator's first choice for the first
+        object asked (the offenders of one Clear leave its span the same way)."""
+        v = leftward.get(f.span)
+        if v is None:
+            b = Bindings.of(obj=f.obj, span=f.span, value=False)
+            spots = list(generate_park_locs(b, state, Goal.of(f)))
+            v = leftward[f.span] = bool(spots) and spots[0] < state[f.obj.name].x
+        return v
 
     ranks: dict[Fluent, float] = {}
 
@@ -208,7 +214,7 @@ def counter_order(state: State) -> Callable[[Fluent], float]:
             span = getattr(f, "span", None)
             return float(span.lo) if span is not None else float("inf")
         x = float(state[obj.name].x)
-        if isinstance(f, Overlaps) and not f.value and parked_at(f) < x:
+        if isinstance(f, Overlaps) and not f.value and parks_left(f):
             return -x  # parked to the left: the leftmost goes first
         return x
 
