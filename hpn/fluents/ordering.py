@@ -29,7 +29,9 @@ def _intersect(a: Pieces, lo: float, hi: float) -> Pieces:
 
 
 def _remove(a: Pieces, lo: float, hi: float) -> Pieces:
-    """Remove the open interval (lo, hi) from the pieces."""
+    """Remove the open interval (lo, hi) from the pieces (``a`` itself when nothing is removed)."""
+    if all(y <= lo + EPS or x >= hi - EPS for x, y in a):
+        return a
     out: list[tuple[float, float]] = []
     for x, y in a:
         if y <= lo + EPS or x >= hi - EPS:
@@ -101,7 +103,7 @@ class OrderingChecker:
                 if o.name not in c.excluded:
                     before = allowed
                     allowed = _remove(allowed, c.span.lo - w + CLEAR, c.span.hi - CLEAR)
-                    if allowed != before:
+                    if allowed is not before:
                         relevant.append(c)
             if not allowed:
                 names = " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))
