@@ -34,7 +34,15 @@ from typing import Any
 
 from hpn.checks import check_int, check_real
 from hpn.domain import Domain
-from hpn.errors import ExecutionFault, HPNError, InvalidConfig, InvalidDomain, InvalidProblem, PlanningFailure
+from hpn.errors import (
+    ExecutionFault,
+    HPNError,
+    InconsistentGoal,
+    InvalidConfig,
+    InvalidDomain,
+    InvalidProblem,
+    PlanningFailure,
+)
 from hpn.fluents.base import Fluent, Goal, as_goal, check_evaluable
 from hpn.hierarchy import Levels, next_level
 from hpn.memory import Failure, Memory
@@ -359,7 +367,14 @@ class _Executive:
         if left < cfg.max_seconds:
             cfg = replace(cfg, max_seconds=left)
         try:
-            p = plan(self.state, g, self.domain, levels, cfg, self.memory)
+            try:
+                p = plan(self.state, g, self.domain, levels, cfg, self.memory)
+            except InconsistentGoal as bad:
+                if parent is None and not self.tree.records:
+                    raise  # the user's goal itself: refused before any work
+                # A subgoal (or the goal, after the world moved on) that can no longer hold is a
+                # failed PLAN call like any other: the frame above replans.
+                raise PlanningFailure(str(bad), unachieved=g.false_in(self.state), reason="inconsistent") from bad
         except PlanningFailure as e:
             self.tree.add(PlanRecord(len(self.tree), parent, parent_step, depth, kind, g, summary,
                                      (), e.expansions, time.perf_counter() - t0, False, str(e)))

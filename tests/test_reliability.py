@@ -402,3 +402,25 @@ def test_perception_reports_a_box_below_the_counter_top() -> None:
     assert world.observe().faults == ()
     world._bodies["c1"].position = (-3.0, -0.5)  # as if it had fallen to the floor
     assert world.observe().faults[0].startswith("c1 left the counter (body at x=-3.")
+
+
+def test_a_goal_that_becomes_impossible_mid_run_ends_the_run_not_the_program() -> None:
+    """The domain's checker refuses the goal once the world has moved on: an unsolved result, no exception."""
+    def checker(state):  # type: ignore[no-untyped-def]
+        return lambda fluents: "the door is walled up" if state["walled"] else None
+
+    class Walls(Door):
+        def __init__(self) -> None:
+            super().__init__()
+            self.s["walled"] = False
+
+        def execute(self, command: str) -> Outcome:
+            if self.s["walled"]:
+                return Outcome(False, "walled up")
+            self.s["walled"] = True  # after the first primitive nothing works, nor can be planned
+            return super().execute(command)
+
+    world = Walls()
+    r = hpn(world, Goal.of(Unlocked(), Open()), Domain("door", DOOR_OPS, checker=checker))
+    assert not r.solved and "walled up" in r.failure
+    assert r.primitive_steps >= 1
