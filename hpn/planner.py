@@ -328,31 +328,23 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
     stop = "exhausted"
     while open_heap:
         *_, node, resume = heapq.heappop(open_heap)
-        if resume:
-            expansions += 1
-            if expansions >= config.max_expansions:
-                stop = "node budget"
-                break
-            if time.perf_counter() > deadline or not expand(node):
-                stop = "time budget"
-                break
-            continue
-        if node.goal in closed:
-            continue
-        if node.new:
-            # Lazy successor evaluation: consistency is checked when a node is chosen.
-            bad = inconsistency(node.goal, node.new, checker)
-            if bad is not None:
-                dead_ends[str(bad)] += 1
-                closed.add(node.goal)
+        if not resume:  # a resumed node was checked when it was first chosen
+            if node.goal in closed:
                 continue
-            node.goal.know("consistent")  # its parent was, and no new fluent contradicts another
-        if node.h == 0 and all(is_true(f) for f in node.goal.fluents):
-            return Plan(goal, _extract(node), expansions, time.perf_counter() - t0)
-        closed.add(node.goal)
+            if node.new:
+                # Lazy successor evaluation: consistency is checked when a node is chosen.
+                bad = inconsistency(node.goal, node.new, checker)
+                if bad is not None:
+                    dead_ends[str(bad)] += 1
+                    closed.add(node.goal)
+                    continue
+                node.goal.know("consistent")  # its parent was, and no new fluent contradicts another
+            if node.h == 0 and all(is_true(f) for f in node.goal.fluents):
+                return Plan(goal, _extract(node), expansions, time.perf_counter() - t0)
+            closed.add(node.goal)
+            if node.h < best.h:
+                best = node
         expansions += 1
-        if node.h < best.h:
-            best = node
         if expansions >= config.max_expansions:
             stop = "node budget"
             break

@@ -32,6 +32,7 @@ from hpn import (
     problems,
 )
 from hpn.world.commands import Transfer
+from tests.strategies import AtLeast
 
 
 class Jammed(KinematicKitchen):
@@ -187,17 +188,6 @@ def test_a_primitive_that_raises_is_a_fault_with_the_partial_result() -> None:
 
 
 # --- regression: a precondition equal to the step's own target must stay in the pre-image ---
-@dataclass(frozen=True, slots=True)
-class AtLeast(Fluent):
-    t: float
-
-    def holds(self, state: dict) -> bool:
-        return state["temp"] >= self.t - 1e-9
-
-    def _entails(self, other: Fluent) -> bool:
-        return isinstance(other, AtLeast) and other.t <= self.t
-
-
 SELF_PRE = Operator(name="H", target=AtLeast, pre=(Pre(0, lambda b: AtLeast(b.t), "itself"),),
                     primitive=lambda b: ("noop",))
 
