@@ -4,11 +4,16 @@ from __future__ import annotations
 
 import pytest
 from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hpn import ClearX, Fluent, Goal, In, Interval, Obj, ObjLoc, Overlaps
-from hpn.geometry import TOL
+from hpn.fluents.kitchen import CLEAR
+from hpn.fluents.ordering import OrderingChecker, _place
+from hpn.geometry import TOL, snap
 from hpn.state import ObjectState, State
-from tests.strategies import KINDS, REGIONS, mentions, related_pairs, states, witnesses
+from tests.strategies import (
+    COUNTER, KINDS, REGIONS, fluents_for, mentions, offset, related_pairs, states, subsets, witnesses,
+)
 
 STOVE = Interval(3.0, 4.0, "stove")
 A, B = Obj("a", 0.5), Obj("b", 0.5)
@@ -142,3 +147,52 @@ def test_clearx_counts_each_offender() -> None:
     s = State(Interval(0, 10), REGIONS, (ObjectState("a", 1.0, 0.5), ObjectState("b", 2.0, 0.5)))
     assert ClearX(Interval(0.0, 3.0)).violations(s) == 2
     assert ClearX(Interval(0.0, 3.0), {"a"}).violations(s) == 1
+
+
+# ------------------------------------------------------------------ the ordering check's fast sweep
+@st.composite
+def _ordering_goals(draw: st.DrawFn) -> tuple[State, list[Fluent]]:
+    """A state and geometric fluents, with ``ClearX`` spans placed at tolerance-sized distances from
+    where the leftmost packing puts the objects (the edges of the fast path's "far from it" test)."""
+    s = draw(states(1, 6))
+    fl = draw(st.lists(fluents_for(s), max_size=6))
+    x, packed = COUNTER.lo, []
+    for i, o in enumerate(s.in_counter_order()):
+        packed.append((x, o))
+        x += o.width - (CLEAR if i else 0.0)
+    for _ in range(draw(st.integers(0, 3))):
+        x0, o = draw(st.sampled_from(packed))
+        e = draw(offset)
+        if draw(st.booleans()):  # the removed interval starts near x0: span.lo = x0 + w - CLEAR + e
+            lo = snap(x0 + o.width - CLEAR + e)
+            span = Interval(lo, lo + draw(st.sampled_from((0.1, 0.5, 2.0))))
+        else:  # it ends near x0: span.hi = x0 + CLEAR + e
+            hi = snap(x0 + CLEAR + e)
+            span = Interval(hi - draw(st.sampled_from((0.1, 0.5, 2.0))), hi)
+        fl.append(ClearX(span, draw(subsets(s.names))))
+    return s, fl
+
+
+@settings(max_examples=400, deadline=None)
+@given(_ordering_goals())
+def test_ordering_fast_sweep_agrees_with_the_exact_one(case: tuple[State, list[Fluent]]) -> None:
+    s, fl = case
+    check = OrderingChecker(s, {})
+    per_obj: dict[str, list[Fluent]] = {}
+    clears = []
+    for f in fl:
+        if isinstance(f, ClearX):
+            clears.append(f)
+        elif isinstance(f, (ObjLoc, In, Overlaps)):
+            per_obj.setdefault(f.obj.name, []).append(f)
+    fast: list[float] = []
+    feasible = check._feasible(per_obj, clears, fast)
+    assert feasible == (check._explain(per_obj, clears) is None)
+    exact, prev_end = [], COUNTER.lo  # the exact sweep, one _place step per object
+    for i, o in enumerate(s.in_counter_order()):
+        x = _place(o.name, o.width, per_obj.get(o.name, ()), clears, COUNTER, prev_end - (CLEAR if i else 0.0))[0]
+        if x is None:
+            break
+        exact.append(x)
+        prev_end = x + o.width
+    assert fast == exact[:len(fast)] and (not feasible or len(fast) == len(exact) == len(s.objects))

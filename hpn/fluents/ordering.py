@@ -13,15 +13,20 @@ only coupling between objects is ``x[i+1] >= x[i] + w[i]``.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Iterable
 from dataclasses import dataclass
 
 from hpn.fluents.base import Fluent
 from hpn.fluents.kitchen import CLEAR, SEP, ClearX, In, ObjLoc, Overlaps
-from hpn.geometry import EPS
+from hpn.geometry import EPS, Interval
 from hpn.state import State
 
 Pieces = tuple[tuple[float, float], ...]
+
+#: Checkers by (counter, objects in order with their widths), least recently used first.
+_SHARED: OrderedDict[tuple, OrderingChecker] = OrderedDict()
+_MAX_SHARED = 16
 
 
 def _intersect(a: Pieces, lo: float, hi: float) -> Pieces:
@@ -46,18 +51,34 @@ def _remove(a: Pieces, lo: float, hi: float) -> Pieces:
 
 @dataclass(frozen=True, slots=True)
 class OrderingChecker:
-    """Feasibility of goals against the object order of one observed state.
+    """Feasibility of goals against the object order of a kitchen.
 
-    Built once per PLAN call; results are memoised per set of geometric
-    fluents, since most search nodes share them with their parent.
+    The verdict depends on the counter, the objects' widths and their
+    left-to-right order only, never on where exactly they lie, and that order
+    never changes. So one checker, with its memo of verdicts per set of
+    geometric fluents, serves every state with the same order: the subgoals a
+    PLAN call hands down were mostly judged already as search nodes of the
+    call above, from an earlier observation.
     """
 
     state: State
     _cache: dict[frozenset[Fluent], str | None]
 
+    #: Memoised verdicts kept per checker before the memo starts again (bounds memory on long runs).
+    MAX_CACHED = 200_000
+
     @classmethod
     def for_state(cls, state: State) -> OrderingChecker:
-        return cls(state, {})
+        """The checker for ``state``'s order of objects (shared by all states with that order)."""
+        key = (state.counter.lo, state.counter.hi, tuple((o.name, o.width) for o in state.in_counter_order()))
+        checker = _SHARED.get(key)
+        if checker is None:
+            checker = _SHARED[key] = cls(state, {})
+            if len(_SHARED) > _MAX_SHARED:
+                _SHARED.popitem(last=False)
+        else:
+            _SHARED.move_to_end(key)
+        return checker
 
     def __call__(self, fluents: Iterable[Fluent]) -> str | None:
         """Return None if feasible, else a sentence explaining why not."""
@@ -69,49 +90,77 @@ class OrderingChecker:
         except KeyError:
             pass
         reason = self._check(geo)
+        if len(self._cache) >= self.MAX_CACHED:
+            self._cache.clear()
         self._cache[geo] = reason
         return reason
 
     def _check(self, geo: frozenset[Fluent]) -> str | None:
+        """The verdict: a fast sweep decides; only an infeasible goal pays for the explanation."""
+        per_obj: dict[str, list[Fluent]] = {}
+        clears: list[ClearX] = []
+        for f in geo:
+            if isinstance(f, ClearX):
+                clears.append(f)
+            else:
+                per_obj.setdefault(f.obj.name, []).append(f)  # type: ignore[attr-defined]
+        if self._feasible(per_obj, clears):
+            return None
+        return self._explain(per_obj, clears)
+
+    def _feasible(
+        self, per_obj: dict[str, list[Fluent]], clears: list[ClearX], trace: list[float] | None = None,
+    ) -> bool:
+        """Pack the objects leftmost, as :meth:`_explain` does, without building any message.
+
+        ``trace``, if given, receives each object's position (for tests). Most objects have no fluent of their own, and no ``ClearX`` span near
+        their leftmost position: such an object lies at that position, with no
+        interval arithmetic. The rest take the exact step of :meth:`_explain`.
+        """
+        counter = self.state.counter
+        c_lo, c_hi = counter.lo, counter.hi
+        # Each span removes (span.lo - w + CLEAR, span.hi - CLEAR) from an object of width w.
+        spans = [(c.span.lo + CLEAR, c.span.hi - CLEAR, c.excluded) for c in clears]
+        prev_end, first = c_lo, True
+        for o in self.state.in_counter_order():
+            w = o.width
+            lo = prev_end if first else prev_end - CLEAR
+            mine = per_obj.get(o.name)
+            if mine is None:
+                x0 = lo if lo > c_lo else c_lo
+                if x0 > c_hi - w + EPS:
+                    return False
+                # A span is far from x0 when its removed interval starts right of it or ends left of it.
+                if all(o.name in ex or s_lo - w >= x0 + 2 * EPS or s_hi <= x0 - 2 * EPS for s_lo, s_hi, ex in spans):
+                    prev_end, first = x0 + w, False
+                    if trace is not None:
+                        trace.append(x0)
+                    continue
+            x = _place(o.name, w, mine or (), clears, counter, lo)[0]
+            if x is None:
+                return False
+            prev_end, first = x + w, False
+            if trace is not None:
+                trace.append(x)
+        return True
+
+    def _explain(self, per_obj: dict[str, list[Fluent]], clears: list[ClearX]) -> str | None:
+        """Pack the objects leftmost, one exact step each; return why the first that cannot be placed fails."""
         state = self.state
         counter = state.counter
-        per_obj: dict[str, list[Fluent]] = {}
-        clears = [f for f in geo if isinstance(f, ClearX)]
-        for f in geo:
-            if not isinstance(f, ClearX):
-                per_obj.setdefault(f.obj.name, []).append(f)  # type: ignore[attr-defined]
         prev_end = counter.lo
         left: list[str] = []
         order = state.in_counter_order()
         for i, o in enumerate(order):
             w = o.width
-            allowed: Pieces = ((counter.lo, counter.hi - w),)
-            mine = per_obj.get(o.name, ())  # the intersection does not depend on order
-            for f in mine:
-                if isinstance(f, ObjLoc):
-                    allowed = _intersect(allowed, f.loc - SEP / 2, f.loc + SEP / 2)  # as ObjLoc.contradicts
-                elif isinstance(f, In):
-                    allowed = _intersect(allowed, f.region.lo, f.region.hi - w)
-                elif isinstance(f, Overlaps):
-                    s = f.span
-                    if f.value:
-                        allowed = _intersect(allowed, s.lo - w + CLEAR, s.hi - CLEAR)
-                    else:
-                        allowed = _remove(allowed, s.lo - w + CLEAR, s.hi - CLEAR)
-            relevant = list(mine)
-            for c in clears:
-                if o.name not in c.excluded:
-                    before = allowed
-                    allowed = _remove(allowed, c.span.lo - w + CLEAR, c.span.hi - CLEAR)
-                    if allowed is not before:
-                        relevant.append(c)
-            if not allowed:
-                names = " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))
-                return f"no place on the counter for {o.name} (width {w:g}) satisfies {names}"
+            mine = per_obj.get(o.name, ())
             # Neighbours may overlap as much as two ObjLoc fluents may without
             # contradicting (CLEAR): observed positions carry placement and contact error.
             lo = prev_end - CLEAR if left else prev_end
-            x = next((max(a, lo) for a, b in allowed if b >= lo - EPS), None)
+            x, allowed, relevant = _place(o.name, w, mine, clears, counter, lo)
+            if not allowed:
+                names = " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))
+                return f"no place on the counter for {o.name} (width {w:g}) satisfies {names}"
             if x is None:
                 if relevant:
                     what = f"{o.name} cannot satisfy " + " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))
@@ -130,3 +179,33 @@ class OrderingChecker:
             prev_end = x + w
             left.append(o.name)
         return None
+
+
+def _place(
+    name: str, w: float, mine: Iterable[Fluent], clears: Iterable[ClearX], counter: Interval, lo: float,
+) -> tuple[float | None, Pieces, list[Fluent]]:
+    """One object's step of the sweep: its leftmost allowed position at or right of ``lo``.
+
+    Returns (position or None, the allowed pieces, the fluents that shaped them).
+    """
+    allowed: Pieces = ((counter.lo, counter.hi - w),)
+    for f in mine:  # the intersection does not depend on order
+        if isinstance(f, ObjLoc):
+            allowed = _intersect(allowed, f.loc - SEP / 2, f.loc + SEP / 2)  # as ObjLoc.contradicts
+        elif isinstance(f, In):
+            allowed = _intersect(allowed, f.region.lo, f.region.hi - w)
+        elif isinstance(f, Overlaps):
+            s = f.span
+            if f.value:
+                allowed = _intersect(allowed, s.lo - w + CLEAR, s.hi - CLEAR)
+            else:
+                allowed = _remove(allowed, s.lo - w + CLEAR, s.hi - CLEAR)
+    relevant = list(mine)
+    for c in clears:
+        if name not in c.excluded:
+            before = allowed
+            allowed = _remove(allowed, c.span.lo - w + CLEAR, c.span.hi - CLEAR)
+            if allowed is not before:
+                relevant.append(c)
+    x = next((max(a, lo) for a, b in allowed if b >= lo - EPS), None)
+    return x, allowed, relevant
