@@ -44,6 +44,7 @@ from tqdm import tqdm
 from hpn import problems
 from hpn.errors import HPNError, InvalidConfig, InvalidInput, InvalidProblem
 from hpn.executive import HPNConfig, HPNResult, hpn
+from hpn.fluents.kitchen import CLEAR
 from hpn.planner import PlannerConfig
 from hpn.state import State
 from hpn.world.base import World
@@ -76,6 +77,7 @@ class Row:
     shoves: int = 0
     slips: int = 0
     bound: int = 0
+    np_bound: int = 0
     note: str = ""
 
     @property
@@ -95,10 +97,8 @@ def lower_bound(p: problems.Problem) -> int:
     primitives (to the sink, wash, to the stove, cook, back to storage), and
     each clutter object lying between the storage and the stove's far end
     (on the path, in the sink, on the stove) at least one move. This is the
-    bound the scale targets are stated against; it is not tight: cooked one at
-    a time, every target but the last must also leave the stove to the right
-    before the next one can use it (objects never pass each other), so plans
-    need about one more move per target.
+    bound the scale targets are stated against. It ignores that objects never
+    pass each other; :func:`no_passing_bound` does not.
     """
     if p.name != "cook":
         return 0
@@ -107,6 +107,40 @@ def lower_bound(p: problems.Problem) -> int:
     stove, lo = s.region("stove"), min(s[n].x for n in targets)
     bound = sum(5 if not s[n].clean else 3 for n in targets if not s[n].cooked)
     return bound + sum(1 for o in s.objects if o.name not in targets and lo < o.hi and o.x < stove.hi)
+
+
+def no_passing_bound(p: problems.Problem) -> int:
+    """:func:`lower_bound` plus the moves that the no-passing rule forces (0 for other problems).
+
+    In the ``cook`` layout the storage and the sink lie left of the stove.
+    Let ``u`` be the leftmost target still to cook. While ``u`` is cooked,
+    every other target still to cook lies right of it, so on the stove beside
+    ``u`` or beyond the stove's right end. A target beyond the stove got there
+    by a move that is none of its five counted primitives (those end in the
+    sink, on the stove and in storage), so each target but ``u`` and the few
+    that fit on the stove beside it makes at least one move more. The bound
+    lets the stove hold as many of the narrowest targets as fit with ``u``,
+    even overlapping by the contact tolerance, so it stays a lower bound.
+    """
+    bound = lower_bound(p)
+    if not bound:
+        return 0
+    s = p.state
+    stove, sink, store = s.region("stove"), s.region("sink"), s.region("warehouse")
+    todo = sorted((s[f.obj.name] for f in p.goal if isinstance(f, problems.Cooked) and not s[f.obj.name].cooked),
+                  key=lambda o: o.x)
+    if len(todo) < 2 or max(sink.hi, store.hi) > stove.lo:
+        return bound  # the argument needs storage and sink left of the stove
+    # Only a target that starts left of the stove needs a move to get beyond it.
+    movers = [o for o in todo[1:] if o.hi <= stove.lo]
+    room = stove.length - todo[0].width
+    beside = 0
+    for w in sorted(o.width for o in movers):
+        room -= w - CLEAR
+        if room < 0:
+            break
+        beside += 1
+    return bound + len(movers) - beside
 
 
 def make_world(state: State, world: str, disturb: bool, seed: int) -> World:
@@ -132,7 +166,8 @@ def run_one(name: str, objects: int | None, cook: int | None, seed: int, mode: s
         cfg = HPNConfig(planner=PlannerConfig(max_seconds=budget))
     w = make_world(p.state, world, disturb, seed)
     t0 = time.perf_counter()
-    base = dict(world=world, disturb=disturb, open_loop=open_loop, retry_grasp=retry_grasp, bound=lower_bound(p))
+    base = dict(world=world, disturb=disturb, open_loop=open_loop, retry_grasp=retry_grasp, bound=lower_bound(p),
+                np_bound=no_passing_bound(p))
     try:
         if open_loop:
             r, ok, steps = _open_loop(p, w, cfg, GRASP_RETRIES if retry_grasp else 0)
@@ -246,14 +281,15 @@ def _seconds(text: str) -> float:
     return x
 
 
-HEAD = ("problem", "n", "k", "seed", "mode", "solved", "plans", "longest", "prims", "bound", "expanded",
+HEAD = ("problem", "n", "k", "seed", "mode", "solved", "plans", "longest", "prims", "bound", "np bound", "expanded",
         "plan s", "replans", "shoves", "slips", "sim s", "x real")
 
 
 def _cells(r: Row) -> tuple[str, ...]:
     return (r.problem, "-" if r.objects is None else str(r.objects), "-" if r.cook is None else str(r.cook),
             str(r.seed), r.run_kind, "yes" if r.solved else "NO", str(r.plans),
-            str(r.longest_plan), str(r.primitive_steps), str(r.bound) if r.bound else "-", str(r.expansions),
+            str(r.longest_plan), str(r.primitive_steps), str(r.bound) if r.bound else "-",
+            str(r.np_bound) if r.np_bound else "-", str(r.expansions),
             f"{r.plan_seconds:.2f}",
             str(r.replans), str(r.shoves), str(r.slips), f"{r.sim_seconds:.0f}" if r.sim_seconds else "-",
             f"{r.real_time_factor:.0f}" if r.real_time_factor else "-")
@@ -385,16 +421,19 @@ def scaling(rows: Sequence[Row]) -> str:
         sizes = sorted({r.objects for r in rows if r.run_kind == kind and r.objects is not None and r.solved})
         if len(sizes) < 2:
             continue
-        out.append(f"{kind}: n  plan s (median)  expanded/prim  prims/bound  plan time vs n={sizes[0]}")
+        out.append(f"{kind}: n  plan s (median)  expanded/prim  prims/bound  prims/np bound"
+                   f"  plan time vs n={sizes[0]}")
         base = None
         for n in sizes:
             mine = [r for r in rows if r.run_kind == kind and r.objects == n and r.solved]
             secs = statistics.median(r.plan_seconds for r in mine)
             base = secs if base is None else base
             per = statistics.median(r.expansions / max(r.primitive_steps, 1) for r in mine)
-            over = (f"{statistics.median(r.primitive_steps / r.bound for r in mine):.3f}"
-                    if all(r.bound for r in mine) else "-")
-            out.append(f"  {n:>4}  {secs:>8.3f}  {per:>13.2f}  {over:>11}  {secs / base if base else 0:>8.1f}x")
+            over, tight = (
+                f"{statistics.median(r.primitive_steps / b(r) for r in mine):.3f}" if all(b(r) for r in mine) else "-"
+                for b in (lambda r: r.bound, lambda r: r.np_bound))
+            out.append(f"  {n:>4}  {secs:>8.3f}  {per:>13.2f}  {over:>11}  {tight:>14}"
+                       f"  {secs / base if base else 0:>8.1f}x")
     return "\n".join(out)
 
 

@@ -209,7 +209,7 @@ class _Executive:
         each primitive; the frames share most of their fluents.
         """
         truth = self._truth
-        for f in goal:
+        for f in goal.fluents:  # any order: the answer is the same, and no sorting is needed
             v = truth.get(f)
             if v is None:
                 v = truth[f] = f.holds(self.state)

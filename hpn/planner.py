@@ -236,7 +236,7 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         v = doomed.get(key)
         if v is None:
             b = Bindings.of(**fluent_fields(x))
-            v = doomed[key] = all(op.disturbs(b, f) for op in achievers(x))  # type: ignore[misc]
+            v = doomed[key] = all(op.may_disturb(b, f) for op in achievers(x))
         return v
 
     rank = domain.goal_order(state) if domain.goal_order is not None else None
@@ -338,7 +338,9 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
                     dead_ends[str(bad)] += 1
                     closed.add(node.goal)
                     continue
-                node.goal.know("consistent")  # its parent was, and no new fluent contradicts another
+            # Its parent was consistent, and no new fluent contradicts another (with none, the goal is
+            # a subset of the parent's): a subgoal handed down from this node is not checked again.
+            node.goal.know("consistent")
             if node.h == 0 and all(is_true(f) for f in node.goal.fluents):
                 return Plan(goal, _extract(node), expansions, time.perf_counter() - t0)
             closed.add(node.goal)

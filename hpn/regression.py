@@ -6,7 +6,7 @@ from collections.abc import Callable, Iterable
 from typing import Any
 
 from hpn.errors import HPNError, InvalidDomain
-from hpn.fluents.base import Fluent, Goal, simplify
+from hpn.fluents.base import Fluent, Goal, may_contradict, simplify
 from hpn.operators.base import REJECT, OperatorInstance, raised
 
 Checker = Callable[[Iterable[Fluent]], "str | None"]
@@ -62,7 +62,7 @@ def pre_image(goal: Goal, step: OperatorInstance, *, canonical: bool = False,
                 return Rejected(f"{step.name} makes {f} false")
             if any(e.entails(f) for e in effects):
                 continue
-        if disturbs is not None and _call(step, "disturbs", disturbs, f):
+        if disturbs is not None and _call(step, "disturbs", step.op.may_disturb, f):
             return Rejected(f"{step.name} at level {step.level} may disturb {f}")
         fn = regressors.get(type(f))
         if fn is None:
@@ -111,9 +111,9 @@ def _target_only_pre_image(goal: Goal, step: OperatorInstance, disturbs: Any,
     """
     target, b = step.target, step.bindings
     if disturbs is not None:
-        for f in goal:
-            if f != target and _call(step, "disturbs", disturbs, f):
-                return Rejected(f"{step.name} at level {step.level} may disturb {f}")
+        hit = _first_disturbed(goal, step, disturbs)
+        if hit is not None:
+            return Rejected(f"{step.name} at level {step.level} may disturb {hit}")
     idx = goal.index
     removed = {target}
     changed: list[Fluent] = []
@@ -150,6 +150,24 @@ def _target_only_pre_image(goal: Goal, step: OperatorInstance, disturbs: Any,
     return pre, tuple(new)
 
 
+def _first_disturbed(goal: Goal, step: OperatorInstance, disturbs: Any) -> Fluent | None:
+    """The first fluent of ``goal`` (canonical order) other than the target that ``step`` may disturb."""
+    target, b = step.target, step.bindings
+    if isinstance(disturbs, tuple):  # kinds of fluent: the goal's index has them (groups in canonical order)
+        for cls, fs in goal.index.by_type.items():
+            if issubclass(cls, disturbs):
+                hit = next((f for f in fs if f != target), None)
+                if hit is not None:
+                    return hit
+        return None
+    try:  # one handler for the whole loop: this runs for every successor of an abstract step
+        return next((f for f in goal if f != target and disturbs(b, f)), None)
+    except HPNError:
+        raise
+    except Exception as e:
+        raise raised(step.op, "disturbs", e) from e
+
+
 def _call(step: OperatorInstance, part: str, fn: Any, f: Fluent) -> Any:
     """Call a regression callback of ``step`` on ``f``; a raise becomes an InvalidDomain naming the part."""
     try:
@@ -162,12 +180,17 @@ def _call(step: OperatorInstance, part: str, fn: Any, f: Fluent) -> Any:
 
 def inconsistency(pre: Goal, new: tuple[Fluent, ...], checker: Checker | None = None) -> Rejected | None:
     """Why the pre-image ``pre`` (whose fluents other than ``new`` are consistent) cannot hold, or None."""
+    groups = pre.index.by_type if new else {}
     for i, a in enumerate(new):
-        for b in pre:  # canonical order: the reason must not depend on hashing
-            if b is not a and b not in new[:i] and a.contradicts(b):
-                return Rejected(f"{a} contradicts {b}")
+        ta = type(a)
+        for tb, bs in groups.items():  # canonical order: the reason must not depend on hashing
+            if not may_contradict(ta, tb):
+                continue
+            for b in bs:
+                if b is not a and b not in new[:i] and a.contradicts(b):
+                    return Rejected(f"{a} contradicts {b}")
     if checker is not None and new:
-        reason = checker(pre.fluents)
+        reason = checker(pre)
         if reason is not None:
             return Rejected(reason)
     return None

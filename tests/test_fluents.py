@@ -196,3 +196,17 @@ def test_ordering_fast_sweep_agrees_with_the_exact_one(case: tuple[State, list[F
         exact.append(x)
         prev_end = x + o.width
     assert fast == exact[:len(fast)] and (not feasible or len(fast) == len(exact) == len(s.objects))
+
+
+@settings(max_examples=300, deadline=None)
+@given(related_pairs())
+def test_contradiction_respects_declared_rivals(case: tuple[State, Fluent, Fluent]) -> None:
+    """``Fluent.rivals`` is a promise the planner relies on to skip pairs: check it both ways."""
+    from hpn.fluents.base import may_contradict
+
+    _, f, g = case
+    for a, b in ((f, g), (g, f)):
+        if a._contradicts(b):
+            assert type(a).rivals is None or isinstance(b, type(a).rivals)
+    if f.contradicts(g):
+        assert may_contradict(type(f), type(g))

@@ -92,7 +92,7 @@ def check_abstract(case: Case) -> str:
     if isinstance(pre, Rejected):
         return "rejected"
     if inst.op.disturbs is not None:
-        bad = [f for f in kept if inst.op.disturbs(inst.bindings, f)]
+        bad = [f for f in kept if inst.op.may_disturb(inst.bindings, f)]
         assert not bad, f"{inst}: pre-image {pre} keeps {bad}, which the step may disturb"
     if not pre.holds(s):
         return "pre-image false in the state"

@@ -30,10 +30,17 @@ class Fluent:
         hold (an object's exact location, Clean, Cooked): re-achieving them is
         how an abstract search "cheats". True fluents of other kinds can be
         re-achieved at an extra cost (``PlannerConfig.reachieve_penalty``).
+    rivals:
+        The fluent types this class's ``_contradicts`` can return True for
+        (None, the default: any type). The contract: ``f._contradicts(g)`` is
+        True only if ``isinstance(g, type(f).rivals)``. Declaring it lets the
+        planner skip pairs of types that never contradict (an object's place
+        and whether it is cooked) instead of asking each pair.
     """
 
     __slots__ = ()
     reachievable: ClassVar[bool] = True
+    rivals: ClassVar[tuple[type, ...] | None] = None
 
     def holds(self, state: Any) -> bool:
         """Return True if the fluent is true in ``state``."""
@@ -79,6 +86,19 @@ class Fluent:
     def sort_key(self) -> tuple[str, str]:
         """Return a deterministic sort key (set order must never decide a plan)."""
         return _sort_key(self)
+
+
+@functools.lru_cache(maxsize=4096)
+def may_contradict(a: type, b: type) -> bool:
+    """Whether a fluent of type ``a`` and one of type ``b`` can contradict (by :attr:`Fluent.rivals`)."""
+    return _may_contradict_one_way(a, b) or _may_contradict_one_way(b, a)
+
+
+def _may_contradict_one_way(a: type, b: type) -> bool:
+    if a._contradicts is Fluent._contradicts:  # type: ignore[attr-defined]
+        return False
+    rivals = a.rivals  # type: ignore[attr-defined]
+    return rivals is None or issubclass(b, rivals)
 
 
 @functools.lru_cache(maxsize=1 << 16)
@@ -224,12 +244,18 @@ class Goal:
         if self._is("consistent"):
             return None
         fl = self._sorted
+        groups = self.index.by_type
+        pos = {f: i for i, f in enumerate(fl)}
         for i, a in enumerate(fl):
             if deadline < math.inf and time.perf_counter() > deadline:
                 raise TimeoutError("checking the goal for contradictions")
-            for b in fl[i + 1 :]:
-                if a.contradicts(b):
-                    return (a, b)
+            ta = type(a)
+            for tb, bs in groups.items():  # groups, and fluents within them, in canonical order
+                if not may_contradict(ta, tb):
+                    continue
+                for b in bs:
+                    if pos[b] > i and a.contradicts(b):
+                        return (a, b)
         self.know("consistent")
         return None
 

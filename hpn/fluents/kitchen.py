@@ -63,6 +63,7 @@ class ObjLoc(Fluent):
     obj: Obj
     loc: float
     reachievable: ClassVar[bool] = False
+    rivals: ClassVar[tuple[type, ...]] = ()  # set below the placement classes: ObjLoc, In, Overlaps, ClearX
 
     def __post_init__(self) -> None:
         _check(self.obj, None, "ObjLoc")
@@ -133,6 +134,7 @@ class In(Fluent):
 
     obj: Obj
     region: Interval
+    rivals: ClassVar[tuple[type, ...]] = ()  # set below: In, Overlaps, ClearX
 
     def __post_init__(self) -> None:
         _check(self.obj, self.region, "In")
@@ -198,6 +200,7 @@ class Overlaps(Fluent):
     obj: Obj
     span: Interval
     value: bool = True
+    rivals: ClassVar[tuple[type, ...]] = ()  # set below: Overlaps, ClearX
 
     def __post_init__(self) -> None:
         _check(self.obj, self.span, "Overlaps")
@@ -279,6 +282,13 @@ class ClearX(Fluent):
 
     def __repr__(self) -> str:
         return f"ClearX({self.span!r}, {{{', '.join(sorted(self.excluded))}}})"
+
+
+# What each placement fluent's _contradicts can be True for (Fluent.rivals): placements only,
+# never Clean or Cooked, so the planner skips those pairs.
+ObjLoc.rivals = (ObjLoc, In, Overlaps, ClearX)
+In.rivals = (In, Overlaps, ClearX)
+Overlaps.rivals = (Overlaps, ClearX)
 
 
 @fluent_class

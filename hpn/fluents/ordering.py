@@ -17,12 +17,15 @@ from collections import OrderedDict
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from hpn.fluents.base import Fluent
+from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen import CLEAR, SEP, ClearX, In, ObjLoc, Overlaps
 from hpn.geometry import EPS, Interval
 from hpn.state import State
 
 Pieces = tuple[tuple[float, float], ...]
+
+#: The fluent types the check reads.
+_GEOMETRIC = (ObjLoc, In, Overlaps, ClearX)
 
 #: Checkers by (counter, objects in order with their widths), least recently used first.
 _SHARED: OrderedDict[tuple, OrderingChecker] = OrderedDict()
@@ -82,7 +85,11 @@ class OrderingChecker:
 
     def __call__(self, fluents: Iterable[Fluent]) -> str | None:
         """Return None if feasible, else a sentence explaining why not."""
-        geo = frozenset(f for f in fluents if isinstance(f, (ObjLoc, In, Overlaps, ClearX)))
+        if isinstance(fluents, Goal):  # the goal's index has its fluents by type already
+            by_type = fluents.index.by_type
+            geo = frozenset(f for cls, fs in by_type.items() if issubclass(cls, _GEOMETRIC) for f in fs)
+        else:
+            geo = frozenset(f for f in fluents if isinstance(f, _GEOMETRIC))
         if not geo:
             return None
         try:

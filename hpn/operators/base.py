@@ -143,6 +143,9 @@ class Operator:
         sink, which moves it and whatever is in its way). Regression rejects an
         abstract instance if the goal needs such a fluent to survive it, so the
         plan achieves that fluent afterwards. Concrete instances are exact.
+        Instead of a function, a tuple of fluent classes says "every fluent of
+        these kinds" (``disturbs=(ObjLoc, In)``); the planner then finds them
+        through the goal's index instead of asking each fluent.
 
     Malformed parts raise :class:`~hpn.errors.InvalidDomain` naming the part.
     """
@@ -156,7 +159,7 @@ class Operator:
     primitive: Callable[[Bindings], Any] | None = None
     regressors: Mapping[type[Fluent], RegressFn] = field(default_factory=dict)
     applies: Callable[[Fluent], bool] | None = None
-    disturbs: Callable[[Bindings, Fluent], bool] | None = None
+    disturbs: Callable[[Bindings, Fluent], bool] | tuple[type[Fluent], ...] | None = None
 
     def __post_init__(self) -> None:
         who = f"operator {self.name!r}"
@@ -216,8 +219,26 @@ class Operator:
                 )
         if self.applies is not None and (not callable(self.applies) or not _arity_ok(self.applies, 1)):
             raise InvalidDomain(f"{who}: applies must be callable as applies(fluent)")
-        if self.disturbs is not None and (not callable(self.disturbs) or not _arity_ok(self.disturbs, 2)):
-            raise InvalidDomain(f"{who}: disturbs must be callable as disturbs(bindings, fluent)")
+        if isinstance(self.disturbs, (tuple, list, frozenset, set)):
+            kinds = tuple(self.disturbs)
+            for cls in kinds:
+                try:
+                    check_fluent_class(cls)
+                except InvalidDomain as e:
+                    raise InvalidDomain(f"{who}: disturbs: {e}") from None
+            object.__setattr__(self, "disturbs", kinds)
+        elif self.disturbs is not None and (not callable(self.disturbs) or not _arity_ok(self.disturbs, 2)):
+            raise InvalidDomain(f"{who}: disturbs must be a tuple of fluent classes, or callable as "
+                                "disturbs(bindings, fluent)")
+
+    def may_disturb(self, b: Bindings, f: Fluent) -> bool:
+        """Whether an abstract instance with bindings ``b`` may make ``f`` false (see ``disturbs``)."""
+        d = self.disturbs
+        if d is None:
+            return False
+        if isinstance(d, tuple):
+            return isinstance(f, d)
+        return bool(d(b, f))
 
     @property
     def max_level(self) -> int:

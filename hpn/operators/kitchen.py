@@ -85,9 +85,8 @@ def _clear_pre(b: Bindings) -> list[Fluent]:
     return out
 
 
-def _moves_things(b: Bindings, f: Fluent) -> bool:
-    """Refining an abstract Wash/Cook carries objects around: placements may not survive it."""
-    return isinstance(f, (ObjLoc, In, Overlaps, ClearX))
+#: What refining an abstract Wash/Cook may make false: it carries objects around, so placements.
+_MOVES_THINGS = (ObjLoc, In, Overlaps, ClearX)
 
 
 def kitchen_domain(state: State) -> Domain:
@@ -153,7 +152,7 @@ def kitchen_domain(state: State) -> Domain:
         target=Clean,
         pre=(Pre(1, lambda b: In(b.obj, sink), "in sink"),),
         primitive=lambda b: RunWash(b.obj.name),
-        disturbs=_moves_things,
+        disturbs=_MOVES_THINGS,
     )
     cook = Operator(
         name="Cook",
@@ -163,7 +162,7 @@ def kitchen_domain(state: State) -> Domain:
             Pre(1, lambda b: In(b.obj, stove), "on stove"),
         ),
         primitive=lambda b: RunCook(b.obj.name),
-        disturbs=_moves_things,
+        disturbs=_MOVES_THINGS,
     )
     return Domain(
         "kitchen",
