@@ -130,16 +130,16 @@ def plan(
         raise InvalidConfig(f"config must be a PlannerConfig, got {type(config).__name__}")
     if domain.validate_goal is not None:
         domain.validate_goal(goal, state)
-    check_evaluable(goal, state)
+    truth = check_evaluable(goal, state)
     try:
-        return _search(state, goal, domain, levels, config, memory, t0, deadline)
+        return _search(state, goal, domain, levels, config, memory, t0, deadline, truth)
     except TimeoutError as e:  # raised by the quadratic goal checks when the budget runs out
         raise PlanningFailure(f"no plan for {_short(goal.false_in(state))} (time budget ran out while {e})",
                               unachieved=goal.false_in(state), reason="time budget") from None
 
 
 def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: PlannerConfig,
-            memory: Memory | None, t0: float, deadline: float) -> Plan:
+            memory: Memory | None, t0: float, deadline: float, truth: dict[Fluent, bool]) -> Plan:
     """The A* search of :func:`plan`, on a validated goal."""
     pair = goal.contradiction(deadline)
     if pair is not None:
@@ -150,7 +150,7 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         if reason is not None:
             raise InconsistentGoal(f"goal cannot hold in this world: {reason}", tuple(goal))
 
-    holds: dict[Fluent, bool] = {}
+    holds: dict[Fluent, bool] = truth  # the goal's fluents were evaluated by check_evaluable
     viol: dict[Fluent, int] = {}
 
     def is_true(f: Fluent) -> bool:
@@ -260,9 +260,15 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         when its first choice leads on.
         """
         if node.pending is None:
-            order = node.goal if rank is None else sorted(node.goal.fluents, key=rank_of)
-            # False fluents first (they must be achieved); true ones only to re-achieve.
-            node.pending = [f for f in order if not is_true(f)] + [f for f in order if is_true(f) and f.reachievable]
+            # False fluents first (they must be achieved); true ones only to re-achieve. Each
+            # part is put in rank order on its own (the same order as sorting the whole goal).
+            fl = node.goal if rank is None else node.goal.fluents
+            false = [f for f in fl if not is_true(f)]
+            again = [f for f in fl if f.reachievable and is_true(f)]
+            if rank is not None:
+                false.sort(key=rank_of)
+                again.sort(key=rank_of)
+            node.pending = false + again
             node.pending.reverse()  # popped from the end
         pending = node.pending
         while pending:

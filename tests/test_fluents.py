@@ -195,7 +195,7 @@ def test_ordering_fast_sweep_agrees_with_the_exact_one(case: tuple[State, list[F
             break
         exact.append(x)
         prev_end = x + o.width
-    assert fast == exact[:len(fast)] and (not feasible or len(fast) == len(exact) == len(s.objects))
+    assert fast == pytest.approx(exact[:len(fast)], abs=1e-12) and (not feasible or len(fast) == len(exact) == len(s.objects))
 
 
 @settings(max_examples=300, deadline=None)

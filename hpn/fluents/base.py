@@ -356,12 +356,13 @@ def as_goal(goal: Any) -> Goal:
     return Goal(frozenset(members))
 
 
-def check_evaluable(goal: Goal, state: Any) -> None:
+def check_evaluable(goal: Goal, state: Any) -> dict[Fluent, bool]:
     """Raise :class:`~hpn.errors.InvalidProblem` if a goal fluent cannot be evaluated on ``state``.
 
     A fluent naming an object the state does not have fails here, once, with
-    its name, instead of deep inside the heuristic.
+    its name, instead of deep inside the heuristic. Returns each fluent's value.
     """
+    values: dict[Fluent, bool] = {}
     for f in goal:
         try:
             v = f.holds(state)
@@ -369,3 +370,5 @@ def check_evaluable(goal: Goal, state: Any) -> None:
             raise InvalidProblem(f"goal fluent {f} cannot be evaluated on the state: {type(e).__name__}: {e}") from e
         if not isinstance(v, (bool, int)):
             raise InvalidDomain(f"{type(f).__name__}.holds returned {v!r}; expected a bool")
+        values[f] = bool(v)
+    return values

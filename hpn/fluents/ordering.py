@@ -13,9 +13,10 @@ only coupling between objects is ``x[i+1] >= x[i] + w[i]``.
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from collections import OrderedDict
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen import CLEAR, SEP, ClearX, In, ObjLoc, Overlaps
@@ -66,6 +67,23 @@ class OrderingChecker:
 
     state: State
     _cache: dict[frozenset[Fluent], str | None]
+    # The order as arrays: names, widths, where each name is, and prefix sums of (width - CLEAR).
+    _names: tuple[str, ...] = field(init=False, repr=False)
+    _widths: tuple[float, ...] = field(init=False, repr=False)
+    _where: dict[str, int] = field(init=False, repr=False)
+    _prefix: tuple[float, ...] = field(init=False, repr=False)
+    #: For the domain's goal validation: fluents already found valid, per tuple of regions.
+    validated: dict[tuple, set[Fluent]] = field(init=False, repr=False, default_factory=dict)
+
+    def __post_init__(self) -> None:
+        order = self.state.in_counter_order()
+        prefix = [0.0]
+        for o in order:
+            prefix.append(prefix[-1] + o.width - CLEAR)
+        object.__setattr__(self, "_names", tuple(o.name for o in order))
+        object.__setattr__(self, "_widths", tuple(o.width for o in order))
+        object.__setattr__(self, "_where", {o.name: i for i, o in enumerate(order)})
+        object.__setattr__(self, "_prefix", tuple(prefix))
 
     #: Memoised verdicts kept per checker before the memo starts again (bounds memory on long runs).
     MAX_CACHED = 200_000
@@ -120,35 +138,59 @@ class OrderingChecker:
     ) -> bool:
         """Pack the objects leftmost, as :meth:`_explain` does, without building any message.
 
-        ``trace``, if given, receives each object's position (for tests). Most objects have no fluent of their own, and no ``ClearX`` span near
-        their leftmost position: such an object lies at that position, with no
-        interval arithmetic. The rest take the exact step of :meth:`_explain`.
+        ``trace``, if given, receives each object's position (for tests).
+        Most objects have no fluent of their own and lie far from every
+        ``ClearX`` span: such an object sits at its leftmost position, right
+        after its left neighbour. A stretch of them is crossed at once with
+        prefix sums of the widths (a bisection finds the first one near each
+        span); only the others take the exact step of :meth:`_explain`.
         """
-        counter = self.state.counter
-        c_lo, c_hi = counter.lo, counter.hi
+        c_lo, c_hi = self.state.counter.lo, self.state.counter.hi
+        names, widths, prefix, where = self._names, self._widths, self._prefix, self._where
         # Each span removes (span.lo - w + CLEAR, span.hi - CLEAR) from an object of width w.
         spans = [(c.span.lo + CLEAR, c.span.hi - CLEAR, c.excluded) for c in clears]
-        prev_end, first = c_lo, True
-        for o in self.state.in_counter_order():
-            w = o.width
-            lo = prev_end if first else prev_end - CLEAR
-            mine = per_obj.get(o.name)
-            if mine is None:
-                x0 = lo if lo > c_lo else c_lo
-                if x0 > c_hi - w + EPS:
-                    return False
-                # A span is far from x0 when its removed interval starts right of it or ends left of it.
-                if all(o.name in ex or s_lo - w >= x0 + 2 * EPS or s_hi <= x0 - 2 * EPS for s_lo, s_hi, ex in spans):
-                    prev_end, first = x0 + w, False
+        events = sorted(where[n] for n in per_obj if n in where)
+        events.append(len(names))
+        prev_end, first, i = c_lo, True, 0
+        for e in events:
+            while i <= e and i < len(names):
+                lo = prev_end if first else prev_end - CLEAR
+                x_i = lo if lo > c_lo else c_lo
+                # The stretch [i, m) of objects without fluents that no span comes near, at
+                # x_k = x_i + prefix[k] - prefix[i] (each right after its neighbour).
+                m = e
+                for s_lo, s_hi, _ in spans:
+                    # First k >= i whose right end x_k + w_k passes s_lo - 2 EPS (it may be near).
+                    k = bisect_right(prefix, s_lo - 2 * EPS - x_i + prefix[i] - CLEAR, i + 1, m + 1) - 1
+                    if k < m and x_i + prefix[k] - prefix[i] < s_hi + 2 * EPS:
+                        m = k
+                if m > i:
+                    last = m - 1
+                    x = x_i + prefix[last] - prefix[i]
+                    if x > c_hi - widths[last] + EPS:
+                        return False
                     if trace is not None:
-                        trace.append(x0)
+                        trace.extend(x_i + prefix[k] - prefix[i] for k in range(i, m))
+                    prev_end, first, i = x + widths[last], False, m
                     continue
-            x = _place(o.name, w, mine or (), clears, counter, lo)[0]
-            if x is None:
-                return False
-            prev_end, first = x + w, False
-            if trace is not None:
-                trace.append(x)
+                if i == len(names):
+                    break
+                # Object i: a fluent of its own, or near a span.
+                name, w = names[i], widths[i]
+                mine = per_obj.get(name) if i == e else None
+                x0 = x_i
+                if mine is None and x0 > c_hi - w + EPS:
+                    return False
+                if mine is None and all(name in ex or s_lo - w >= x0 + 2 * EPS or s_hi <= x0 - 2 * EPS
+                                        for s_lo, s_hi, ex in spans):
+                    x: float | None = x0  # near a span only by the stretch's test, which ignores exclusions
+                else:
+                    x = _place(name, w, mine or (), clears, self.state.counter, lo)[0]
+                    if x is None:
+                        return False
+                if trace is not None:
+                    trace.append(x)
+                prev_end, first, i = x + w, False, i + 1
         return True
 
     def _explain(self, per_obj: dict[str, list[Fluent]], clears: list[ClearX]) -> str | None:

@@ -229,9 +229,15 @@ def validate_kitchen_goal(goal: Goal, state: State) -> None:
     the no-passing order lets it be; if even that visit alone is impossible,
     no plan exists, and the goal is refused before any primitive runs.
     """
-    _validate_names(goal, state)
     check = state.memo("ordering", OrderingChecker.for_state)
-    for f in goal:
+    # A fluent that passed once passes again in this layout (fewer visits remain as work gets
+    # done): each PLAN call checks only what is new, in canonical order.
+    passed = check.validated.setdefault(state.regions, set())
+    if len(passed) > OrderingChecker.MAX_CACHED:
+        passed.clear()
+    todo = [f for f in goal if f not in passed]
+    _validate_names(todo, state)
+    for f in todo:
         if not isinstance(f, (Clean, Cooked)):
             continue
         o = state[f.obj.name]
@@ -245,9 +251,10 @@ def validate_kitchen_goal(goal: Goal, state: State) -> None:
             if why is not None:
                 raise InconsistentGoal(
                     f"{f} can never hold: {o.name} must be in the {region} to be {done}, and {why}", (f,))
+    passed.update(todo)
 
 
-def _validate_names(goal: Goal, state: State) -> None:
+def _validate_names(goal: Iterable[Fluent], state: State) -> None:
     regions = {state.region(n) for n in state.region_names}
     for f in goal:
         for name in sorted(f.objects()):
