@@ -175,15 +175,25 @@ class OrderingChecker:
                     continue
                 if i == len(names):
                     break
-                # Object i: a fluent of its own, or near a span.
+                # Object i: a fluent of its own, or near a span. Without fluents, or with a single
+                # In, its leftmost position x0 is direct (as _place finds it) unless a span is near.
                 name, w = names[i], widths[i]
                 mine = per_obj.get(name) if i == e else None
-                x0 = x_i
-                if mine is None and x0 > c_hi - w + EPS:
-                    return False
-                if mine is None and all(name in ex or s_lo - w >= x0 + 2 * EPS or s_hi <= x0 - 2 * EPS
-                                        for s_lo, s_hi, ex in spans):
-                    x: float | None = x0  # near a span only by the stretch's test, which ignores exclusions
+                x0: float | None = None
+                if mine is None:
+                    x0 = x_i
+                    if x0 > c_hi - w + EPS:
+                        return False
+                elif len(mine) == 1 and type(mine[0]) is In:
+                    r = mine[0].region  # type: ignore[attr-defined]
+                    a = r.lo if r.lo > c_lo else c_lo
+                    b = (r.hi if r.hi < c_hi else c_hi) - w
+                    if b < a - EPS or b < lo - EPS:
+                        return False
+                    x0 = a if a > lo else lo
+                if x0 is not None and all(name in ex or s_lo - w >= x0 + 2 * EPS or s_hi <= x0 - 2 * EPS
+                                          for s_lo, s_hi, ex in spans):
+                    x: float | None = x0
                 else:
                     x = _place(name, w, mine or (), clears, self.state.counter, lo)[0]
                     if x is None:
