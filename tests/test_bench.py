@@ -132,3 +132,37 @@ def test_rows_count_shoves_and_slips_in_physics() -> None:
     assert row.solved and row.shoves >= 1 and row.slips >= 1, row
     quiet = bench.run_one("cook", 6, 3, 0, "hierarchical", 30.0, 1000, "physics", False)
     assert quiet.shoves == 0 and quiet.slips == 0
+
+
+@pytest.mark.parametrize(("n", "k", "seed"), [(2, 2, 0), (4, 2, 1), (6, 3, 2), (7, 4, 3), (8, 6, 4), (10, 5, 0)])
+def test_no_passing_bound_is_a_lower_bound_hpn_nearly_meets(n: int, k: int, seed: int) -> None:
+    """The tighter bound sits between the simple one and HPN's executed plans (within one step of it)."""
+    p = problems.cook(n, k, seed=seed)
+    row = bench.run_one("cook", n, k, seed, "hierarchical", 30.0, 5000)
+    assert row.solved
+    assert row.bound <= row.np_bound <= row.primitive_steps <= row.np_bound + 1
+    assert row.np_bound == bench.no_passing_bound(p) and row.np_bound - row.bound <= k - 1
+
+
+def _cook_variant(width: float, stove_length: float) -> problems.Problem:
+    """cook(6, 3), seed 0, with every target ``width`` wide and a stove ``stove_length`` long."""
+    from hpn.state import ObjectState, State
+
+    p = problems.cook(6, 3, seed=0)
+    s = p.state
+    stove = s.region("stove")
+    objs = tuple(ObjectState(o.name, o.x, width) if o.name.startswith("t") else o for o in s.objects)
+    regions = tuple(type(stove)(stove.lo, stove.lo + stove_length, "stove") if r.name == "stove" else r
+                    for r in s.regions)
+    new = State(s.counter, regions, objs)
+    wh = new.region("warehouse")
+    return problems.Problem("cook", new, problems.Goal(frozenset(
+        type(f)(new[f.obj.name].obj, *([wh] if isinstance(f, problems.In) else [])) for f in p.goal)))
+
+
+@pytest.mark.parametrize(("stove", "beside"), [(1.25, 2), (0.85, 1), (0.5, 0)])
+def test_no_passing_bound_counts_targets_that_fit_on_the_stove_beside_the_first(stove: float, beside: int) -> None:
+    """Three 0.4 m targets: the others wait on the stove beside the first if they fit (overlapping by
+    the contact tolerance at most), and each that does not fit makes one more move."""
+    q = _cook_variant(0.4, stove)
+    assert bench.no_passing_bound(q) == bench.lower_bound(q) + 2 - beside
