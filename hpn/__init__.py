@@ -31,7 +31,7 @@ from hpn.errors import (
 from hpn.executive import HPNConfig, HPNResult, hpn
 from hpn.fluents.base import Fluent, Goal, fluent_class
 from hpn.fluents.kitchen import ClearX, Clean, Cooked, In, ObjLoc, Overlaps
-from hpn.geometry import Interval, swept_volume
+from hpn.geometry import Interval, snap, swept_volume
 from hpn.hierarchy import Levels, next_level
 from hpn.operators.base import REJECT, Bindings, Choose, Operator, OperatorInstance, Pre
 from hpn.operators.kitchen import kitchen_domain
@@ -70,7 +70,7 @@ __all__ = [
     "ObjectState", "Operator", "OperatorInstance", "Outcome", "Overlaps", "Plan", "PlanRecord",
     "PlanTree", "PlannerConfig", "PlanningFailure", "Pre", "Rejected", "RunCook", "RunWash", "State",
     "Step", "Transfer", "World", "fluent_class", "hpn", "kitchen_domain", "next_level", "plan", "problems", "regress",
-    "swept_volume",
+    "snap", "swept_volume",
 ]
 
 

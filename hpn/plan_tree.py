@@ -97,11 +97,14 @@ class PlanTree:
         purple fallback, red failed); failed calls show the start of their
         reason. Returns the axes.
         """
-        import matplotlib.pyplot as plt
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
 
         g = self.to_networkx()
-        if ax is None:
-            _, ax = plt.subplots(figsize=(max(8.0, 0.5 * len(self.records) + 4), 6))
+        if ax is None:  # a plain Figure on its own Agg canvas: no pyplot, the user's backend untouched
+            fig = Figure(figsize=(max(8.0, 0.5 * len(self.records) + 4), 6))
+            FigureCanvasAgg(fig)
+            ax = fig.subplots()
         pos = _tree_layout(g)
         colours = {"plan": "#b8e186", "replan": "#fdb863", "fallback": "#c2a5cf"}
         for u, v in g.edges:

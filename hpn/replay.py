@@ -6,7 +6,10 @@ boxes coloured by state (dirty / clean / cooked) with their names, the
 gripper and the box it holds, and a caption: simulated time, the running
 primitive, its level and plan step, and the subgoal it serves.
 
->>> import matplotlib; matplotlib.use("Agg")
+Figures are :class:`matplotlib.figure.Figure` objects drawn on their own Agg
+canvas: no pyplot, no window, and the user's backend is left alone (in a
+notebook with the inline backend a returned figure shows as a picture).
+
 >>> from hpn import problems, PhysicsKitchen
 >>> w = PhysicsKitchen(problems.make("wash", seed=0).state)
 >>> fig = draw_frame(w.frames[0], w.initial)
@@ -20,21 +23,16 @@ import shutil
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.animation import FFMpegWriter, FuncAnimation
+from matplotlib.artist import Artist
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
+from PIL import Image
 
-matplotlib.use("Agg")  # headless: never open a window
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.animation import FFMpegWriter, FuncAnimation  # noqa: E402
-from matplotlib.artist import Artist  # noqa: E402
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
-from PIL import Image  # noqa: E402
-
-from hpn.state import State  # noqa: E402
-from hpn.world.trace import Frame  # noqa: E402
+from hpn.state import State
+from hpn.world.trace import Frame
 
 #: Fill colours of boxes by state, and of regions by name.
 STATE_COLOURS = {"dirty": "#a0785a", "clean": "#7ec8e3", "cooked": "#f28e2b"}
@@ -53,7 +51,8 @@ class Scene:
 
     def __init__(self, layout: State, frames: Sequence[Frame]) -> None:
         self.layout = layout
-        self.fig: Figure = plt.figure(figsize=FIGSIZE, dpi=DPI)
+        self.fig = Figure(figsize=FIGSIZE, dpi=DPI)
+        FigureCanvasAgg(self.fig)  # its own canvas: no pyplot, no global backend
         ax = self.ax = self.fig.add_axes((0.02, 0.17, 0.96, 0.55))
         c = layout.counter
         height = max((b.height for f in frames[:1] for b in f.bodies), default=0.25)
@@ -120,7 +119,8 @@ class Scene:
             a.set_animated(False)
 
     def close(self) -> None:
-        plt.close(self.fig)
+        """Release the figure's artists (nothing is registered with pyplot)."""
+        self.fig.clear()
 
 
 def caption(frame: Frame) -> str:
@@ -132,7 +132,7 @@ def caption(frame: Frame) -> str:
 
 
 def draw_frame(frame: Frame, layout: State) -> Figure:
-    """Return a figure showing one frame (close it with ``plt.close(fig)``)."""
+    """Return a figure showing one frame (a plain Figure with an Agg canvas: nothing to close)."""
     scene = Scene(layout, [frame])
     scene.show(frame)
     return scene.fig
@@ -143,16 +143,13 @@ def render(frame: Frame, layout: State) -> np.ndarray:
     fig = draw_frame(frame, layout)
     canvas: FigureCanvasAgg = fig.canvas  # type: ignore[assignment]
     canvas.draw()
-    img = np.asarray(canvas.buffer_rgba())[..., :3].copy()
-    plt.close(fig)
-    return img
+    return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
 
 def save_png(path: str | Path, frame: Frame, layout: State) -> Path:
     """Write one frame as a PNG."""
     fig = draw_frame(frame, layout)
     fig.savefig(path, dpi=DPI)
-    plt.close(fig)
     return Path(path)
 
 

@@ -170,3 +170,18 @@ def test_cli_lists_problems_and_refuses_bad_output_names(capsys: pytest.CaptureF
     assert all(name in out for name in H.problems.names())
     assert cli_main(["demo", "wash", "--out", "movie.avi"]) == 2
     assert "use a .gif or .mp4" in capsys.readouterr().err
+
+
+def test_fluent_class_snaps_user_floats_and_snap_is_exported() -> None:
+    from hpn import Goal, fluent_class, snap
+
+    @fluent_class
+    class Level(Fluent):
+        value: float
+
+        def holds(self, state: object) -> bool:
+            return True
+
+    assert Level(0.1 + 0.2) == Level(0.3) and len(Goal.of(Level(0.1 + 0.2), Level(0.3))) == 1
+    assert snap(0.1 + 0.2) == 0.3
+    assert Level(float("inf")).value == float("inf")  # non-finite values are the user's business

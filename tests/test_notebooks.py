@@ -8,6 +8,9 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
+#: How many PNG pictures each notebook shows (a frame and the plan tree; the sweep plot).
+PICTURES = {"01_quickstart": 2, "02_your_own_domain": 0, "03_hierarchy_vs_flat": 1}
+
 NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("*.ipynb"))
 
 
@@ -17,9 +20,19 @@ def test_the_three_notebooks_are_there() -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_executes(path: Path) -> None:
+def test_notebook_executes(path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # The kernel chooses its own backend (inline, as in Jupyter), whatever the test run uses.
+    monkeypatch.delenv("MPLBACKEND", raising=False)
     nb = nbformat.read(path, as_version=4)
     assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "stored with outputs"
     NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}).execute()
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
     assert not errors
+    # The pictures each notebook promises come out as pictures, not as "<Figure size ...>" text.
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
+    images = sum("image/png" in o.get("data", {}) for o in outputs)
+    assert images >= PICTURES[path.stem], f"{path.stem}: {images} images, expected {PICTURES[path.stem]}"
+    assert not any("<Figure size" in o.get("data", {}).get("text/plain", "") and "image/png" not in o.get("data", {})
+                   for o in outputs)
+    if path.stem == "01_quickstart":
+        assert any("<script" in o.get("data", {}).get("text/html", "") for o in outputs), "no inline animation"

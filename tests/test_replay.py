@@ -76,3 +76,19 @@ def test_a_gif_of_a_real_episode_plays_it_whole(tmp_path) -> None:  # type: igno
 def test_movie_names_are_checked() -> None:
     with pytest.raises(ValueError, match="gif or .mp4"):
         save_movie("x.avi", [FRAME], LAYOUT)
+
+
+def test_the_library_leaves_the_matplotlib_backend_alone() -> None:
+    """Importing and using the replay module and the tree drawing never switches the user's backend."""
+    import subprocess
+    import sys
+
+    code = (
+        "import matplotlib; matplotlib.use('svg'); from hpn import problems, KinematicKitchen, hpn;"
+        "import hpn.replay as r; p = problems.make('wash', seed=0);"
+        "res = hpn(KinematicKitchen(p.state), p.goal, p.domain()); res.tree.draw();"
+        "print(matplotlib.get_backend())"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={k: v for k, v in __import__("os").environ.items() if k != "MPLBACKEND"})
+    assert out.stdout.strip() == "svg"

@@ -4,16 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-
-from hpn import Disturbances, PhysicsKitchen, hpn  # noqa: E402
-from hpn.executive import HPNResult  # noqa: E402
-from hpn.problems import Problem  # noqa: E402
-from hpn.replay import save_movie  # noqa: E402
+from hpn import Disturbances, PhysicsKitchen, hpn
+from hpn.executive import HPNResult
+from hpn.problems import Problem
+from hpn.replay import save_movie
 
 
 def run_and_replay(p: Problem, out: Path, stem: str, disturb: Disturbances = Disturbances(),
@@ -29,6 +23,5 @@ def run_and_replay(p: Problem, out: Path, stem: str, disturb: Disturbances = Dis
     movie = save_movie(out / f"{stem}.gif", world.frames, world.initial, max_frames=max_frames)
     ax = result.tree.draw()
     ax.figure.savefig(out / f"{stem}_tree.png", dpi=90, bbox_inches="tight")
-    plt.close(ax.figure)
     print(f"wrote {movie} and {out / f'{stem}_tree.png'}")
     return result, world

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar, TypeVar, dataclass_transform
 
 from hpn.errors import InconsistentGoal, InvalidDomain, InvalidProblem
+from hpn.geometry import snap
 
 
 class Fluent:
@@ -128,12 +129,22 @@ def fluent_fields(f: Fluent) -> dict[str, Any]:
 
 @dataclass_transform(frozen_default=True, field_specifiers=(field,))
 def fluent_class(cls: type[F]) -> type[F]:
-    """Class decorator: a frozen, slotted dataclass fluent whose hash is computed once.
+    """Class decorator: a frozen, slotted dataclass fluent, its floats snapped, its hash computed once.
 
-    Equivalent to ``@dataclass(frozen=True, slots=True)`` except for speed: the
-    planner hashes every fluent of every goal it builds, and a dataclass
-    recomputes its hash from its fields each time. A plain frozen dataclass is
-    a valid fluent too.
+    Like ``@dataclass(frozen=True, slots=True)``, plus two things. Every
+    finite ``float`` field is rounded to the canonical grid
+    (:func:`hpn.geometry.snap`, after the class's own ``__post_init__``), so
+    fluents computed two ways (``0.1 + 0.2`` and ``0.3``) are one fluent and
+    the planner recognises a goal it has reached before. The hash is computed
+    once: the planner hashes every fluent of every goal it builds. A plain
+    frozen dataclass is a valid fluent too, but its floats are not snapped.
+
+    >>> @fluent_class
+    ... class Level(Fluent):
+    ...     value: float
+    ...     def holds(self, state): return state >= self.value
+    >>> len(Goal.of(Level(0.1 + 0.2), Level(0.3)))
+    1
     """
     notes = dict(cls.__dict__.get("__annotations__", {}))
     notes["_hash"] = "int"
@@ -145,6 +156,10 @@ def fluent_class(cls: type[F]) -> type[F]:
     def __post_init__(self: Any) -> None:
         if user_post is not None:
             user_post(self)
+        for n in names:  # continuous arguments on the canonical grid: 0.1 + 0.2 and 0.3 are one fluent
+            v = getattr(self, n)
+            if type(v) is float and math.isfinite(v):
+                object.__setattr__(self, n, snap(v))
         object.__setattr__(self, "_hash", hash((type(self).__name__, *(getattr(self, n) for n in names))))
 
     def __hash__(self: Any) -> int:
@@ -161,8 +176,10 @@ def fluent_class(cls: type[F]) -> type[F]:
 class Goal:
     """A conjunction of ground fluents; a search node of the regression planner.
 
-    Goals compare and hash by content (their fluents' continuous arguments are
-    snapped at construction), so the same goal reached twice is detected.
+    Goals compare and hash by content, so the same goal reached twice is
+    detected; fluents made with :func:`fluent_class` (the kitchen's are) snap
+    their continuous arguments at construction, so float noise does not make
+    two goals differ.
 
     >>> from hpn.fluents.kitchen import Clean
     >>> from hpn.state import Obj
