@@ -152,8 +152,9 @@ def test_clearx_counts_each_offender() -> None:
 # ------------------------------------------------------------------ the ordering check's fast sweep
 @st.composite
 def _ordering_goals(draw: st.DrawFn) -> tuple[State, list[Fluent]]:
-    """A state and geometric fluents, with ``ClearX`` spans placed at tolerance-sized distances from
-    where the leftmost packing puts the objects (the edges of the fast path's "far from it" test)."""
+    """A state and geometric fluents, with ``ClearX`` and ``¬Overlaps`` spans placed at tolerance-sized
+    distances from where the leftmost packing puts the objects (the edges of the fast path's
+    "far from it" test)."""
     s = draw(states(1, 6))
     fl = draw(st.lists(fluents_for(s), max_size=6))
     x, packed = COUNTER.lo, []
@@ -169,7 +170,10 @@ def _ordering_goals(draw: st.DrawFn) -> tuple[State, list[Fluent]]:
         else:  # it ends near x0: span.hi = x0 + CLEAR + e
             hi = snap(x0 + CLEAR + e)
             span = Interval(hi - draw(st.sampled_from((0.1, 0.5, 2.0))), hi)
-        fl.append(ClearX(span, draw(subsets(s.names))))
+        if draw(st.booleans()):
+            fl.append(ClearX(span, draw(subsets(s.names))))
+        else:  # the same edge, for one object: its own removed interval
+            fl.append(Overlaps(draw(st.sampled_from([p.obj for p in s.objects])), span, False))
     return s, fl
 
 

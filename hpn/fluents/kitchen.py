@@ -284,9 +284,12 @@ class ClearX(Fluent):
         return f"ClearX({self.span!r}, {{{', '.join(sorted(self.excluded))}}})"
 
 
+#: The placement fluents: where objects are. Moving things may disturb them; Clean and Cooked never.
+PLACEMENTS: tuple[type[Fluent], ...] = (ObjLoc, In, Overlaps, ClearX)
+
 # What each placement fluent's _contradicts can be True for (Fluent.rivals): placements only,
 # never Clean or Cooked, so the planner skips those pairs.
-ObjLoc.rivals = (ObjLoc, In, Overlaps, ClearX)
+ObjLoc.rivals = PLACEMENTS
 In.rivals = (In, Overlaps, ClearX)
 Overlaps.rivals = (Overlaps, ClearX)
 

@@ -19,14 +19,11 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from hpn.fluents.base import Fluent, Goal
-from hpn.fluents.kitchen import CLEAR, SEP, ClearX, In, ObjLoc, Overlaps
+from hpn.fluents.kitchen import CLEAR, PLACEMENTS, SEP, ClearX, In, ObjLoc, Overlaps
 from hpn.geometry import EPS, Interval
 from hpn.state import State
 
 Pieces = tuple[tuple[float, float], ...]
-
-#: The fluent types the check reads.
-_GEOMETRIC = (ObjLoc, In, Overlaps, ClearX)
 
 #: Checkers by (counter, objects in order with their widths), least recently used first.
 _SHARED: OrderedDict[tuple, OrderingChecker] = OrderedDict()
@@ -105,9 +102,9 @@ class OrderingChecker:
         """Return None if feasible, else a sentence explaining why not."""
         if isinstance(fluents, Goal):  # the goal's index has its fluents by type already
             by_type = fluents.index.by_type
-            geo = frozenset(f for cls, fs in by_type.items() if issubclass(cls, _GEOMETRIC) for f in fs)
+            geo = frozenset(f for cls, fs in by_type.items() if issubclass(cls, PLACEMENTS) for f in fs)
         else:
-            geo = frozenset(f for f in fluents if isinstance(f, _GEOMETRIC))
+            geo = frozenset(f for f in fluents if isinstance(f, PLACEMENTS))
         if not geo:
             return None
         try:
@@ -175,24 +172,37 @@ class OrderingChecker:
                     continue
                 if i == len(names):
                     break
-                # Object i: a fluent of its own, or near a span. Without fluents, or with a single
-                # In, its leftmost position x0 is direct (as _place finds it) unless a span is near.
+                # Object i: fluents of its own, or near a span. With no fluents but In and
+                # ¬Overlaps, its leftmost position x0 is direct (as _place would find it: the
+                # regions' intersection, right of its neighbour) unless a removed interval, of a
+                # span or of its own ¬Overlaps, comes near x0.
                 name, w = names[i], widths[i]
                 mine = per_obj.get(name) if i == e else None
                 x0: float | None = None
+                own: list[tuple[float, float]] = []
                 if mine is None:
                     x0 = x_i
                     if x0 > c_hi - w + EPS:
                         return False
-                elif len(mine) == 1 and type(mine[0]) is In:
-                    r = mine[0].region  # type: ignore[attr-defined]
-                    a = r.lo if r.lo > c_lo else c_lo
-                    b = (r.hi if r.hi < c_hi else c_hi) - w
-                    if b < a - EPS or b < lo - EPS:
-                        return False
-                    x0 = a if a > lo else lo
-                if x0 is not None and all(name in ex or s_lo - w >= x0 + 2 * EPS or s_hi <= x0 - 2 * EPS
-                                          for s_lo, s_hi, ex in spans):
+                else:
+                    a, b = c_lo, c_hi - w
+                    for f in mine:
+                        t = type(f)
+                        if t is In:
+                            r = f.region  # type: ignore[attr-defined]
+                            a, b = max(a, r.lo), min(b, r.hi - w)
+                        elif t is Overlaps and not f.value:  # type: ignore[attr-defined]
+                            own.append((f.span.lo + CLEAR, f.span.hi - CLEAR))  # type: ignore[attr-defined]
+                        else:
+                            break
+                    else:
+                        if b < a - EPS or b < lo - EPS:
+                            return False
+                        x0 = a if a > lo else lo
+                if (x0 is not None
+                        and all(name in ex or s_lo - w >= x0 + 2 * EPS or s_hi <= x0 - 2 * EPS
+                                for s_lo, s_hi, ex in spans)
+                        and all(s_lo - w >= x0 + 2 * EPS or s_hi <= x0 - 2 * EPS for s_lo, s_hi in own)):
                     x: float | None = x0
                 else:
                     x = _place(name, w, mine or (), clears, self.state.counter, lo)[0]

@@ -14,7 +14,7 @@ import bisect
 from collections.abc import Iterable
 
 from hpn.fluents.base import Goal
-from hpn.fluents.kitchen import CLEAR, ClearX, Clean, Cooked, In, ObjLoc, Overlaps
+from hpn.fluents.kitchen import CLEAR, PLACEMENTS, ClearX, Clean, Cooked, In, ObjLoc, Overlaps
 from hpn.fluents.ordering import OrderingChecker
 from hpn.geometry import EPS, TOL, Interval, snap, swept_volume
 from hpn.operators.base import Bindings
@@ -218,11 +218,14 @@ def _here_blocked(obj: Obj, here: float, state: State, goal: Goal, pending: list
     """
     stay = ObjLoc(obj, here)
     rest: list = []
-    for f in goal:
-        if isinstance(f, ClearX):
-            rest.append(ClearX(f.span, f.excluded | {obj.name}))
-        elif obj.name not in f.objects():
-            rest.append(f)
+    for cls, fs in goal.index.by_type.items():  # groups in canonical order
+        if not issubclass(cls, PLACEMENTS):
+            continue  # Clean, Cooked: neither contradict a place nor enter the ordering check
+        for f in fs:
+            if isinstance(f, ClearX):
+                rest.append(ClearX(f.span, f.excluded | {obj.name}))
+            elif obj.name not in f.objects():
+                rest.append(f)
     if any(stay.contradicts(f) for f in rest):
         return True
     # The work still pending (another object's visit to the sink or stove) counts too:
@@ -238,9 +241,11 @@ def anticipated(state: State, goal: Goal) -> list[In]:
         if isinstance(f, Cooked) and not state[f.obj.name].cooked and "stove" in state.region_names:
             if state[f.obj.name].clean or Clean(f.obj) not in goal:
                 out.append(In(f.obj, state.region("stove")))
+                break
         elif isinstance(f, Clean) and not state[f.obj.name].clean and "sink" in state.region_names:
             out.append(In(f.obj, state.region("sink")))
-    return out[:1]
+            break
+    return out
 
 
 def free_counter_spots(obj: Obj, state: State, goal: Goal) -> list[float]:

@@ -18,7 +18,7 @@ from collections.abc import Callable, Iterable
 
 from hpn.domain import Domain
 from hpn.fluents.base import Fluent, Goal
-from hpn.fluents.kitchen import ClearX, Clean, Cooked, In, ObjLoc, Overlaps
+from hpn.fluents.kitchen import PLACEMENTS, ClearX, Clean, Cooked, In, ObjLoc, Overlaps
 from hpn.fluents.ordering import OrderingChecker
 from hpn.generators.kitchen import (
     generate_locs_in_region,
@@ -85,8 +85,6 @@ def _clear_pre(b: Bindings) -> list[Fluent]:
     return out
 
 
-#: What refining an abstract Wash/Cook may make false: it carries objects around, so placements.
-_MOVES_THINGS = (ObjLoc, In, Overlaps, ClearX)
 
 
 def kitchen_domain(state: State) -> Domain:
@@ -152,7 +150,7 @@ def kitchen_domain(state: State) -> Domain:
         target=Clean,
         pre=(Pre(1, lambda b: In(b.obj, sink), "in sink"),),
         primitive=lambda b: RunWash(b.obj.name),
-        disturbs=_MOVES_THINGS,
+        disturbs=PLACEMENTS,  # refining it carries objects around
     )
     cook = Operator(
         name="Cook",
@@ -162,7 +160,7 @@ def kitchen_domain(state: State) -> Domain:
             Pre(1, lambda b: In(b.obj, stove), "on stove"),
         ),
         primitive=lambda b: RunCook(b.obj.name),
-        disturbs=_MOVES_THINGS,
+        disturbs=PLACEMENTS,  # refining it carries objects around
     )
     return Domain(
         "kitchen",
