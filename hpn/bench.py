@@ -36,7 +36,7 @@ import statistics
 import sys
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from tqdm import tqdm
@@ -324,6 +324,19 @@ def format_table(rows: Sequence[Row]) -> str:
     return "\n".join(lines)
 
 
+def fastest(row: Row, again: Row) -> Row:
+    """Of two runs of one job, ``row`` with the smaller planning time (``--repeat``).
+
+    The runs must agree on everything but time (the planner is deterministic);
+    if they do not, the row says so in its note.
+    """
+    same = (row.solved, row.plans, row.longest_plan, row.primitive_steps, row.expansions) == (
+        again.solved, again.plans, again.longest_plan, again.primitive_steps, again.expansions)
+    note = row.note if same else (row.note + "; " if row.note else "") + (
+        f"NOT DETERMINISTIC: a repeat gave {again.primitive_steps} steps, {again.expansions} expansions")
+    return replace(row, plan_seconds=min(row.plan_seconds, again.plan_seconds), note=note)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark; malformed flags are one line on standard error and exit status 2."""
     try:
@@ -354,6 +367,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         for n, k, seed, mode in jobs:
             row = run_one(a.problem, n, k, seed, mode, a.budget, a.flat_nodes, a.world, a.disturb, a.open_loop,
                           a.retry_grasp)
+            for _ in range(a.repeat - 1):
+                row = fastest(row, run_one(a.problem, n, k, seed, mode, a.budget, a.flat_nodes, a.world,
+                                           a.disturb, a.open_loop, a.retry_grasp))
             rows.append(row)
             if progress is not None:
                 progress.update(1)
@@ -405,6 +421,9 @@ def _parser() -> argparse.ArgumentParser:
                          "more times)")
     ap.add_argument("--plot", type=_plot_path, default=None, metavar="FILE.png",
                     help="draw expansions and planning seconds against n, per mode (matplotlib, headless)")
+    ap.add_argument("--repeat", type=_count, default=1, metavar="N",
+                    help="run each job N times and report the fastest planning time (the runs must agree on "
+                         "everything else: a row whose repeats differ says so); damps timing noise")
     ap.add_argument("--progress", action="store_true", help="show a progress bar on standard error")
     ap.add_argument("--json", action="store_true", help="print one JSON row per run (as each run finishes)")
     return ap

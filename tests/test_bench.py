@@ -27,6 +27,7 @@ from hpn import HPNConfig, KinematicKitchen, Outcome, Transfer, bench, problems
         (["--flat-nodes", "0"], "--flat-nodes"),
         (["--retry-grasp"], "--retry-grasp"),
         (["--problem", "nope"], "--problem"),
+        (["--repeat", "0"], "--repeat"),
     ],
 )
 def test_bad_flags_are_one_line_naming_the_flag(args: list[str], flag: str, monkeypatch: pytest.MonkeyPatch,
@@ -166,3 +167,14 @@ def test_no_passing_bound_counts_targets_that_fit_on_the_stove_beside_the_first(
     the contact tolerance at most), and each that does not fit makes one more move."""
     q = _cook_variant(0.4, stove)
     assert bench.no_passing_bound(q) == bench.lower_bound(q) + 2 - beside
+
+
+def test_repeat_keeps_the_fastest_time_and_flags_runs_that_differ() -> None:
+    a = bench.run_one("cook", 4, 2, 0, "hierarchical", 30.0, 5000)
+    b = bench.run_one("cook", 4, 2, 0, "hierarchical", 30.0, 5000)
+    best = bench.fastest(a, b)
+    assert best.plan_seconds == min(a.plan_seconds, b.plan_seconds) and not best.note  # deterministic: agree
+    from dataclasses import replace
+
+    odd = bench.fastest(a, replace(b, expansions=b.expansions + 1))
+    assert "NOT DETERMINISTIC" in odd.note

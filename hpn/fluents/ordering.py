@@ -27,7 +27,7 @@ Pieces = tuple[tuple[float, float], ...]
 
 #: Checkers by (counter, objects in order with their widths), least recently used first.
 _SHARED: OrderedDict[tuple, OrderingChecker] = OrderedDict()
-_MAX_SHARED = 16
+_MAX_SHARED = 2
 
 
 def _intersect(a: Pieces, lo: float, hi: float) -> Pieces:
