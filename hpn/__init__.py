@@ -41,6 +41,7 @@ from hpn.planner import Plan, PlannerConfig, Step, plan
 from hpn.regression import Rejected, regress
 from hpn.state import Obj, ObjectState, State
 from hpn.world.base import World
+from hpn.world.generic import FunctionWorld
 from hpn.world.commands import Outcome, RunCook, RunWash, Transfer
 from hpn.world.trace import BodyPose, Frame, load_frames, save_frames
 
@@ -65,7 +66,7 @@ _LAZY = {
 __all__ = [
     "REJECT", "Bindings", "BodyPose", "Choose", "Disturbances", "Frame", "PhysicsConfig", "PhysicsKitchen",
     "Shove", "load_frames", "save_frames", "Clean", "ClearX", "Cooked", "Domain", "ExecutionFault", "Failure", "Faults",
-    "Fluent", "Goal", "HPNConfig", "HPNError", "HPNResult", "In", "InconsistentGoal", "Interval",
+    "Fluent", "FunctionWorld", "Goal", "HPNConfig", "HPNError", "HPNResult", "In", "InconsistentGoal", "Interval",
     "InvalidConfig", "InvalidDomain", "InvalidInput", "InvalidProblem", "InvalidTrace", "KinematicKitchen", "Levels", "Memory", "Nudge", "Obj", "ObjLoc",
     "ObjectState", "Operator", "OperatorInstance", "Outcome", "Overlaps", "Plan", "PlanRecord",
     "PlanTree", "PlannerConfig", "PlanningFailure", "Pre", "Rejected", "RunCook", "RunWash", "State",

@@ -5,7 +5,10 @@ instance of every operator that achieves one of its fluents; a node is a
 solution when all its fluents hold in the current state. The heuristic is the
 number of fluents false now (``Fluent.violations``: a ``ClearX`` counts each
 offending object), plus the re-achievement cost of true fluents that every
-achiever of a false one would disturb (``Operator.disturbs``). Ties on f go to
+achiever of a false one makes false: by ``Operator.disturbs`` (abstract
+instances), by a regression rule that rejects the fluent, or by a side effect
+that contradicts it (rinsing a dish wets it: a dry dish still to rinse costs
+its re-drying now, not when A* finds out). Ties on f go to
 the lower h, then first-in-first-out, so generator order
 is a preference order, and fluents are expanded in canonical order, so plans
 do not depend on string hashing.
@@ -27,7 +30,7 @@ from hpn.errors import HPNError, InconsistentGoal, InvalidConfig, InvalidDomain,
 from hpn.fluents.base import Fluent, Goal, as_goal, check_evaluable, fluent_fields
 from hpn.hierarchy import Levels
 from hpn.memory import Memory
-from hpn.operators.base import Bindings, Operator, OperatorInstance
+from hpn.operators.base import REJECT, Bindings, Operator, OperatorInstance
 from hpn.regression import Rejected, inconsistency, pre_image
 
 
@@ -217,12 +220,14 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
     dooms: dict[Fluent, bool] = {}
 
     def may_doom(x: Fluent) -> bool:
-        """Return True if every achiever of ``x`` is abstract at its level and declares ``disturbs``."""
+        """Return True if every achiever of ``x`` may make other fluents false: it declares
+        ``disturbs`` (and is abstract at its level), has regression rules, or has side effects."""
         v = dooms.get(x)
         if v is None:
             ops = achievers(x)
             v = dooms[x] = bool(ops) and all(
-                op.disturbs is not None and levels.level(x, op) < op.max_level for op in ops)
+                (op.disturbs is not None and levels.level(x, op) < op.max_level)
+                or bool(op.regressors) or op.side_effects is not None for op in ops)
         return v
 
     doomed: dict[tuple[Fluent, Fluent], bool] = {}
@@ -231,12 +236,12 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         return min((op.cost for op in achievers(f)), default=0.0)
 
     def _doomed(x: Fluent, f: Fluent) -> bool:
-        """Return True if every achiever of ``x`` (at its level) disturbs ``f``."""
+        """Return True if every achiever of ``x`` (at its level) makes ``f`` false."""
         key = (x, f)
         v = doomed.get(key)
         if v is None:
             b = Bindings.of(**fluent_fields(x))
-            v = doomed[key] = all(op.may_disturb(b, f) for op in achievers(x))
+            v = doomed[key] = all(_makes_false(op, levels.level(x, op), b, f) for op in achievers(x))
         return v
 
     rank = domain.goal_order(state) if domain.goal_order is not None else None
@@ -373,6 +378,34 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         expansions=expansions,
         dead_ends=common,
     )
+
+
+def _makes_false(op: Operator, level: int, b: Bindings, f: Fluent) -> bool:
+    """Whether every instance of ``op`` with the target's bindings ``b`` makes ``f`` false.
+
+    Three ways, all declared by the domain: an abstract instance's ``disturbs``
+    covers ``f``; the regression rule for ``f``'s kind rejects it (rinsing a
+    dish makes it wet); a side effect contradicts it. A rule or side effect
+    that needs a *choose* variable (not known from the target alone) does not
+    count: the heuristic only charges what is certain.
+    """
+    if op.disturbs is not None and level < op.max_level and op.may_disturb(b, f):
+        return True
+    fn = op.regressors.get(type(f))
+    if fn is not None:
+        try:
+            if fn(b, f) is REJECT:
+                return True
+        except Exception:  # noqa: BLE001 - a rule reading a choose variable: unknown from the target
+            pass
+    if op.side_effects is not None:
+        try:
+            made = list(op.side_effects(b))
+        except Exception:  # noqa: BLE001 - as above
+            made = []
+        if any(isinstance(e, Fluent) and e.contradicts(f) for e in made):
+            return True
+    return False
 
 
 def _entails_goal(a: Goal, b: Goal) -> bool:

@@ -2,26 +2,45 @@
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import Any, Protocol, TypeVar
 
 from hpn.errors import InvalidProblem
 from hpn.geometry import EPS, TOL
 from hpn.state import State
-from hpn.world.commands import Command, Outcome
+from hpn.world.commands import Outcome
 
 #: Every coordinate of a layout lies within ±MAX_COORD (m): beyond, a float's resolution
 #: approaches the 1e-9 slack of symbolic inference.
 MAX_COORD = 1e6
 
 
-class World(Protocol):
-    """Anything HPN can act in: observe a :class:`State`, execute a command."""
+S = TypeVar("S", covariant=True)
 
-    def observe(self) -> State:
+
+class World(Protocol[S]):
+    """Anything HPN can act in: observe a state, execute a command.
+
+    The state may be of any type: HPN hands it, unopened, to the domain's
+    fluents, generators, preconditions and checker, so the world and the
+    domain only have to agree with each other. The kitchens observe a
+    :class:`~hpn.state.State`; :class:`~hpn.world.generic.FunctionWorld` takes
+    a dict or a dataclass. Commands are whatever the domain's operators'
+    ``primitive`` functions return (the kitchens' :class:`Transfer`,
+    :class:`RunWash`, :class:`RunCook`).
+
+    Contract the executive relies on: ``observe()`` returns the state as it is
+    now (a copy, or a new object, if the world goes on changing it);
+    ``execute(command)`` runs the primitive to completion and returns an
+    :class:`Outcome` (``ok=False`` with a ``fault`` when it refused or failed;
+    HPN retries once, then excludes the instance). Raising, or returning
+    anything else, stops the run with an :class:`~hpn.errors.ExecutionFault`.
+    """
+
+    def observe(self) -> S:
         """Return the current state, read from the world."""
         ...
 
-    def execute(self, command: Command) -> Outcome:
+    def execute(self, command: Any) -> Outcome:
         """Run one primitive command to completion and report what happened."""
         ...
 

@@ -1,0 +1,71 @@
+"""A user's own domain: the generic FunctionWorld, and side effects the heuristic charges (the dish rack)."""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from hpn import ExecutionFault, FunctionWorld, InvalidDomain, Outcome, hpn, plan
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples" / "dish_rack"))
+import dish_rack  # noqa: E402
+
+sys.path.pop(0)
+
+
+@pytest.mark.parametrize("side_effects", [False, True], ids=["regression rule", "side effect"])
+@pytest.mark.parametrize("n", [1, 3, 5, 8])
+def test_dish_rack_plans_linearly_and_executes_the_shortest_plan(n: int, side_effects: bool) -> None:
+    """Rinsing wets a dish: written as a rule or a side effect, the heuristic charges the re-drying, so
+    the top-level plan needs one expansion per step (it took 3^n before, and failed at n = 8)."""
+    d = dish_rack.domain(side_effects)
+    top = plan(dish_rack.world(n).observe(), dish_rack.goal(n), d)
+    assert (top.expansions, len(top.steps)) == (3 * n, 3 * n)
+    w = dish_rack.world(n)
+    r = hpn(w, dish_rack.goal(n), d)
+    assert r.solved and r.primitive_steps == 5 * n  # the minimum: to sink, rinse, to rack, dry, to cupboard
+    assert dish_rack.goal(n).holds(w.observe())
+    assert [c[0] for c, _ in w.trace[:5]] == ["move", "rinse", "move", "dry", "move"]
+
+
+def test_function_world_applies_primitives_to_a_copy() -> None:
+    def push(state: dict, k: str) -> None:
+        state["items"].append(k)
+
+    w = FunctionWorld({"items": []}, {"push": push, "fail": lambda s: "jammed",
+                                      "reset": lambda s: {"items": []}, "odd": lambda s: 42,
+                                      "meh": lambda s: Outcome(False, "slipped")})
+    seen = w.observe()
+    assert w.execute(("push", "a")).ok and w.observe() == {"items": ["a"]} and seen == {"items": []}
+    seen["items"].append("x")  # what observe returned is a copy
+    assert w.observe() == {"items": ["a"]}
+    bad = w.execute(("fail",))
+    assert not bad.ok and bad.fault == "jammed" and w.observe() == {"items": ["a"]}
+    assert not w.execute(("meh",)).ok and w.observe() == {"items": ["a"]}
+    assert w.execute("reset").ok and w.observe() == {"items": []}
+    with pytest.raises(InvalidDomain, match="returned 42"):
+        w.execute(("odd",))
+    with pytest.raises(InvalidDomain, match="tuples"):
+        w.execute(["push", "a"])
+    with pytest.raises(InvalidDomain, match="non-empty mapping"):
+        FunctionWorld({}, {})
+    assert [c for c, _ in w.trace] == [("push", "a"), ("fail",), ("meh",), ("reset",)]
+
+
+def test_function_world_holds_dataclass_states_and_an_unknown_primitive_is_a_fault() -> None:
+    @dataclass(frozen=True)
+    class Counter:
+        n: int
+
+    w = FunctionWorld(Counter(0), {"inc": lambda s: Counter(s.n + 1)})
+    assert w.execute(("inc",)).ok and w.observe() == Counter(1)
+    d = dish_rack.domain()
+    broken = FunctionWorld(dish_rack.world(1).observe(), {"move": dish_rack.move})  # no "rinse"
+    with pytest.raises(ExecutionFault) as e:
+        hpn(broken, dish_rack.goal(1), d)
+    assert "no primitive named 'rinse'" in str(e.value) and e.value.result is not None
+    # The move to the sink ran and the rinse was attempted; the last observed state is kept.
+    assert e.value.result.primitive_steps == 2 and e.value.result.state["d0"]["at"] == "sink"
