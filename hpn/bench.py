@@ -46,6 +46,7 @@ from hpn.errors import HPNError, InvalidConfig, InvalidInput, InvalidProblem
 from hpn.executive import HPNConfig, HPNResult, hpn
 from hpn.fluents.kitchen import CLEAR
 from hpn.planner import PlannerConfig
+from hpn.problem_file import add_problem_arguments, load_problem, settle_problem
 from hpn.state import State
 from hpn.world.base import World
 from hpn.world.commands import Transfer
@@ -155,11 +156,14 @@ def make_world(state: State, world: str, disturb: bool, seed: int) -> World:
 
 def run_one(name: str, objects: int | None, cook: int | None, seed: int, mode: str,
             budget: float, flat_nodes: int, world: str = "kinematic", disturb: bool = False,
-            open_loop: bool = False, retry_grasp: bool = False) -> Row:
-    """Run HPN once (or replay an undisturbed run's primitives open loop) and return its row."""
+            open_loop: bool = False, retry_grasp: bool = False, problem: problems.Problem | None = None) -> Row:
+    """Run HPN once (or replay an undisturbed run's primitives open loop) and return its row.
+
+    ``problem``, if given (from a problem file), is run instead of the named one (``name`` is its name).
+    """
     if retry_grasp and not open_loop:
         raise InvalidConfig("--retry-grasp is a variant of --open-loop (HPN itself retries a slipped grasp)")
-    p = problems.make(name, objects=objects, cook=cook, seed=seed)
+    p = problem if problem is not None else problems.make(name, objects=objects, cook=cook, seed=seed)
     if mode == "flat":
         cfg = HPNConfig(planner=PlannerConfig(max_expansions=flat_nodes, max_seconds=budget), flat=True)
     else:
@@ -344,8 +348,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         if a.retry_grasp and not a.open_loop:
             raise InvalidConfig("argument --retry-grasp: only with --open-loop (HPN itself retries a slipped grasp)")
         modes = ("hierarchical", "flat") if a.mode == "both" else (a.mode,)
+        bad = settle_problem(a)
+        if bad is not None:
+            raise InvalidConfig(bad)
+        custom = load_problem(a.problem_file) if a.problem_file is not None else None
+        if custom is not None:
+            a.problem = custom.name
         sizes: list[int | None] = list(a.objects) if a.objects else [None]
-        jobs = []
+        jobs: list[tuple[int | None, int | None, int, str]] = []
+        if custom is not None:
+            jobs = [(None, None, seed, mode) for seed in a.seeds for mode in modes]
+            sizes = []
         for n in sizes:
             k: int | None = None
             if a.cook is not None:
@@ -366,10 +379,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             out(format_header(widths))
         for n, k, seed, mode in jobs:
             row = run_one(a.problem, n, k, seed, mode, a.budget, a.flat_nodes, a.world, a.disturb, a.open_loop,
-                          a.retry_grasp)
+                          a.retry_grasp, custom)
             for _ in range(a.repeat - 1):
                 row = fastest(row, run_one(a.problem, n, k, seed, mode, a.budget, a.flat_nodes, a.world,
-                                           a.disturb, a.open_loop, a.retry_grasp))
+                                           a.disturb, a.open_loop, a.retry_grasp, custom))
             rows.append(row)
             if progress is not None:
                 progress.update(1)
@@ -402,14 +415,16 @@ def _parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="python -m hpn.bench", description=__doc__.split("\n")[0],
                  epilog="--open-loop replays the primitive commands of an undisturbed kinematic HPN run "
                         "(not a single plan) without observing; see the module docstring.")
-    ap.add_argument("--problem", default="cook", choices=problems.names())
+    add_problem_arguments(ap)
     ap.add_argument("--objects", type=_count, nargs="*", default=None, help="object counts (several allowed)")
     ap.add_argument("--cook", type=_cook, default=None, help="objects to cook: an int, or 'half' (n//2)")
-    ap.add_argument("--mode", default="hierarchical", choices=("hierarchical", "flat", "both"))
+    ap.add_argument("--mode", default="hierarchical", choices=("hierarchical", "flat", "both"),
+                    help="HPN with its abstraction levels, flat planning (every precondition at once), or both")
     ap.add_argument("--seeds", type=_seeds, default=[0], help="e.g. 0-4 or 0,3,7")
     ap.add_argument("--budget", type=_seconds, default=30.0, help="seconds per PLAN call")
     ap.add_argument("--flat-nodes", type=_count, default=20000, help="node budget per PLAN call in flat mode")
-    ap.add_argument("--world", default="kinematic", choices=("kinematic", "physics"))
+    ap.add_argument("--world", default="kinematic", choices=("kinematic", "physics"),
+                    help="the exact kinematic kitchen (default) or the pymunk one")
     ap.add_argument("--disturb", action="store_true",
                     help="turn disturbances on (physics: Disturbances.default(seed); kinematic: random nudges)")
     ap.add_argument("--open-loop", action="store_true",

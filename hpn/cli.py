@@ -3,6 +3,7 @@
     hpn demo                              # cook(6, 3) with clutter, in physics; prints the plan outline
     hpn demo --out demo.gif               # ... and writes a GIF of the whole episode
     hpn demo wash --world kinematic --nudge 3:t0:0.5
+    hpn demo --problem-file examples/kitchen_1d/breakfast.toml
     hpn problems                          # the named problems
     hpn bench --problem cook --objects 4 6 8 --cook half --mode both
 
@@ -23,6 +24,7 @@ from typing import NoReturn
 from hpn import problems
 from hpn.errors import HPNError, InvalidInput
 from hpn.executive import hpn
+from hpn.problem_file import add_problem_arguments, load_problem, settle_problem
 from hpn.world.kinematic import Faults, KinematicKitchen, Nudge
 from hpn.world.physics import Disturbances, PhysicsKitchen
 
@@ -112,13 +114,16 @@ def _check_flags(args: argparse.Namespace) -> str | None:
 
 
 def demo(args: argparse.Namespace) -> int:
-    """Solve a named problem with HPN, print what happened, optionally write a movie."""
+    """Solve a named problem (or one from a problem file) with HPN, print what happened, optionally write a movie."""
+    bad = settle_problem(args)
+    if bad is not None:
+        return _refuse(bad)
     params: dict[str, int] = {"seed": args.seed}
     if args.objects is not None:
         params["objects"] = args.objects
     if args.cook is not None:
         params["cook"] = args.cook
-    elif args.problem == "cook" and args.objects is None:
+    elif args.problem == "cook" and args.objects is None and args.problem_file is None:
         params.update(objects=6, cook=3)
     t0 = time.perf_counter()
     # Everything the flags say is checked before anything is planned or simulated.
@@ -126,8 +131,13 @@ def demo(args: argparse.Namespace) -> int:
     if bad is not None:
         return _refuse(bad)
     try:
-        p = problems.make(args.problem, **params)
+        if args.problem_file is not None:
+            p = load_problem(args.problem_file)
+        else:
+            p = problems.make(args.problem, **params)
     except InvalidInput as e:
+        if args.problem_file is not None:
+            return _refuse(str(e))
         flags = " ".join(f"--{k} {v}" for k, v in params.items())
         return _refuse(f"{args.problem} {flags}: {e}")
     for n in args.nudge:
@@ -198,14 +208,15 @@ def parser() -> argparse.ArgumentParser:
     """The ``hpn`` argument parser; its errors are one line on stderr and exit status 2."""
     ap = _Parser(prog="hpn", description="Hierarchical Planning in the Now, in a kitchen.")
     sub = ap.add_subparsers(dest="command", required=True)
-    d = sub.add_parser("demo", help="solve a named problem and show what happened")
-    d.add_argument("problem", nargs="?", default="cook", choices=problems.names())
+    d = sub.add_parser("demo", help="solve a problem and show what happened")
+    add_problem_arguments(d)
     d.add_argument("--objects", type=_int_at_least(1, problems.MAX_OBJECTS), default=None,
                    help="number of objects (problem default if omitted)")
     d.add_argument("--cook", type=_int_at_least(1, problems.MAX_OBJECTS), default=None,
                    help="objects to cook (cook problem only)")
     d.add_argument("--seed", type=_int_at_least(0), default=0, help="seed of the layout (and disturbances)")
-    d.add_argument("--world", default="physics", choices=("physics", "kinematic"))
+    d.add_argument("--world", default="physics", choices=("physics", "kinematic"),
+                   help="the pymunk kitchen (default) or its exact kinematic twin")
     d.add_argument("--disturb", action="store_true",
                    help="physics: seeded default disturbances (placement noise, shoves, grasp slips)")
     d.add_argument("--nudge", type=_nudge, action="append", default=[],

@@ -88,7 +88,11 @@ def _clear_pre(b: Bindings) -> list[Fluent]:
 
 
 def kitchen_domain(state: State) -> Domain:
-    """Build the kitchen domain for the regions of ``state`` (needs ``sink`` and ``stove``).
+    """Build the kitchen domain for the regions of ``state``.
+
+    A region named ``sink`` brings the ``Wash`` operator, one named ``stove``
+    the ``Cook`` operator; a kitchen without them can still place, clear and
+    park (goals that need washing or cooking are then refused up front).
 
     >>> from hpn import problems
     >>> d = kitchen_domain(problems.make("wash", seed=0).state)
@@ -97,10 +101,8 @@ def kitchen_domain(state: State) -> Domain:
     """
     if not isinstance(state, State):
         raise InvalidProblem(f"kitchen_domain needs a kitchen State, got {type(state).__name__}")
-    for name in ("sink", "stove"):
-        if name not in state.region_names:
-            raise InvalidProblem(f"the kitchen needs a region named {name!r} (has {list(state.region_names)})")
-    sink, stove = state.region("sink"), state.region("stove")
+    sink = state.region("sink") if "sink" in state.region_names else None
+    stove = state.region("stove") if "stove" in state.region_names else None
 
     pick_place = Operator(
         name="PickPlace",
@@ -145,14 +147,14 @@ def kitchen_domain(state: State) -> Domain:
         pre=(Pre(1, lambda b: ObjLoc(b.obj, b.l), "placed over"),),
         cost=0.0,
     )
-    wash = Operator(
+    wash = None if sink is None else Operator(
         name="Wash",
         target=Clean,
         pre=(Pre(1, lambda b: In(b.obj, sink), "in sink"),),
         primitive=lambda b: RunWash(b.obj.name),
         disturbs=PLACEMENTS,  # refining it carries objects around
     )
-    cook = Operator(
+    cook = None if stove is None else Operator(
         name="Cook",
         target=Cooked,
         pre=(
@@ -164,7 +166,7 @@ def kitchen_domain(state: State) -> Domain:
     )
     return Domain(
         "kitchen",
-        (pick_place, in_region, clear, park, overlap, wash, cook),
+        tuple(op for op in (pick_place, in_region, clear, park, overlap, wash, cook) if op is not None),
         # Both depend on the state only: PLAN calls made from one observation share them.
         checker=lambda s: s.memo("ordering", OrderingChecker.for_state),
         validate_goal=validate_kitchen_goal,
@@ -240,10 +242,14 @@ def validate_kitchen_goal(goal: Goal, state: State) -> None:
             continue
         o = state[f.obj.name]
         visits = []
-        if not o.clean and "sink" in state.region_names:
+        if not o.clean:
             visits.append(("sink", "washed"))
-        if isinstance(f, Cooked) and not o.cooked and "stove" in state.region_names:
+        if isinstance(f, Cooked) and not o.cooked:
             visits.append(("stove", "cooked"))
+        for region, done in visits:
+            if region not in state.region_names:
+                raise InconsistentGoal(f"{f} can never hold: {o.name} must be {done}, and this kitchen has no "
+                                       f"region named {region!r} (regions: {', '.join(state.region_names)})", (f,))
         for region, done in visits:
             why = check([In(f.obj, state.region(region))])
             if why is not None:

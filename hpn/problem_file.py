@@ -1,0 +1,231 @@
+"""Problem files: a kitchen layout and a goal in TOML (or JSON), posed without Python.
+
+::
+
+    name = "breakfast"                       # optional (default: the file's stem)
+    description = "wash the cup, put it back"
+
+    counter = [0.0, 6.0]                     # [lo, hi] in metres
+
+    [regions]                                # name = [lo, hi]; sink and stove are optional
+    warehouse = [0.0, 1.5]
+    sink = [3.0, 3.8]
+
+    [[objects]]                              # left edge x, width; clean / cooked default to false
+    name = "cup"
+    x = 0.2
+    width = 0.4
+
+    [[objects]]
+    name = "plate"
+    x = 3.1
+    width = 0.5
+
+    [goal]                                   # every key is optional, but the goal is not empty
+    clean = ["cup"]                          # Clean(o)
+    cooked = []                              # Cooked(o)
+    in = { cup = "warehouse" }               # In(o, region)
+    at = { plate = 5.0 }                     # ObjLoc(o, x): left edge at x
+    clear = ["sink"]                         # ClearX(region, no exceptions)
+    out_of = { plate = "sink" }              # ¬Overlaps(o, region)
+
+Run it with ``hpn demo --problem-file breakfast.toml`` or
+``python -m hpn.bench --problem-file breakfast.toml``. Every mistake is an
+:class:`~hpn.errors.InvalidProblem` naming the file and the field
+(``breakfast.toml: objects[1].width: expected a number > 0, got -0.5``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from hpn.errors import InvalidProblem
+from hpn.fluents.base import Fluent, Goal
+from hpn.fluents.kitchen import Clean, ClearX, Cooked, In, ObjLoc, Overlaps
+from hpn.geometry import Interval
+from hpn import problems
+from hpn.problems import Problem
+from hpn.state import ObjectState, State
+from hpn.world.base import check_layout
+
+TOP_KEYS = {"name", "description", "counter", "regions", "objects", "goal"}
+OBJECT_KEYS = {"name", "x", "width", "clean", "cooked"}
+GOAL_KEYS = {"clean", "cooked", "in", "at", "clear", "out_of"}
+
+
+def load_problem(path: str | Path) -> Problem:
+    """Read a problem file (``.toml`` or ``.json``) and return the :class:`~hpn.problems.Problem`."""
+    path = Path(path)
+    if path.suffix.lower() not in (".toml", ".json"):
+        raise InvalidProblem(f"{path}: a problem file ends in .toml or .json")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise InvalidProblem(f"{path}: cannot read it ({e.strerror or e})") from None
+    try:
+        data = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as e:
+        raise InvalidProblem(f"{path}: not valid {path.suffix[1:].upper()}: {e}") from None
+    return problem_from_dict(data, path.name, default_name=path.stem)
+
+
+def problem_from_dict(data: Any, where: str = "problem", default_name: str = "custom") -> Problem:
+    """Build a problem from the parsed contents of a problem file (see the module docstring)."""
+    ctx = _Context(where)
+    ctx.mapping(data, "", TOP_KEYS, required={"counter", "objects", "goal"})
+    name = ctx.text(data.get("name", default_name), "name")
+    description = ctx.text(data.get("description", ""), "description", empty=True)
+    counter = ctx.span(data["counter"], "counter")
+    regions = []
+    raw_regions = data.get("regions", {})
+    ctx.mapping(raw_regions, "regions")
+    for rname, value in raw_regions.items():
+        span = ctx.span(value, f"regions.{rname}")
+        regions.append(Interval(span.lo, span.hi, ctx.text(rname, "regions (a name)")))
+    objs = []
+    raw_objects = data["objects"]
+    if not isinstance(raw_objects, list) or not raw_objects:
+        ctx.fail("objects", "expected a non-empty list of tables ([[objects]] in TOML)", raw_objects)
+    seen: set[str] = set()
+    for i, o in enumerate(raw_objects):
+        at = f"objects[{i}]"
+        ctx.mapping(o, at, OBJECT_KEYS, required={"name", "x", "width"})
+        oname = ctx.text(o["name"], f"{at}.name")
+        if oname in seen:
+            ctx.fail(f"{at}.name", "names another object already", oname)
+        seen.add(oname)
+        objs.append(ObjectState(oname, ctx.number(o["x"], f"{at}.x"), ctx.number(o["width"], f"{at}.width", positive=True),
+                                ctx.flag(o.get("clean", False), f"{at}.clean"),
+                                ctx.flag(o.get("cooked", False), f"{at}.cooked")))
+    state = State(counter, tuple(regions), tuple(objs))
+    try:
+        check_layout(state)
+    except InvalidProblem as e:
+        raise InvalidProblem(f"{where}: {e}") from None
+    goal = _goal(data["goal"], state, ctx)
+    return Problem(name, state, goal, description)
+
+
+def _goal(raw: Any, state: State, ctx: _Context) -> Goal:
+    ctx.mapping(raw, "goal", GOAL_KEYS)
+    fl: list[Fluent] = []
+
+    def obj(name: Any, at: str) -> Any:
+        if not isinstance(name, str) or name not in state:
+            ctx.fail(at, f"expected an object name (one of {', '.join(state.names)})", name)
+        return state[name].obj
+
+    def region(name: Any, at: str) -> Interval:
+        if not isinstance(name, str) or name not in state.region_names:
+            ctx.fail(at, f"expected a region name (one of {', '.join(state.region_names) or 'none'})", name)
+        return state.region(name)
+
+    for key, make in (("clean", Clean), ("cooked", Cooked)):
+        names = raw.get(key, [])
+        if not isinstance(names, list):
+            ctx.fail(f"goal.{key}", "expected a list of object names", names)
+        fl += [make(obj(n, f"goal.{key}[{i}]")) for i, n in enumerate(names)]
+    for key in ("in", "at", "out_of"):
+        pairs = raw.get(key, {})
+        ctx.mapping(pairs, f"goal.{key}")
+        for oname, value in pairs.items():
+            at = f"goal.{key}.{oname}"
+            o = obj(oname, at)
+            if key == "in":
+                fl.append(In(o, region(value, at)))
+            elif key == "out_of":
+                fl.append(Overlaps(o, region(value, at), False))
+            else:
+                fl.append(ObjLoc(o, ctx.number(value, at)))
+    clear = raw.get("clear", [])
+    if not isinstance(clear, list):
+        ctx.fail("goal.clear", "expected a list of region names", clear)
+    fl += [ClearX(region(r, f"goal.clear[{i}]"), frozenset()) for i, r in enumerate(clear)]
+    if not fl:
+        ctx.fail("goal", "is empty: give at least one of " + ", ".join(sorted(GOAL_KEYS)), raw)
+    return Goal(frozenset(fl))
+
+
+class _Context:
+    """Checks of one file's values; every failure names the file and the field."""
+
+    def __init__(self, where: str) -> None:
+        self.where = where
+
+    def fail(self, field: str, what: str, value: Any) -> None:
+        shown = repr(value) if len(repr(value)) <= 80 else repr(value)[:77] + "..."
+        raise InvalidProblem(f"{self.where}: {field or 'the file'}: {what}, got {shown}")
+
+    def mapping(self, value: Any, field: str, allowed: set[str] | None = None,
+                required: frozenset[str] | set[str] = frozenset()) -> None:
+        if not isinstance(value, dict):
+            self.fail(field, "expected a table (key = value pairs)", value)
+        if allowed is not None:
+            unknown = sorted(set(value) - allowed)
+            if unknown:
+                self.fail(f"{field + '.' if field else ''}{unknown[0]}",
+                          f"unknown key (allowed: {', '.join(sorted(allowed))})", value[unknown[0]])
+        for key in sorted(required - set(value)):
+            raise InvalidProblem(f"{self.where}: {field + '.' if field else ''}{key}: missing")
+
+    def text(self, value: Any, field: str, empty: bool = False) -> str:
+        if not isinstance(value, str) or (not empty and not value.strip()):
+            self.fail(field, "expected a non-empty string" if not empty else "expected a string", value)
+        return value
+
+    def number(self, value: Any, field: str, positive: bool = False) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            self.fail(field, "expected a finite number", value)
+        if positive and value <= 0:
+            self.fail(field, "expected a number > 0", value)
+        return float(value)
+
+    def flag(self, value: Any, field: str) -> bool:
+        if not isinstance(value, bool):
+            self.fail(field, "expected true or false", value)
+        return value
+
+    def span(self, value: Any, field: str) -> Interval:
+        if not isinstance(value, list) or len(value) != 2:
+            self.fail(field, "expected [lo, hi]", value)
+        lo, hi = self.number(value[0], f"{field}[0]"), self.number(value[1], f"{field}[1]")
+        if hi <= lo:
+            self.fail(field, "expected lo < hi", value)
+        return Interval(lo, hi)
+
+
+def add_problem_arguments(ap: argparse.ArgumentParser) -> None:
+    """The three ways ``hpn demo`` and ``hpn bench`` are told the problem (checked by :func:`settle_problem`)."""
+    names = ", ".join(problems.names())
+    ap.add_argument("problem_arg", nargs="?", default=None, metavar="PROBLEM",
+                    help=f"a named problem ({names}; default cook); same as --problem")
+    ap.add_argument("--problem", default=None, metavar="NAME", help=f"a named problem: {names} (default cook)")
+    ap.add_argument("--problem-file", default=None, metavar="FILE",
+                    help="pose your own problem: a TOML or JSON file with the layout and the goal "
+                         "(see hpn.problem_file)")
+
+
+def settle_problem(args: argparse.Namespace) -> str | None:
+    """Set ``args.problem`` from the positional or ``--problem`` (default cook); return what is wrong, or None.
+
+    With ``--problem-file`` no name, ``--objects`` or ``--cook`` may be given
+    (the file poses the whole problem) and ``args.problem`` stays None.
+    """
+    if args.problem_arg is not None and args.problem is not None and args.problem_arg != args.problem:
+        return f"the problem is given twice: {args.problem_arg!r} and --problem {args.problem}"
+    name = args.problem if args.problem is not None else args.problem_arg
+    if args.problem_file is not None:
+        if name is not None or args.objects or args.cook is not None:
+            return "--problem-file poses the whole problem: give no problem name, --objects or --cook"
+        args.problem = None
+        return None
+    args.problem = name if name is not None else "cook"
+    if args.problem not in problems.names():
+        return (f"unknown problem {args.problem!r}; choose from {', '.join(problems.names())} "
+                "(or pose your own with --problem-file)")
+    return None

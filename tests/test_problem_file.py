@@ -1,0 +1,137 @@
+"""Problem files (TOML / JSON): a user's own kitchen posed without Python, refused clearly when malformed."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from hpn import InconsistentGoal, InvalidProblem, KinematicKitchen, PhysicsKitchen, bench, cli, hpn
+from hpn.problem_file import load_problem, problem_from_dict
+
+ROOT = Path(__file__).resolve().parent.parent
+BREAKFAST = ROOT / "examples" / "kitchen_1d" / "breakfast.toml"
+
+GOOD = {
+    "counter": [0.0, 6.0],
+    "regions": {"warehouse": [0.0, 1.5], "sink": [3.0, 3.8]},
+    "objects": [{"name": "cup", "x": 0.2, "width": 0.4}, {"name": "plate", "x": 3.1, "width": 0.5}],
+    "goal": {"clean": ["cup"], "in": {"cup": "warehouse"}, "clear": ["sink"]},
+}
+
+
+@pytest.mark.parametrize("world", ["kinematic", "physics"])
+def test_the_example_file_is_solved_in_both_worlds(world: str) -> None:
+    p = load_problem(BREAKFAST)
+    assert p.name == "breakfast" and "Cook" not in [op.name for op in p.domain().operators]  # no stove
+    w = KinematicKitchen(p.state) if world == "kinematic" else PhysicsKitchen(p.state)
+    r = hpn(w, p.goal, p.domain())
+    assert r.solved and p.goal.holds(w.observe())
+
+
+def test_json_and_toml_pose_the_same_problem(tmp_path: Path) -> None:
+    f = tmp_path / "same.json"
+    f.write_text(json.dumps(GOOD))
+    a, b = load_problem(f), load_problem(BREAKFAST)
+    assert a.state == b.state and a.goal == b.goal and a.name == "same"
+
+
+def test_a_counter_with_neither_sink_nor_stove_can_still_be_tidied() -> None:
+    data = {"counter": [0.0, 4.0], "regions": {"shelf": [3.0, 4.0]},
+            "objects": [{"name": "a", "x": 0.1, "width": 0.4}, {"name": "b", "x": 1.0, "width": 0.4}],
+            "goal": {"in": {"a": "shelf", "b": "shelf"}}}
+    p = problem_from_dict(data)
+    w = KinematicKitchen(p.state)
+    r = hpn(w, p.goal, p.domain())
+    assert r.solved and p.goal.holds(w.observe())
+    cook = problem_from_dict({**data, "goal": {"cooked": ["a"]}})
+    with pytest.raises(InconsistentGoal, match="must be washed, and this kitchen has no region named 'sink'"):
+        hpn(KinematicKitchen(cook.state), cook.goal, cook.domain())
+    clean = {**data, "objects": [{**data["objects"][0], "clean": True}, data["objects"][1]], "goal": {"cooked": ["a"]}}
+    q = problem_from_dict(clean)
+    with pytest.raises(InconsistentGoal, match="must be cooked, and this kitchen has no region named 'stove'"):
+        hpn(KinematicKitchen(q.state), q.goal, q.domain())
+
+
+def _with(path: str, value: object) -> dict:
+    """GOOD with the value at a dotted path replaced (``...=None`` deletes it)."""
+    data = json.loads(json.dumps(GOOD))
+    *head, last = path.split(".")
+    node: object = data
+    for k in head:
+        node = node[int(k)] if isinstance(node, list) else node[k]  # type: ignore[index]
+    if value is None:
+        del node[int(last) if isinstance(node, list) else last]  # type: ignore[arg-type]
+    else:
+        node[int(last) if isinstance(node, list) else last] = value  # type: ignore[index]
+    return data
+
+
+@pytest.mark.parametrize(("data", "field"), [
+    (_with("counter", None), "counter: missing"),
+    (_with("counter", [5.0, 1.0]), "counter: expected lo < hi"),
+    (_with("counter", "wide"), "counter: expected [lo, hi]"),
+    (_with("objects.0.width", -0.5), "objects[0].width: expected a number > 0"),
+    (_with("objects.0.x", "left"), "objects[0].x: expected a finite number"),
+    (_with("objects.1.name", "cup"), "objects[1].name: names another object already"),
+    (_with("objects.0.colour", "red"), "objects[0].colour: unknown key"),
+    (_with("objects.0.clean", 1), "objects[0].clean: expected true or false"),
+    (_with("objects", []), "objects: expected a non-empty list"),
+    (_with("regions.sink", [3.0]), "regions.sink: expected [lo, hi]"),
+    (_with("goal.in.cup", "pantry"), "goal.in.cup: expected a region name"),
+    (_with("goal.clean", ["mug"]), "goal.clean[0]: expected an object name"),
+    (_with("goal.at", {"cup": "here"}), "goal.at.cup: expected a finite number"),
+    (_with("goal.wish", ["cup"]), "goal.wish: unknown key"),
+    ({**GOOD, "goal": {}}, "goal: is empty"),
+    ({**GOOD, "extra": 1}, "extra: unknown key"),
+    (_with("objects.1.x", 0.3), "overlap"),
+    (_with("regions.sink", [5.0, 7.0]), "outside the counter"),
+])
+def test_malformed_files_are_refused_naming_the_field(data: dict, field: str) -> None:
+    with pytest.raises(InvalidProblem) as e:
+        problem_from_dict(data, "my.toml")
+    assert str(e.value).startswith("my.toml: ") and field in str(e.value)
+
+
+def test_unreadable_or_unparsable_files_are_refused(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text("counter = [0.0, \n")
+    with pytest.raises(InvalidProblem, match="bad.toml: not valid TOML"):
+        load_problem(bad)
+    with pytest.raises(InvalidProblem, match="ends in .toml or .json"):
+        load_problem(tmp_path / "x.yaml")
+    with pytest.raises(InvalidProblem, match="cannot read it"):
+        load_problem(tmp_path / "missing.toml")
+
+
+def test_demo_and_bench_take_the_problem_the_same_ways(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["demo", "--problem-file", str(BREAKFAST), "--world", "kinematic", "--quiet"]) == 0
+    assert cli.main(["demo", "--problem", "wash", "--world", "kinematic", "--quiet"]) == 0
+    assert cli.main(["demo", "wash", "--world", "kinematic", "--quiet"]) == 0
+    assert bench.main(["--problem-file", str(BREAKFAST), "--json"]) == 0
+    assert bench.main(["wash", "--json"]) == 0
+    rows = [json.loads(line) for line in capsys.readouterr().out.splitlines() if line.startswith("{")]
+    assert [(r["problem"], r["solved"]) for r in rows] == [("breakfast", True), ("wash", True)]
+    for argv in (["demo", "--problem-file", str(BREAKFAST), "--objects", "3"], ["demo", "wash", "--problem", "cook"],
+                 ["demo", "--problem", "nope"], ["demo", "--problem-file", "missing.toml"]):
+        assert cli.main(argv) == 2
+    for argv in (["--problem-file", str(BREAKFAST), "--cook", "2"], ["wash", "--problem", "cook"], ["--problem", "x"]):
+        assert bench.main(argv) == 2
+    err = capsys.readouterr().err
+    assert "given twice" in err and "poses the whole problem" in err and "unknown problem 'nope'" in err
+
+
+def test_every_command_line_option_has_help_text() -> None:
+    demo = cli.parser()._subparsers._group_actions[0].choices["demo"]  # type: ignore[union-attr]
+    for ap in (bench._parser(), demo):
+        missing = [a.dest for a in ap._actions if not a.help and a.dest != "help"]
+        assert not missing, f"{ap.prog}: no help for {missing}"
+
+
+def test_hpn_command_runs_a_problem_file() -> None:
+    out = subprocess.run([sys.executable, "-m", "hpn", "--problem-file", str(BREAKFAST), "--world", "kinematic",
+                          "--quiet"], capture_output=True, text=True, check=False)
+    assert out.returncode == 0 and "solved" in out.stdout
