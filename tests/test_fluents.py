@@ -214,3 +214,14 @@ def test_contradiction_respects_declared_rivals(case: tuple[State, Fluent, Fluen
             assert type(a).rivals is None or isinstance(b, type(a).rivals)
     if f.contradicts(g):
         assert may_contradict(type(f), type(g))
+
+
+def test_objloc_entails_overlaps_only_beyond_the_tolerance_window() -> None:
+    """Found by the entailment property: an overlap of exactly CLEAR + TOL (plus float noise) at the
+    commanded place may be CLEAR at the observed one (off by TOL), where Overlaps is false."""
+    a = Obj("a", 0.2)
+    at, span = ObjLoc(a, 1.000001), Interval(0.905001, 1.005001)
+    s = State(Interval(0.0, 10.0), (), (ObjectState("a", 1.000001 + TOL, 0.2),))
+    assert at.holds(s) and not Overlaps(a, span).holds(s)
+    assert not at.entails(Overlaps(a, span))
+    assert not In(a, Interval(1.000001, 1.200001, "r")).entails(Overlaps(a, span))

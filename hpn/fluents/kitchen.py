@@ -91,8 +91,10 @@ class ObjLoc(Fluent):
         if isinstance(other, In):
             return other.region.contains(self.lo, self.hi)
         if isinstance(other, Overlaps):
+            # Where ObjLoc holds the object may lie TOL + EPS off, so the overlap may be that much
+            # smaller; Overlaps holds beyond CLEAR + EPS.
             ov = other.span.overlap(self.lo, self.hi)
-            return ov > CLEAR + TOL if other.value else ov <= EPS
+            return ov > CLEAR + TOL + 2 * EPS if other.value else ov <= EPS
         return False
 
     def _contradicts(self, other: Fluent) -> bool:
@@ -160,7 +162,7 @@ class In(Fluent):
             return other.region.contains(self.region.lo, self.region.hi)
         if isinstance(other, Overlaps):
             lo, hi = overlap_range(rng[0], rng[1], self.obj.width, other.span)
-            return lo > CLEAR + TOL if other.value else hi <= EPS
+            return lo > CLEAR + TOL + 2 * EPS if other.value else hi <= EPS  # as ObjLoc: holds within TOL + EPS
         return False
 
     def _contradicts(self, other: Fluent) -> bool:
