@@ -113,7 +113,7 @@ class Pre:
 
 @dataclass(frozen=True, eq=False)
 class Operator:
-    """An operator schema.
+    """An operator schema (malformed parts raise :class:`~hpn.errors.InvalidDomain` naming the part).
 
     Parameters
     ----------
@@ -146,8 +146,6 @@ class Operator:
         Instead of a function, a tuple of fluent classes says "every fluent of
         these kinds" (``disturbs=(ObjLoc, In)``); the planner then finds them
         through the goal's index instead of asking each fluent.
-
-    Malformed parts raise :class:`~hpn.errors.InvalidDomain` naming the part.
     """
 
     name: str

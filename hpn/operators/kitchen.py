@@ -96,8 +96,8 @@ def kitchen_domain(state: State) -> Domain:
 
     >>> from hpn import problems
     >>> d = kitchen_domain(problems.make("wash", seed=0).state)
-    >>> [op.name for op in d.operators]
-    ['PickPlace', 'In', 'Clear', 'Park', 'Overlap', 'Wash', 'Cook']
+    >>> " ".join(op.name for op in d.operators)
+    'PickPlace In Clear Park Overlap Wash Cook'
     """
     if not isinstance(state, State):
         raise InvalidProblem(f"kitchen_domain needs a kitchen State, got {type(state).__name__}")

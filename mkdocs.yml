@@ -1,0 +1,37 @@
+site_name: hpn-kitchen
+site_description: Hierarchical Planning in the Now (Kaelbling & Lozano-Pérez, ICRA 2011), in a simulated kitchen
+docs_dir: docs
+site_dir: site
+strict: true
+theme:
+  name: mkdocs
+nav:
+  - Home: index.md
+  - Concepts: guide/concepts.md
+  - Write your own domain: guide/own_domain.md
+  - Contracts: guide/contracts.md
+  - Worlds: guide/worlds.md
+  - Problem files: guide/problem_files.md
+  - API reference:
+      - Fluents and goals: api/fluents.md
+      - Operators and domains: api/operators.md
+      - Planner and executive: api/planner.md
+      - Worlds: api/worlds.md
+      - Kitchen: api/kitchen.md
+      - Errors: api/errors.md
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            show_signature_annotations: false
+            members_order: source
+            filters: ["!^_"]
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
