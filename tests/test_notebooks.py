@@ -9,7 +9,7 @@ import pytest
 from nbclient import NotebookClient
 
 #: How many PNG pictures each notebook shows (a frame and the plan tree; the sweep plot).
-PICTURES = {"01_quickstart": 2, "02_your_own_domain": 0, "03_hierarchy_vs_flat": 1}
+PICTURES = {"01_quickstart": 2, "02_your_own_domain": 1, "03_hierarchy_vs_flat": 1}
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("*.ipynb"))
 
@@ -36,3 +36,10 @@ def test_notebook_executes(path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
                    for o in outputs)
     if path.stem == "01_quickstart":
         assert any("<script" in o.get("data", {}).get("text/html", "") for o in outputs), "no inline animation"
+
+
+def test_the_own_domain_notebook_builds_its_domain_in_under_150_lines() -> None:
+    nb = nbformat.read(NOTEBOOKS[1], as_version=4)
+    code = [line for c in nb.cells if c.cell_type == "code" for line in c.source.splitlines() if line.strip()]
+    assert len(code) < 150
+    assert "FunctionWorld" in "\n".join(code) and "import dish_rack" not in "\n".join(code)
