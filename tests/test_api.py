@@ -185,3 +185,15 @@ def test_fluent_class_snaps_user_floats_and_snap_is_exported() -> None:
     assert Level(0.1 + 0.2) == Level(0.3) and len(Goal.of(Level(0.1 + 0.2), Level(0.3))) == 1
     assert snap(0.1 + 0.2) == 0.3
     assert Level(float("inf")).value == float("inf")  # non-finite values are the user's business
+
+    @fluent_class
+    class Tripled(Fluent):
+        value: float
+
+        def __post_init__(self) -> None:
+            object.__setattr__(self, "value", self.value * 3)
+
+        def holds(self, state: object) -> bool:
+            return True
+
+    assert Tripled(0.1).value == 0.3  # snapped after the class's own __post_init__

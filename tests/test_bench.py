@@ -161,7 +161,7 @@ def _cook_variant(width: float, stove_length: float) -> problems.Problem:
         type(f)(new[f.obj.name].obj, *([wh] if isinstance(f, problems.In) else [])) for f in p.goal)))
 
 
-@pytest.mark.parametrize(("stove", "beside"), [(1.25, 2), (0.85, 1), (0.5, 0)])
+@pytest.mark.parametrize(("stove", "beside"), [(1.25, 2), (1.198, 2), (0.85, 1), (0.5, 0)])
 def test_no_passing_bound_counts_targets_that_fit_on_the_stove_beside_the_first(stove: float, beside: int) -> None:
     """Three 0.4 m targets: the others wait on the stove beside the first if they fit (overlapping by
     the contact tolerance at most), and each that does not fit makes one more move."""
@@ -178,3 +178,19 @@ def test_repeat_keeps_the_fastest_time_and_flags_runs_that_differ() -> None:
 
     odd = bench.fastest(a, replace(b, expansions=b.expansions + 1))
     assert "NOT DETERMINISTIC" in odd.note
+
+
+def test_no_passing_bound_counts_only_targets_that_must_get_past_the_stove() -> None:
+    """A target already right of the stove need not move to get beyond it."""
+    from dataclasses import replace as rep
+
+    from hpn.state import ObjectState, State
+
+    q = _cook_variant(0.4, 0.5)  # nothing fits beside the first: two extra moves
+    s = q.state
+    far = s.counter.hi - 0.45
+    moved = State(s.counter, s.regions, tuple(ObjectState("t2", far, 0.4) if o.name == "t2" else o
+                                               for o in s.objects))
+    r = rep(q, state=moved)
+    assert bench.no_passing_bound(q) - bench.lower_bound(q) == 2
+    assert bench.no_passing_bound(r) - bench.lower_bound(r) == 1

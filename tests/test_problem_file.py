@@ -32,6 +32,19 @@ def test_the_example_file_is_solved_in_both_worlds(world: str) -> None:
     assert r.solved and p.goal.holds(w.observe())
 
 
+def test_every_goal_key_becomes_its_fluent() -> None:
+    from hpn import Clean, ClearX, Cooked, In, ObjLoc, Overlaps
+
+    data = {**GOOD, "regions": {**GOOD["regions"], "stove": [4.5, 5.2]},
+            "goal": {"clean": ["cup"], "cooked": ["cup"], "in": {"cup": "warehouse"}, "at": {"plate": 5.4},
+                     "clear": ["sink"], "out_of": {"plate": "sink"}}}
+    p = problem_from_dict(data)
+    cup, plate = p.state["cup"].obj, p.state["plate"].obj
+    sink, wh = p.state.region("sink"), p.state.region("warehouse")
+    assert p.goal.fluents == {Clean(cup), Cooked(cup), In(cup, wh), ObjLoc(plate, 5.4), ClearX(sink, frozenset()),
+                              Overlaps(plate, sink, False)}
+
+
 def test_json_and_toml_pose_the_same_problem(tmp_path: Path) -> None:
     f = tmp_path / "same.json"
     f.write_text(json.dumps(GOOD))
@@ -75,6 +88,8 @@ def _with(path: str, value: object) -> dict:
     (_with("counter", [5.0, 1.0]), "counter: expected lo < hi"),
     (_with("counter", "wide"), "counter: expected [lo, hi]"),
     (_with("objects.0.width", -0.5), "objects[0].width: expected a number > 0"),
+    (_with("objects.0.width", 0), "objects[0].width: expected a number > 0"),
+    (_with("goal.out_of", {"cup": "pantry"}), "goal.out_of.cup: expected a region name"),
     (_with("objects.0.x", "left"), "objects[0].x: expected a finite number"),
     (_with("objects.1.name", "cup"), "objects[1].name: names another object already"),
     (_with("objects.0.colour", "red"), "objects[0].colour: unknown key"),

@@ -35,15 +35,23 @@ def test_function_world_applies_primitives_to_a_copy() -> None:
     def push(state: dict, k: str) -> None:
         state["items"].append(k)
 
-    w = FunctionWorld({"items": []}, {"push": push, "fail": lambda s: "jammed",
+    def half_done(state: dict) -> str:
+        state["items"].append("z")  # changes its copy, then refuses: the change must not stick
+        return "jammed"
+
+    w = FunctionWorld({"items": []}, {"push": push, "fail": lambda s: "jammed", "half": half_done,
                                       "reset": lambda s: {"items": []}, "odd": lambda s: 42,
                                       "meh": lambda s: Outcome(False, "slipped")})
     seen = w.observe()
     assert w.execute(("push", "a")).ok and w.observe() == {"items": ["a"]} and seen == {"items": []}
     seen["items"].append("x")  # what observe returned is a copy
     assert w.observe() == {"items": ["a"]}
+    mine = w.observe()
+    mine["items"].append("x")  # no execute in between: observe() hands out copies
+    assert w.observe() == {"items": ["a"]}
     bad = w.execute(("fail",))
     assert not bad.ok and bad.fault == "jammed" and w.observe() == {"items": ["a"]}
+    assert not w.execute(("half",)).ok and w.observe() == {"items": ["a"]}
     assert not w.execute(("meh",)).ok and w.observe() == {"items": ["a"]}
     assert w.execute("reset").ok and w.observe() == {"items": []}
     with pytest.raises(InvalidDomain, match="returned 42"):
@@ -52,7 +60,7 @@ def test_function_world_applies_primitives_to_a_copy() -> None:
         w.execute(["push", "a"])
     with pytest.raises(InvalidDomain, match="non-empty mapping"):
         FunctionWorld({}, {})
-    assert [c for c, _ in w.trace] == [("push", "a"), ("fail",), ("meh",), ("reset",)]
+    assert [c for c, _ in w.trace] == [("push", "a"), ("fail",), ("half",), ("meh",), ("reset",)]
 
 
 def test_function_world_holds_dataclass_states_and_an_unknown_primitive_is_a_fault() -> None:
@@ -69,3 +77,14 @@ def test_function_world_holds_dataclass_states_and_an_unknown_primitive_is_a_fau
     assert "no primitive named 'rinse'" in str(e.value) and e.value.result is not None
     # The move to the sink ran and the rinse was attempted; the last observed state is kept.
     assert e.value.result.primitive_steps == 2 and e.value.result.state["d0"]["at"] == "sink"
+
+
+def test_disturbs_is_charged_only_for_abstract_instances() -> None:
+    """``disturbs`` describes what refining an abstract instance may do; a concrete one is exact."""
+    from hpn import Bindings, Operator, Pre
+    from hpn.planner import _makes_false
+
+    op = Operator("Rinse", dish_rack.Rinsed, pre=(Pre(1, lambda b: dish_rack.At(b.dish, "sink")),),
+                  disturbs=(dish_rack.At,))
+    b, f = Bindings.of(dish="d0"), dish_rack.At("d1", "cupboard")
+    assert _makes_false(op, 0, b, f) and not _makes_false(op, op.max_level, b, f)
