@@ -169,10 +169,12 @@ def demo(args: argparse.Namespace) -> int:
             print(f"  {t.step:3d}. {t.command}{note}{moved}")
     final = world.observe()
     print("\nfinal state:")
+    width = max(4, *(len(o.name) for o in final.objects))
+    places = max(9, *(len(r.name) for r in final.regions)) if final.regions else 9
     for o in final.in_counter_order():
         where = next((rg.name for rg in final.regions if rg.contains(o.x, o.hi)), "counter")
         flags = ", ".join(x for x, on in (("clean", o.clean), ("cooked", o.cooked)) if on)
-        print(f"  {o.name:>4} [{o.x:7.3f}, {o.hi:7.3f}]  {where:<9} {flags}")
+        print(f"  {o.name:>{width}} [{o.x:7.3f}, {o.hi:7.3f}]  {where:<{places}} {flags}")
     print("\ngoal fluents on the final observed state:")
     for f in p.goal:
         print(f"  {'ok  ' if f.holds(final) else 'FAIL'} {f}")

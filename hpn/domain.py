@@ -6,7 +6,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
 
-from hpn.errors import InvalidDomain
+from hpn.errors import HPNError, InvalidDomain
 from hpn.fluents.base import Fluent, Goal
 from hpn.operators.base import Operator
 
@@ -78,6 +78,39 @@ class Domain:
             fn = getattr(self, hook)
             if fn is not None and not callable(fn):
                 raise InvalidDomain(f"domain {self.name!r}: {hook} must be callable")
+
+    def call(self, hook: str, *args: Any) -> Any:
+        """Call the hook named ``hook`` with ``args``; a raise (not an HPNError) becomes InvalidDomain naming it."""
+        try:
+            return getattr(self, hook)(*args)
+        except HPNError:
+            raise
+        except Exception as e:
+            raise InvalidDomain(f"domain {self.name!r}: {hook} raised {type(e).__name__}: {e}") from e
+
+    def feasibility_test(self, state: Any) -> Callable[[Iterable[Fluent]], str | None] | None:
+        """The checker built for ``state`` (None without one), wrapped so that a raise or a result other
+        than None or a string is an InvalidDomain naming the checker."""
+        if self.checker is None:
+            return None
+        test = self.call("checker", state)
+        if not callable(test):
+            raise InvalidDomain(f"domain {self.name!r}: checker(state) returned {test!r}; expected a function "
+                                "of the fluents returning None (feasible) or a str saying why not")
+
+        def check(fluents: Iterable[Fluent]) -> str | None:
+            try:
+                reason = test(fluents)
+            except HPNError:
+                raise
+            except Exception as e:
+                raise InvalidDomain(f"domain {self.name!r}: the checker raised {type(e).__name__}: {e}") from e
+            if reason is not None and not isinstance(reason, str):
+                raise InvalidDomain(f"domain {self.name!r}: the checker returned {reason!r}; expected None "
+                                    "(feasible) or a str saying why the fluents cannot hold")
+            return reason
+
+        return check
 
     def achievers(self, f: Fluent) -> tuple[Operator, ...]:
         """Return the operators whose target kind matches ``f``."""

@@ -191,7 +191,7 @@ class _Executive:
         self.state: Any = world.observe()
         # Bad goals are refused before any work (and outside run(): there is no partial result).
         if domain.validate_goal is not None:
-            domain.validate_goal(goal, self.state)
+            domain.call("validate_goal", goal, self.state)
         check_evaluable(goal, self.state)
         self._truth: dict[Fluent, bool] = {}  # fluent values on self.state (cleared on observing)
         # Worlds that record frames may take a label for what is running (optional).
@@ -445,7 +445,7 @@ def _faults(state: Any) -> str | None:
 def _explained(domain: Domain, inst: OperatorInstance, outcome: Outcome, state: Any) -> tuple[Fluent, ...]:
     """The fluents ``domain.explain`` says a refused instance needs (validated)."""
     assert domain.explain is not None
-    made = domain.explain(inst, outcome, state)
+    made = domain.call("explain", inst, outcome, state)
     if made is None:
         return ()
     out = (made,) if isinstance(made, Fluent) else tuple(made) if isinstance(made, (list, tuple, set, frozenset)) else None

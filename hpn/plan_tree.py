@@ -80,7 +80,8 @@ class PlanTree:
             goal = repr(r.goal)
             if len(goal) > max_goal_chars:
                 goal = goal[: max_goal_chars - 3] + "..."
-            status = f"{len(r.steps)} steps, {r.expansions} expanded" if r.ok else f"FAILED: {r.reason}"
+            status = (f"{len(r.steps)} step{'' if len(r.steps) == 1 else 's'}, {r.expansions} expanded" if r.ok
+                      else f"FAILED: {r.reason}")
             if r.ok and r.reason:
                 status += f"; because {r.reason}"
             lines.append(f"{pad}[{r.id}] {r.kind} {goal} ({status})")

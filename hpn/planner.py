@@ -132,7 +132,7 @@ def plan(
     if not isinstance(config, PlannerConfig):
         raise InvalidConfig(f"config must be a PlannerConfig, got {type(config).__name__}")
     if domain.validate_goal is not None:
-        domain.validate_goal(goal, state)
+        domain.call("validate_goal", goal, state)
     truth = check_evaluable(goal, state)
     try:
         return _search(state, goal, domain, levels, config, memory, t0, deadline, truth)
@@ -147,7 +147,7 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
     pair = goal.contradiction(deadline)
     if pair is not None:
         raise InconsistentGoal(f"goal is contradictory: {pair[0]} contradicts {pair[1]}", pair)
-    checker = domain.checker(state) if domain.checker is not None else None
+    checker = domain.feasibility_test(state)
     if checker is not None:
         reason = checker(goal)
         if reason is not None:
@@ -244,7 +244,7 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
             v = doomed[key] = all(_makes_false(op, levels.level(x, op), b, f) for op in achievers(x))
         return v
 
-    rank = domain.goal_order(state) if domain.goal_order is not None else None
+    rank = domain.call("goal_order", state) if domain.goal_order is not None else None
     ranks: dict[Fluent, Any] = {}
 
     def rank_of(f: Fluent) -> Any:

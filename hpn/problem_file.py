@@ -25,7 +25,7 @@
     clean = ["cup"]                          # Clean(o)
     cooked = []                              # Cooked(o)
     in = { cup = "warehouse" }               # In(o, region)
-    at = { plate = 5.0 }                     # ObjLoc(o, x): left edge at x
+    # at = { plate = 5.0 }                 # ObjLoc(o, x): left edge at x (see the note below)
     clear = ["sink"]                         # ClearX(region, no exceptions)
     out_of = { plate = "sink" }              # ¬Overlaps(o, region)
 
@@ -44,7 +44,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from hpn.errors import InvalidProblem
+from hpn.errors import InconsistentGoal, InvalidProblem
 from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen import Clean, ClearX, Cooked, In, ObjLoc, Overlaps
 from hpn.geometry import Interval
@@ -108,7 +108,34 @@ def problem_from_dict(data: Any, where: str = "problem", default_name: str = "cu
     except InvalidProblem as e:
         raise InvalidProblem(f"{where}: {e}") from None
     goal = _goal(data["goal"], state, ctx)
+    _check_goal(goal, state, where)
     return Problem(name, state, goal, description)
+
+
+def _field(f: Fluent) -> str:
+    """Where in a problem file a goal fluent comes from."""
+    obj = getattr(f, "obj", None)
+    key = {Clean: "clean", Cooked: "cooked", In: "in", ObjLoc: "at", ClearX: "clear"}.get(type(f), "out_of")
+    return f"goal.{key}" + (f".{obj.name}" if key in ("in", "at", "out_of") and obj is not None else "")
+
+
+def _check_goal(goal: Goal, state: State, where: str) -> None:
+    """Refuse, at load time and naming the field, a goal this kitchen can never satisfy."""
+    from hpn.fluents.ordering import OrderingChecker
+    from hpn.operators.kitchen import validate_kitchen_goal
+
+    pair = goal.contradiction()
+    if pair is not None:
+        raise InconsistentGoal(f"{where}: {_field(pair[0])} and {_field(pair[1])}: {pair[0]} contradicts {pair[1]}",
+                               pair)
+    try:
+        validate_kitchen_goal(goal, state)
+    except InconsistentGoal as e:
+        at = _field(e.fluents[0]) if e.fluents else "goal"
+        raise InconsistentGoal(f"{where}: {at}: {e}", e.fluents) from None
+    reason = OrderingChecker.for_state(state)(goal)
+    if reason is not None:
+        raise InconsistentGoal(f"{where}: goal: cannot hold in this kitchen: {reason}", tuple(goal))
 
 
 def _goal(raw: Any, state: State, ctx: _Context) -> Goal:

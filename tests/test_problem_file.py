@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from hpn import InconsistentGoal, InvalidProblem, KinematicKitchen, PhysicsKitchen, bench, cli, hpn
+from hpn import Cooked, Goal, InconsistentGoal, InvalidProblem, KinematicKitchen, PhysicsKitchen, bench, cli, hpn
 from hpn.problem_file import load_problem, problem_from_dict
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -60,13 +60,23 @@ def test_a_counter_with_neither_sink_nor_stove_can_still_be_tidied() -> None:
     w = KinematicKitchen(p.state)
     r = hpn(w, p.goal, p.domain())
     assert r.solved and p.goal.holds(w.observe())
-    cook = problem_from_dict({**data, "goal": {"cooked": ["a"]}})
-    with pytest.raises(InconsistentGoal, match="must be washed, and this kitchen has no region named 'sink'"):
-        hpn(KinematicKitchen(cook.state), cook.goal, cook.domain())
+    with pytest.raises(InconsistentGoal, match="^problem: goal.cooked: .* must be washed, and this kitchen has no "
+                                               "region named 'sink'"):
+        problem_from_dict({**data, "goal": {"cooked": ["a"]}})
     clean = {**data, "objects": [{**data["objects"][0], "clean": True}, data["objects"][1]], "goal": {"cooked": ["a"]}}
-    q = problem_from_dict(clean)
     with pytest.raises(InconsistentGoal, match="must be cooked, and this kitchen has no region named 'stove'"):
-        hpn(KinematicKitchen(q.state), q.goal, q.domain())
+        problem_from_dict(clean)
+    # Posed in Python instead, hpn() refuses it the same way before anything runs.
+    p = problem_from_dict({**data, "goal": {"in": {"a": "shelf"}}})
+    with pytest.raises(InconsistentGoal, match="no region named 'sink'"):
+        hpn(KinematicKitchen(p.state), Goal.of(Cooked(p.state["a"].obj)), p.domain())
+
+
+def test_goals_that_can_never_hold_are_refused_at_load_naming_the_fields() -> None:
+    with pytest.raises(InconsistentGoal, match=r"^my.toml: goal.in.cup and goal.at.cup: "):
+        problem_from_dict(_with("goal.at", {"cup": 4.0}), "my.toml")
+    with pytest.raises(InconsistentGoal, match=r"^my.toml: goal: cannot hold in this kitchen: "):
+        problem_from_dict(_with("goal.at", {"plate": 5.8}), "my.toml")  # off the counter's end
 
 
 def _with(path: str, value: object) -> dict:
@@ -150,3 +160,23 @@ def test_hpn_command_runs_a_problem_file() -> None:
     out = subprocess.run([sys.executable, "-m", "hpn", "--problem-file", str(BREAKFAST), "--world", "kinematic",
                           "--quiet"], capture_output=True, text=True, check=False)
     assert out.returncode == 0 and "solved" in out.stdout
+
+
+@pytest.mark.parametrize("source", ["docs/guide/problem_files.md", "hpn/problem_file.py"])
+def test_the_documented_example_parses_and_is_solved(source: str, tmp_path: Path) -> None:
+    text = (ROOT / source).read_text(encoding="utf-8")
+    if source.endswith(".md"):
+        block = text.split("```toml")[1].split("```")[0]
+    else:  # the docstring's literal block: the indented lines after "::"
+        lines = []
+        for line in text.split("::\n\n")[1].splitlines():
+            if line.strip() and not line.startswith("    "):
+                break
+            lines.append(line[4:])
+        block = "\n".join(lines)
+    f = tmp_path / "example.toml"
+    f.write_text(block)
+    p = load_problem(f)
+    w = KinematicKitchen(p.state)
+    r = hpn(w, p.goal, p.domain())
+    assert r.solved and p.goal.holds(w.observe())

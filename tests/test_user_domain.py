@@ -88,3 +88,45 @@ def test_disturbs_is_charged_only_for_abstract_instances() -> None:
                   disturbs=(dish_rack.At,))
     b, f = Bindings.of(dish="d0"), dish_rack.At("d1", "cupboard")
     assert _makes_false(op, 0, b, f) and not _makes_false(op, op.max_level, b, f)
+
+
+@pytest.mark.parametrize(("hook", "value", "expect"), [
+    ("validate_goal", lambda g, s: {}["missing"], "validate_goal raised KeyError"),
+    ("checker", lambda s: 1 / 0, "checker raised ZeroDivisionError"),
+    ("checker", lambda s: (lambda fl: False), "the checker returned False"),
+    ("checker", lambda s: "not a function", "expected a function"),
+    ("goal_order", lambda s: 1 / 0, "goal_order raised ZeroDivisionError"),
+])
+def test_a_broken_domain_hook_is_an_invalid_domain_naming_it(hook: str, value: object, expect: str) -> None:
+    from dataclasses import replace
+
+    d = replace(dish_rack.domain(), **{hook: value})
+    with pytest.raises(InvalidDomain, match=expect):
+        hpn(dish_rack.world(2), dish_rack.goal(2), d)
+
+
+def test_unhashable_fluents_and_empty_goals_are_refused_clearly() -> None:
+    from hpn import Fluent, Goal, InvalidProblem, fluent_class
+
+    @dataclass(frozen=True)
+    class Plain(Fluent):
+        xs: list
+
+        def holds(self, state: object) -> bool:
+            return True
+
+    with pytest.raises(InvalidDomain, match="hashable"):
+        Goal.of(Plain([1]))
+
+    @fluent_class
+    class Cached(Fluent):
+        xs: list
+
+        def holds(self, state: object) -> bool:
+            return True
+
+    with pytest.raises(InvalidDomain, match="field 'xs' holds an unhashable list"):
+        Cached([1])
+    for empty in ([], Goal.of()):
+        with pytest.raises(InvalidProblem, match="the goal is empty"):
+            hpn(dish_rack.world(1), empty, dish_rack.domain())

@@ -2,8 +2,8 @@
 
 Prints one row per size: expansions of the top-level PLAN call, of the whole
 HPN run, primitive steps (the minimum is 5n) and planning seconds. Before
-the heuristic charged declared side effects, the top-level plan took 3^n
-expansions and failed its node budget at n = 8.
+the heuristic charged declared side effects, the top-level plan took 36, 264
+and 1744 expansions for n = 2, 3, 4 and failed its node budget from n = 5 on.
 
     python examples/dish_rack/bench.py
 """

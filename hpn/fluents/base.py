@@ -122,6 +122,14 @@ def check_fluent_class(cls: type) -> None:
         raise InvalidDomain(f"fluent class {cls.__name__} does not implement holds(state)")
 
 
+def _hashable(v: Any) -> bool:
+    try:
+        hash(v)
+    except TypeError:
+        return False
+    return True
+
+
 def fluent_fields(f: Fluent) -> dict[str, Any]:
     """Return a fluent's dataclass fields as a dict (used to bind operator targets)."""
     return {fd.name: getattr(f, fd.name) for fd in fields(f) if fd.init}  # type: ignore[arg-type]
@@ -160,7 +168,14 @@ def fluent_class(cls: type[F]) -> type[F]:
             v = getattr(self, n)
             if type(v) is float and math.isfinite(v):
                 object.__setattr__(self, n, snap(v))
-        object.__setattr__(self, "_hash", hash((type(self).__name__, *(getattr(self, n) for n in names))))
+        try:
+            h = hash((type(self).__name__, *(getattr(self, n) for n in names)))
+        except TypeError:
+            bad = next(n for n in names if not _hashable(getattr(self, n)))
+            raise InvalidDomain(f"{type(self).__name__}: field {bad!r} holds an unhashable "
+                                f"{type(getattr(self, bad)).__name__} ({getattr(self, bad)!r}); fluents are "
+                                "hashed, so use a tuple or a frozenset") from None
+        object.__setattr__(self, "_hash", h)
 
     def __hash__(self: Any) -> int:
         return int(self._hash)
@@ -215,7 +230,11 @@ class Goal:
 
     def __post_init__(self) -> None:
         if not isinstance(self.fluents, frozenset):
-            object.__setattr__(self, "fluents", frozenset(self.fluents))
+            try:
+                object.__setattr__(self, "fluents", frozenset(self.fluents))
+            except TypeError as e:
+                raise InvalidDomain(f"a goal's fluents must be hashable (frozen, with hashable fields: "
+                                    f"tuples, not lists): {e}") from None
         for f in self.fluents:
             if not isinstance(f, Fluent):
                 raise InvalidDomain(f"goal member {f!r} is not a Fluent")
@@ -232,7 +251,7 @@ class Goal:
     @classmethod
     def of(cls, *fluents: Fluent) -> Goal:
         """Build a goal from fluents."""
-        return cls(frozenset(fluents))
+        return cls(fluents)  # type: ignore[arg-type]  # __post_init__ makes the frozenset
 
     def __iter__(self) -> Iterator[Fluent]:
         """Iterate fluents in their canonical (sorted) order."""
@@ -359,6 +378,8 @@ def as_goal(goal: Any) -> Goal:
     fluents) raises :class:`~hpn.errors.InvalidProblem` naming what it got.
     """
     if isinstance(goal, Goal):
+        if not goal.fluents:
+            raise InvalidProblem("the goal is empty: give at least one fluent")
         return goal
     if isinstance(goal, Fluent):
         return Goal.of(goal)

@@ -242,7 +242,7 @@ class OrderingChecker:
                 because = sorted((f for n in left for f in per_obj.get(n, ())), key=Fluent.sort_key)
                 return (
                     f"{what}: objects never pass each other along the counter, and "
-                    f"{', '.join(left)} (left of {o.name}) already reach x={prev_end:g}"
+                    f"{', '.join(left)} (left of {o.name}) already {'reach' if len(left) > 1 else 'reaches'} x={prev_end:g}"
                     + (f" to satisfy {' ∧ '.join(map(repr, because))}" if because else "")
                 )
             prev_end = x + w

@@ -18,9 +18,10 @@ from collections.abc import Callable, Iterable
 
 from hpn.domain import Domain
 from hpn.fluents.base import Fluent, Goal
-from hpn.fluents.kitchen import PLACEMENTS, ClearX, Clean, Cooked, In, ObjLoc, Overlaps
+from hpn.fluents.kitchen import CLEAR, PLACEMENTS, ClearX, Clean, Cooked, In, ObjLoc, Overlaps
 from hpn.fluents.ordering import OrderingChecker
 from hpn.generators.kitchen import (
+    anticipated,
     generate_locs_in_region,
     generate_overlapping_locs,
     generate_park_locs,
@@ -75,7 +76,15 @@ def _offenders(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Obj, ...
     sees the offenders then.
     """
     p = ClearX(b.span, b.excluded).offenders(state)
-    return [tuple(state[n].obj for n in sorted(p))]
+    now = tuple(state[n].obj for n in sorted(p))
+    # Second choice: also the objects the goal's unfinished work will put there (the cup to be
+    # washed in the sink that must end clear). A flat plan has no later refinement to see them.
+    later = sorted({f.obj.name for f in anticipated(state, goal)
+                    if f.obj.name not in p and f.obj.name not in b.excluded
+                    and b.span.overlap(f.region.lo, f.region.hi) > CLEAR})
+    if not later:
+        return [now]
+    return [now, tuple(state[n].obj for n in sorted({*p, *later}))]
 
 
 def _clear_pre(b: Bindings) -> list[Fluent]:
@@ -127,7 +136,7 @@ def kitchen_domain(state: State) -> Domain:
     clear = Operator(
         name="Clear",
         target=ClearX,
-        choose=(Choose("offenders", _offenders, limit=1),),
+        choose=(Choose("offenders", _offenders, limit=2),),
         pre=(Pre(1, _clear_pre, "offenders out, nothing else in"),),
         cost=0.0,
     )
