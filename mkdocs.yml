@@ -12,12 +12,14 @@ nav:
   - Contracts: guide/contracts.md
   - Worlds: guide/worlds.md
   - Problem files: guide/problem_files.md
+  - Benchmarks and sweeps: guide/benchmarks.md
   - API reference:
       - Fluents and goals: api/fluents.md
       - Operators and domains: api/operators.md
       - Planner and executive: api/planner.md
       - Worlds: api/worlds.md
       - Kitchen: api/kitchen.md
+      - Sweeps: api/sweeps.md
       - Errors: api/errors.md
 plugins:
   - search

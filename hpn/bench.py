@@ -7,6 +7,13 @@ run instead (also as each run finishes).
 
     python -m hpn.bench --problem cook --objects 4 6 8 --cook half --mode both --seeds 0-2
 
+Sweeps run their episodes in local worker processes (``--workers N``, default
+every core), or on an existing Dask cluster (``--scheduler ADDRESS``, see
+:mod:`hpn.sweep`). Rows come out in the sweep's order whatever runs them;
+``--out FILE.jsonl`` writes them as they become available and ``--resume
+FILE.jsonl`` skips the episodes already there. Use ``--workers 1`` when the
+planning seconds matter: runs sharing a core slow each other down.
+
 Flat runs get a node budget (``--flat-nodes``) and a time budget per PLAN call
 (``--budget``) and report "not solved within budget" rather than hang.
 
@@ -274,6 +281,15 @@ def _plot_path(text: str) -> str:
     return text
 
 
+def _results_path(text: str) -> str:
+    folder = Path(text).parent
+    if Path(text).is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a folder; give a file name")
+    if not folder.is_dir():
+        raise argparse.ArgumentTypeError(f"the folder {str(folder)!r} does not exist")
+    return text
+
+
 def _seconds(text: str) -> float:
     """A finite number of seconds > 0."""
     try:
@@ -345,6 +361,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark; malformed flags are one line on standard error and exit status 2."""
     try:
         a = _parser().parse_args(argv)
+        if a.out is not None and a.resume is not None and a.out != a.resume:
+            raise InvalidConfig("--resume FILE appends to FILE: give --out only without --resume, or the same file")
+        if a.scheduler is not None and a.workers != (os.cpu_count() or 1):
+            raise InvalidConfig("--workers is for local processes; a --scheduler cluster has its own workers")
         if a.retry_grasp and not a.open_loop:
             raise InvalidConfig("argument --retry-grasp: only with --open-loop (HPN itself retries a slipped grasp)")
         modes = ("hierarchical", "flat") if a.mode == "both" else (a.mode,)
@@ -369,34 +389,56 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InvalidInput as e:
         print(f"python -m hpn.bench: error: {e}", file=sys.stderr)
         return 2
-    rows = []
-    progress = _progress(len(jobs)) if a.progress else None
+    from hpn import sweep
+
+    episodes = [sweep.Episode(a.problem, n, k, seed, mode, a.budget, a.flat_nodes, a.world, a.disturb, a.open_loop,
+                              a.retry_grasp, a.repeat, a.problem_file) for n, k, seed, mode in jobs]
+    rows: list[Row] = []
+    results_file = a.resume or a.out
+    try:
+        if a.resume is not None and Path(a.resume).exists():
+            rows = sweep.read_rows(a.resume)  # done before: kept, and skipped below
+        done = {sweep.row_key(r.__dict__) for r in rows}
+        todo = [ep for ep in episodes if ep.key() not in done]
+    except (InvalidConfig, OSError) as e:
+        print(f"python -m hpn.bench: error: --resume {a.resume}: {e}", file=sys.stderr)
+        return 2
+    progress = _progress(len(todo)) if a.progress else None
     out = progress.write if progress is not None and not a.json else print
     suffix = (" open-loop" if a.open_loop else "") + (" +retry" if a.retry_grasp else "")
     widths = stream_widths(a.problem, jobs, suffix)
+    sink = None
     try:
+        if results_file is not None:
+            sink = open(results_file, "a" if a.resume is not None else "w", encoding="utf-8")  # noqa: SIM115
         if not a.json:
             out(format_header(widths))
-        for n, k, seed, mode in jobs:
-            row = run_one(a.problem, n, k, seed, mode, a.budget, a.flat_nodes, a.world, a.disturb, a.open_loop,
-                          a.retry_grasp, custom)
-            for _ in range(a.repeat - 1):
-                row = fastest(row, run_one(a.problem, n, k, seed, mode, a.budget, a.flat_nodes, a.world,
-                                           a.disturb, a.open_loop, a.retry_grasp, custom))
+            for row in rows:
+                out(format_row(row, widths))
+        if rows and todo:
+            out(f"(resumed: {len(rows)} rows from {a.resume}; {len(todo)} episodes to run)")
+        # Rows are released in the sweep's order as soon as every earlier one is in: the file and
+        # the table are the same whatever the executor and however the episodes interleave.
+        for _, row in sweep.in_order(sweep.run(todo, a.workers, a.scheduler), len(todo)):
             rows.append(row)
             if progress is not None:
                 progress.update(1)
+            if sink is not None:
+                sink.write(sweep.to_json(row) + "\n")
+                sink.flush()
             if a.json:
-                print(json.dumps({**row.__dict__, "run": row.run_kind}), flush=True)
+                print(sweep.to_json(row), flush=True)
             else:
                 out(format_row(row, widths))
                 sys.stdout.flush()
-    except InvalidProblem as e:
+    except InvalidInput as e:
         print(f"python -m hpn.bench: error: {e}", file=sys.stderr)
         return 2
     finally:
         if progress is not None:
             progress.close()
+        if sink is not None:
+            sink.close()
     if not a.json:
         for r in rows:
             if r.note:
@@ -439,6 +481,16 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--repeat", type=_count, default=1, metavar="N",
                     help="run each job N times and report the fastest planning time (the runs must agree on "
                          "everything else: a row whose repeats differ says so); damps timing noise")
+    ap.add_argument("--workers", type=_count, default=os.cpu_count() or 1, metavar="N",
+                    help="run the episodes in N local worker processes (default: every core; use 1 when the "
+                         "planning seconds matter, so that runs do not share a core)")
+    ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="run the episodes on an existing Dask cluster (e.g. tcp://10.0.0.5:8786; needs "
+                         "pip install -e '.[cluster]') instead of local processes")
+    ap.add_argument("--out", type=_results_path, default=None, metavar="FILE.jsonl",
+                    help="write every row to FILE as a JSON line, in the sweep's order, as it becomes available")
+    ap.add_argument("--resume", type=_results_path, default=None, metavar="FILE.jsonl",
+                    help="skip the episodes whose rows FILE already holds, and append the others to it")
     ap.add_argument("--progress", action="store_true", help="show a progress bar on standard error")
     ap.add_argument("--json", action="store_true", help="print one JSON row per run (as each run finishes)")
     return ap
@@ -472,30 +524,39 @@ def scaling(rows: Sequence[Row]) -> str:
 
 
 def plot(rows: Sequence[Row], path: str) -> None:
-    """Draw expansions and planning seconds against the number of objects, one line per kind of run.
+    """Draw the sweep against the number of objects, one line per kind of run.
 
-    Draws on a :class:`matplotlib.figure.Figure` (Agg canvas): no window and no global backend change.
-    Unsolved runs are drawn hollow (they stopped at a budget).
+    Three panels: the success rate, nodes expanded and planning seconds (the
+    medians over seeds). Unsolved runs are drawn hollow in the last two (they
+    stopped at a budget). Draws on a :class:`matplotlib.figure.Figure` (Agg
+    canvas): no window and no global backend change.
     """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(9, 3.6), layout="constrained")
-    axes = fig.subplots(1, 2)
+    fig = Figure(figsize=(12, 3.6), layout="constrained")
+    FigureCanvasAgg(fig)
+    rate_ax, *axes = fig.subplots(1, 3)
     for kind in dict.fromkeys(r.run_kind for r in rows):
         mine = [r for r in rows if r.run_kind == kind and r.objects is not None]
+        xs = sorted({r.objects for r in mine if r.objects is not None})
+        line, = rate_ax.plot(xs, [100.0 * statistics.mean(r.solved for r in mine if r.objects == n) for n in xs],
+                             marker="o", label=kind)
         for ax, value in zip(axes, (lambda r: r.expansions, lambda r: r.plan_seconds)):
-            xs = sorted({r.objects for r in mine if r.objects is not None})
             med = [statistics.median(value(r) for r in mine if r.objects == n) for n in xs]
-            line, = ax.plot(xs, med, marker="o", label=kind)
+            ax.plot(xs, med, marker="o", label=kind, color=line.get_color())
             bad = [(r.objects, value(r)) for r in mine if not r.solved]
             if bad:
                 ax.scatter(*zip(*bad), facecolors="none", edgecolors=line.get_color(), s=60, zorder=3)
+    xlabel = "objects n (cook n, n/2)" if rows and rows[0].problem == "cook" else "objects n"
+    rate_ax.set(xlabel=xlabel, ylabel="solved (% of seeds)", ylim=(-5, 105))
+    rate_ax.grid(True, alpha=0.3)
     for ax, label in zip(axes, ("nodes expanded (whole run)", "planning seconds (whole run)")):
-        ax.set_xlabel("objects n (cook n, n/2)" if rows and rows[0].problem == "cook" else "objects n")
+        ax.set_xlabel(xlabel)
         ax.set_ylabel(label)
         ax.set_yscale("log")
         ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=8)
+    rate_ax.legend(fontsize=8)
     fig.savefig(path, dpi=110)
 
 

@@ -75,7 +75,8 @@ def test_each_row_is_printed_as_its_run_finishes(json_rows: bool, monkeypatch: p
         return real(*a, **k)  # type: ignore[arg-type]
 
     monkeypatch.setattr(bench, "run_one", watched)
-    argv = ["--problem", "cook", "--objects", "4", "--cook", "1", "--seeds", "0-2"] + (["--json"] if json_rows else [])
+    argv = ["--problem", "cook", "--objects", "4", "--cook", "1", "--seeds", "0-2", "--workers", "1"] + (
+        ["--json"] if json_rows else [])
     assert bench.main(argv) == 0
     printed.append(capsys.readouterr().out)
     assert rows_before == [0, 1, 2], rows_before  # run k starts only after the row of run k-1 is out

@@ -1,0 +1,166 @@
+"""Run a benchmark sweep's episodes through an executor, rows in a deterministic order.
+
+A sweep is a list of :class:`Episode` (problem × size × seed × mode × world ...).
+:func:`run` executes them one after another (``workers=1``), in local worker
+processes (:class:`concurrent.futures.ProcessPoolExecutor`), or on a Dask
+distributed cluster (``scheduler="tcp://host:8786"``, the optional extra
+``pip install -e '.[cluster]'``; Dask because it is a pip-installable,
+well-kept scheduler whose ``Client`` takes the address of an existing
+cluster or starts a local one, with no service of ours). Results come back as
+each episode ends; :func:`in_order` releases them in the sweep's order as soon
+as every earlier one is in, so a file written from it is the same whatever
+the executor. An episode that raises, or whose worker dies, is a row whose
+note says so: a sweep never loses its other rows.
+
+>>> eps = [Episode("cook", 4, 2, seed, "hierarchical") for seed in (0, 1)]
+>>> rows = [r for _, r in in_order(run(eps), len(eps))]
+>>> len(rows), all(r.solved for r in rows)
+(2, True)
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+from hpn import bench
+from hpn.bench import Row, fastest
+from hpn.errors import InvalidConfig
+
+#: The fields that identify an episode in a results file (``--resume`` skips those already there).
+KEY_FIELDS = ("problem", "objects", "cook", "seed", "mode", "world", "disturb", "open_loop", "retry_grasp")
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One run of a sweep: everything :func:`hpn.bench.run_one` needs (picklable, for workers)."""
+
+    problem: str
+    objects: int | None
+    cook: int | None
+    seed: int
+    mode: str
+    budget: float = 30.0
+    flat_nodes: int = 20000
+    world: str = "kinematic"
+    disturb: bool = False
+    open_loop: bool = False
+    retry_grasp: bool = False
+    repeat: int = 1
+    problem_file: str | None = None
+
+    def key(self) -> tuple:
+        """What identifies this episode's row in a results file."""
+        return tuple(getattr(self, f) for f in KEY_FIELDS)
+
+
+def row_key(row: dict[str, Any]) -> tuple:
+    """The :meth:`Episode.key` of a row read back from a results file."""
+    return tuple(row.get(f) for f in KEY_FIELDS)
+
+
+def run_episode(ep: Episode) -> Row:
+    """Run one episode; anything it raises becomes a row whose note starts with ``crashed:``."""
+    try:
+        custom = None
+        if ep.problem_file is not None:
+            from hpn.problem_file import load_problem
+
+            custom = load_problem(ep.problem_file)
+        args = (ep.problem, ep.objects, ep.cook, ep.seed, ep.mode, ep.budget, ep.flat_nodes, ep.world, ep.disturb,
+                ep.open_loop, ep.retry_grasp, custom)
+        row = bench.run_one(*args)  # looked up on the module each time (tests may wrap it)
+        for _ in range(ep.repeat - 1):
+            row = fastest(row, bench.run_one(*args))
+        return row
+    except Exception as e:  # noqa: BLE001 - a sweep records the failure and goes on
+        return crashed(ep, f"{type(e).__name__}: {e}")
+
+
+def crashed(ep: Episode, why: str) -> Row:
+    """The row of an episode that did not finish."""
+    return Row(ep.problem, ep.objects, ep.cook, ep.seed, ep.mode, False, 0, 0, 0, 0, 0.0, world=ep.world,
+               disturb=ep.disturb, open_loop=ep.open_loop, retry_grasp=ep.retry_grasp, note=f"crashed: {why}")
+
+
+def run(episodes: Sequence[Episode], workers: int = 1, scheduler: Any = None) -> Iterator[tuple[int, Row]]:
+    """Yield ``(index, row)`` for every episode, in the order they finish.
+
+    ``workers=1`` runs them here, one after another; more runs them in that many
+    local processes. ``scheduler`` (a Dask scheduler address, or a
+    ``distributed.Client``) runs them on that cluster instead.
+    """
+    if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
+        raise InvalidConfig(f"workers must be an int >= 1, got {workers!r}")
+    if scheduler is not None:
+        yield from _on_dask(episodes, scheduler)
+    elif workers == 1 or len(episodes) <= 1:
+        for i, ep in enumerate(episodes):
+            yield i, run_episode(ep)
+    else:
+        with ProcessPoolExecutor(max_workers=min(workers, len(episodes))) as pool:
+            futures = {pool.submit(run_episode, ep): i for i, ep in enumerate(episodes)}
+            for fut in as_completed(futures):
+                i = futures[fut]
+                try:
+                    yield i, fut.result()
+                except Exception as e:  # noqa: BLE001 - a worker that died (BrokenProcessPool) or failed to pickle
+                    yield i, crashed(episodes[i], f"worker failed: {type(e).__name__}: {e}")
+
+
+def _on_dask(episodes: Sequence[Episode], scheduler: Any) -> Iterator[tuple[int, Row]]:
+    try:
+        from distributed import Client, as_completed as dask_completed
+    except ImportError:
+        raise InvalidConfig("--scheduler needs Dask: pip install -e '.[cluster]'") from None
+    own = not isinstance(scheduler, Client)
+    client = Client(scheduler) if own else scheduler
+    try:
+        futures = client.map(run_episode, list(episodes), pure=False)
+        index = {f.key: i for i, f in enumerate(futures)}
+        for fut in dask_completed(futures):
+            i = index[fut.key]
+            try:
+                yield i, fut.result()
+            except Exception as e:  # noqa: BLE001 - a worker lost with its task
+                yield i, crashed(episodes[i], f"worker failed: {type(e).__name__}: {e}")
+    finally:
+        if own:
+            client.close()
+
+
+def in_order(results: Iterable[tuple[int, Row]], total: int) -> Iterator[tuple[int, Row]]:
+    """Release ``(index, row)`` pairs in index order, each as soon as all earlier ones have come."""
+    waiting: dict[int, Row] = {}
+    nxt = 0
+    for i, row in results:
+        waiting[i] = row
+        while nxt in waiting:
+            yield nxt, waiting.pop(nxt)
+            nxt += 1
+    if nxt != total or waiting:
+        raise RuntimeError(f"a sweep of {total} episodes returned {nxt + len(waiting)} rows")
+
+
+def to_json(row: Row) -> str:
+    """One results-file line."""
+    return json.dumps({**row.__dict__, "run": row.run_kind})
+
+
+def read_rows(path: str | Path) -> list[Row]:
+    """The rows of a results file (JSON lines); a line that is not a row is an InvalidConfig naming it."""
+    names = {f.name for f in fields(Row)}
+    rows = []
+    for n, line in enumerate(Path(path).read_text(encoding="utf-8").splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            d = json.loads(line)
+            rows.append(Row(**{k: v for k, v in d.items() if k in names}))
+        except (json.JSONDecodeError, TypeError) as e:
+            raise InvalidConfig(f"{path}:{n}: not a benchmark row ({e})") from None
+    return rows

@@ -1,0 +1,95 @@
+"""Sweeps through an executor: the same rows, in the same order, whatever runs them; resumable; crash-proof."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import pytest
+
+from hpn import bench, sweep
+
+#: Row fields that measure time (they differ between runs); every other field must be identical.
+TIMING = {"plan_seconds", "sim_seconds", "real_time_factor"}
+
+
+def _facts(rows: list) -> list[dict]:
+    return [{k: v for k, v in (r if isinstance(r, dict) else asdict(r)).items() if k not in TIMING} for r in rows]
+
+
+def _episodes(seeds: range, world: str = "kinematic", disturb: bool = False) -> list[sweep.Episode]:
+    return [sweep.Episode("cook", n, n // 2, s, "hierarchical", world=world, disturb=disturb)
+            for n in (4, 6) for s in seeds]
+
+
+def test_one_and_two_workers_give_the_same_rows_in_the_same_order() -> None:
+    eps = _episodes(range(4), world="physics", disturb=True)
+    one = [r for _, r in sweep.in_order(sweep.run(eps, workers=1), len(eps))]
+    two = [r for _, r in sweep.in_order(sweep.run(eps, workers=2), len(eps))]
+    assert _facts(one) == _facts(two)
+    assert [(r.objects, r.seed) for r in two] == [(e.objects, e.seed) for e in eps]
+    assert all(r.solved for r in one) and sum(r.shoves + r.slips for r in one) > 0  # disturbed, and recovered
+
+
+def test_a_local_dask_cluster_gives_the_same_rows() -> None:
+    distributed = pytest.importorskip("distributed")
+    eps = _episodes(range(3))
+    here = [r for _, r in sweep.in_order(sweep.run(eps), len(eps))]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        assert len(client.scheduler_info()["workers"]) == 2
+        there = [r for _, r in sweep.in_order(sweep.run(eps, scheduler=client), len(eps))]
+    assert _facts(here) == _facts(there)
+
+
+def test_an_episode_that_raises_is_a_row_and_the_others_go_on(tmp_path: Path) -> None:
+    eps = _episodes(range(2))
+    bad = sweep.Episode("cook", None, None, 0, "hierarchical", problem_file=str(tmp_path / "missing.toml"))
+    rows = [r for _, r in sweep.in_order(sweep.run([eps[0], bad, eps[1]], workers=2), 3)]
+    assert rows[0].solved and rows[2].solved
+    assert not rows[1].solved and rows[1].note.startswith("crashed: InvalidProblem") and "missing.toml" in rows[1].note
+
+
+def test_in_order_releases_each_row_once_every_earlier_one_is_in() -> None:
+    r = [sweep.crashed(e, "x") for e in _episodes(range(2))]
+    assert [i for i, _ in sweep.in_order([(2, r[2]), (0, r[0]), (3, r[3]), (1, r[1])], 4)] == [0, 1, 2, 3]
+    with pytest.raises(RuntimeError, match="returned 1 rows"):
+        list(sweep.in_order([(1, r[1])], 2))
+
+
+def test_bench_writes_rows_in_sweep_order_and_resumes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    f = tmp_path / "rows.jsonl"
+    base = ["--problem", "cook", "--cook", "half", "--workers", "2"]
+    assert bench.main([*base, "--objects", "4", "--seeds", "0-2", "--out", str(f)]) == 0
+    first = [json.loads(line) for line in f.read_text().splitlines()]
+    assert [(r["objects"], r["seed"]) for r in first] == [(4, 0), (4, 1), (4, 2)]
+    assert bench.main([*base, "--objects", "4", "6", "--seeds", "0-2", "--resume", str(f)]) == 0
+    rows = [json.loads(line) for line in f.read_text().splitlines()]
+    assert [(r["objects"], r["seed"]) for r in rows] == [(4, 0), (4, 1), (4, 2), (6, 0), (6, 1), (6, 2)]
+    assert _facts(rows[:3]) == _facts(first)
+    assert bench.main([*base, "--objects", "4", "6", "--seeds", "0-2", "--resume", str(f)]) == 0  # nothing to do
+    assert len(f.read_text().splitlines()) == 6
+    out = capsys.readouterr().out
+    assert "resumed: 3 rows" in out and "solved 6/6" in out
+
+
+def test_bad_sweep_flags_are_refused_before_any_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    junk = tmp_path / "junk.jsonl"
+    junk.write_text('{"problem": "cook"}\nnot json\n')
+    assert bench.main(["--resume", str(junk)]) == 2
+    assert bench.main(["--workers", "0"]) == 2
+    assert bench.main(["--out", str(tmp_path / "nope" / "x.jsonl")]) == 2
+    assert bench.main(["--out", str(tmp_path / "a.jsonl"), "--resume", str(tmp_path / "b.jsonl")]) == 2
+    err = capsys.readouterr().err
+    assert "junk.jsonl:1: not a benchmark row" in err and "--workers" in err and "does not exist" in err
+
+
+def test_the_sweep_plot_has_success_rate_expansions_and_seconds(tmp_path: Path) -> None:
+    from matplotlib.image import imread
+
+    png = tmp_path / "sweep.png"
+    assert bench.main(["--problem", "cook", "--objects", "4", "6", "--cook", "half", "--seeds", "0-1",
+                       "--mode", "both", "--flat-nodes", "200", "--plot", str(png)]) == 0
+    img = imread(png)
+    assert img.shape[1] > 3 * img.shape[0]  # three panels side by side
