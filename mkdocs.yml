@@ -20,6 +20,7 @@ nav:
       - Worlds: api/worlds.md
       - Kitchen: api/kitchen.md
       - Sweeps: api/sweeps.md
+      - Classical peer: api/peer.md
       - Errors: api/errors.md
 plugins:
   - search

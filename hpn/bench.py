@@ -367,7 +367,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise InvalidConfig("--workers is for local processes; a --scheduler cluster has its own workers")
         if a.retry_grasp and not a.open_loop:
             raise InvalidConfig("argument --retry-grasp: only with --open-loop (HPN itself retries a slipped grasp)")
-        modes = ("hierarchical", "flat") if a.mode == "both" else (a.mode,)
+        modes = (("hierarchical", "flat") if a.mode == "both" else (a.mode,)) + ((a.peer,) if a.peer else ())
+        if a.peer and (a.world != "kinematic" or a.open_loop):
+            raise InvalidConfig("--peer plans on the discretised kitchen: it is compared in planning only "
+                                "(no --world physics, no --open-loop)")
         bad = settle_problem(a)
         if bad is not None:
             raise InvalidConfig(bad)
@@ -447,6 +450,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     table = scaling(rows)
     if table:
         print(table, file=sys.stderr if a.json else sys.stdout)
+    if a.peer:
+        print(peer_table(rows, a.peer), file=sys.stderr if a.json else sys.stdout)
     if a.plot is not None:
         plot(rows, a.plot)
         print(f"wrote {a.plot}", file=sys.stderr if a.json else sys.stdout)
@@ -481,6 +486,9 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--repeat", type=_count, default=1, metavar="N",
                     help="run each job N times and report the fastest planning time (the runs must agree on "
                          "everything else: a row whose repeats differ says so); damps timing noise")
+    ap.add_argument("--peer", choices=("fast-downward",), default=None,
+                    help="also solve each problem with a classical planner on the kitchen discretised into slots "
+                         "(Fast Downward through unified-planning; pip install -e '.[peer]'), same time budget")
     ap.add_argument("--workers", type=_count, default=os.cpu_count() or 1, metavar="N",
                     help="run the episodes in N local worker processes (default: every core; use 1 when the "
                          "planning seconds matter, so that runs do not share a core)")
@@ -514,12 +522,40 @@ def scaling(rows: Sequence[Row]) -> str:
             mine = [r for r in rows if r.run_kind == kind and r.objects == n and r.solved]
             secs = statistics.median(r.plan_seconds for r in mine)
             base = secs if base is None else base
-            per = statistics.median(r.expansions / max(r.primitive_steps, 1) for r in mine)
+            per = (f"{statistics.median(r.expansions / max(r.primitive_steps, 1) for r in mine):.2f}"
+                   if any(r.expansions for r in mine) else "-")  # the peer reports no expansions
             over, tight = (
                 f"{statistics.median(r.primitive_steps / b(r) for r in mine):.3f}" if all(b(r) for r in mine) else "-"
                 for b in (lambda r: r.bound, lambda r: r.np_bound))
-            out.append(f"  {n:>4}  {secs:>8.3f}  {per:>13.2f}  {over:>11}  {tight:>14}"
+            out.append(f"  {n:>4}  {secs:>8.3f}  {per:>13}  {over:>11}  {tight:>14}"
                        f"  {secs / base if base else 0:>8.1f}x")
+    return "\n".join(out)
+
+
+def peer_table(rows: Sequence[Row], peer: str) -> str:
+    """Per size: HPN (hierarchical) and the peer side by side, measured in the same run.
+
+    Solved seeds, median primitive steps and median planning seconds of each
+    (medians over the solved seeds), and the peer's steps and seconds as
+    multiples of HPN's.
+    """
+    out = [f"HPN vs {peer}: n  HPN solved  steps  plan s  |  {peer} solved  steps  plan s  |  steps x  seconds x"]
+    for n in sorted({r.objects for r in rows if r.objects is not None}):
+        cells = []
+        for mode in ("hierarchical", peer):
+            mine = [r for r in rows if r.objects == n and r.mode == mode and not r.open_loop]
+            ok = [r for r in mine if r.solved]
+            steps = statistics.median(r.primitive_steps for r in ok) if ok else math.nan
+            secs = statistics.median(r.plan_seconds for r in ok) if ok else math.nan
+            cells.append((f"{len(ok)}/{len(mine)}", steps, secs))
+        (hs, hst, hsec), (ps, pst, psec) = cells
+
+        def num(x: float, fmt: str) -> str:
+            return "-" if math.isnan(x) else format(x, fmt)
+
+        out.append(f"  {n:>4}  {hs:>10}  {num(hst, '.0f'):>5}  {num(hsec, '.2f'):>6}  |  {ps:>{len(peer) + 7}}  "
+                   f"{num(pst, '.0f'):>5}  {num(psec, '.2f'):>6}  |  {num(pst / hst, '.2f'):>7}  "
+                   f"{num(psec / hsec, '.1f'):>9}")
     return "\n".join(out)
 
 

@@ -71,6 +71,8 @@ def run_episode(ep: Episode) -> Row:
             from hpn.problem_file import load_problem
 
             custom = load_problem(ep.problem_file)
+        if ep.mode == PEER:
+            return _peer_row(ep, custom)
         args = (ep.problem, ep.objects, ep.cook, ep.seed, ep.mode, ep.budget, ep.flat_nodes, ep.world, ep.disturb,
                 ep.open_loop, ep.retry_grasp, custom)
         row = bench.run_one(*args)  # looked up on the module each time (tests may wrap it)
@@ -79,6 +81,21 @@ def run_episode(ep: Episode) -> Row:
         return row
     except Exception as e:  # noqa: BLE001 - a sweep records the failure and goes on
         return crashed(ep, f"{type(e).__name__}: {e}")
+
+
+#: The mode of an episode solved by the classical peer (:mod:`hpn.peer`) instead of HPN.
+PEER = "fast-downward"
+
+
+def _peer_row(ep: Episode, custom: Any) -> Row:
+    """Solve the episode's problem with Fast Downward on the discretised kitchen (same budget as HPN)."""
+    from hpn import peer, problems
+
+    p = custom if custom is not None else problems.make(ep.problem, objects=ep.objects, cook=ep.cook, seed=ep.seed)
+    r = peer.solve(p.state, p.goal, ep.budget)
+    return Row(ep.problem, ep.objects, ep.cook, ep.seed, PEER, r.solved, 1 if r.solved else 0, r.steps, r.steps,
+               0, r.seconds, world="kinematic", bound=bench.lower_bound(p), np_bound=bench.no_passing_bound(p),
+               note="" if r.solved else f"not solved: {r.note}")
 
 
 def crashed(ep: Episode, why: str) -> Row:
