@@ -398,14 +398,27 @@ def main(argv: Sequence[str] | None = None) -> int:
                               a.retry_grasp, a.repeat, a.problem_file) for n, k, seed, mode in jobs]
     rows: list[Row] = []
     results_file = a.resume or a.out
+    others = 0
     try:
         if a.resume is not None and Path(a.resume).exists():
-            rows = sweep.read_rows(a.resume)  # done before: kept, and skipped below
+            # Rows of this sweep's episodes done before are kept and skipped; rows of other sweeps
+            # stay in the file but are not reported here.
+            wanted = {ep.key() for ep in episodes}
+            before = sweep.read_rows(a.resume)
+            rows = [r for r in before if sweep.row_key(r.__dict__) in wanted]
+            others = len(before) - len(rows)
         done = {sweep.row_key(r.__dict__) for r in rows}
         todo = [ep for ep in episodes if ep.key() not in done]
     except (InvalidConfig, OSError) as e:
         print(f"python -m hpn.bench: error: --resume {a.resume}: {e}", file=sys.stderr)
         return 2
+    scheduler = a.scheduler
+    if scheduler is not None:
+        try:
+            scheduler = sweep.connect(a.scheduler)  # before anything is printed: an unreachable one is refused
+        except InvalidConfig as e:
+            print(f"python -m hpn.bench: error: {e}", file=sys.stderr)
+            return 2
     progress = _progress(len(todo)) if a.progress else None
     out = progress.write if progress is not None and not a.json else print
     suffix = (" open-loop" if a.open_loop else "") + (" +retry" if a.retry_grasp else "")
@@ -418,11 +431,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             out(format_header(widths))
             for row in rows:
                 out(format_row(row, widths))
-        if rows and todo:
-            out(f"(resumed: {len(rows)} rows from {a.resume}; {len(todo)} episodes to run)")
+        if rows or others:
+            out(f"(resumed: {len(rows)} rows of this sweep from {a.resume}"
+                + (f", {others} rows of other sweeps left as they are" if others else "")
+                + f"; {len(todo)} episodes to run)")
         # Rows are released in the sweep's order as soon as every earlier one is in: the file and
         # the table are the same whatever the executor and however the episodes interleave.
-        for _, row in sweep.in_order(sweep.run(todo, a.workers, a.scheduler), len(todo)):
+        for _, row in sweep.in_order(sweep.run(todo, a.workers, scheduler), len(todo)):
             rows.append(row)
             if progress is not None:
                 progress.update(1)
@@ -442,6 +457,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             progress.close()
         if sink is not None:
             sink.close()
+        if scheduler is not None and scheduler is not a.scheduler:
+            scheduler.close()
     if not a.json:
         for r in rows:
             if r.note:
@@ -453,8 +470,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if a.peer:
         print(peer_table(rows, a.peer), file=sys.stderr if a.json else sys.stdout)
     if a.plot is not None:
-        plot(rows, a.plot)
-        print(f"wrote {a.plot}", file=sys.stderr if a.json else sys.stdout)
+        if any(r.objects is not None for r in rows):
+            plot(rows, a.plot)
+            print(f"wrote {a.plot}", file=sys.stderr if a.json else sys.stdout)
+        else:
+            print(f"--plot {a.plot}: not written: the plot is against the number of objects, and this "
+                  "sweep has none (give --objects)", file=sys.stderr)
     return 0
 
 
@@ -482,7 +503,8 @@ def _parser() -> argparse.ArgumentParser:
                     help=f"with --open-loop: re-execute a transfer whose grasp slipped (up to {GRASP_RETRIES} "
                          "more times)")
     ap.add_argument("--plot", type=_plot_path, default=None, metavar="FILE.png",
-                    help="draw expansions and planning seconds against n, per mode (matplotlib, headless)")
+                    help="draw the success rate, nodes expanded and planning seconds against n, per mode "
+                         "(matplotlib, headless)")
     ap.add_argument("--repeat", type=_count, default=1, metavar="N",
                     help="run each job N times and report the fastest planning time (the runs must agree on "
                          "everything else: a row whose repeats differ says so); damps timing noise")
@@ -540,7 +562,7 @@ def peer_table(rows: Sequence[Row], peer: str) -> str:
     multiples of HPN's.
     """
     out = [f"HPN vs {peer}: n  HPN solved  steps  plan s  |  {peer} solved  steps  plan s  |  steps x  seconds x"]
-    for n in sorted({r.objects for r in rows if r.objects is not None}):
+    for n in sorted({r.objects for r in rows}, key=lambda x: (x is None, x or 0)):
         cells = []
         for mode in ("hierarchical", peer):
             mine = [r for r in rows if r.objects == n and r.mode == mode and not r.open_loop]
@@ -553,7 +575,7 @@ def peer_table(rows: Sequence[Row], peer: str) -> str:
         def num(x: float, fmt: str) -> str:
             return "-" if math.isnan(x) else format(x, fmt)
 
-        out.append(f"  {n:>4}  {hs:>10}  {num(hst, '.0f'):>5}  {num(hsec, '.2f'):>6}  |  {ps:>{len(peer) + 7}}  "
+        out.append(f"  {'-' if n is None else n:>4}  {hs:>10}  {num(hst, '.0f'):>5}  {num(hsec, '.2f'):>6}  |  {ps:>{len(peer) + 7}}  "
                    f"{num(pst, '.0f'):>5}  {num(psec, '.2f'):>6}  |  {num(pst / hst, '.2f'):>7}  "
                    f"{num(psec / hsec, '.1f'):>9}")
     return "\n".join(out)

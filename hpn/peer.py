@@ -159,13 +159,17 @@ class PeerResult:
 
 
 def solve(state: State, goal: Goal, budget: float) -> PeerResult:
-    """Discretise, then solve with Fast Downward within ``budget`` seconds (the same budget HPN gets)."""
-    t0 = time.perf_counter()
-    try:
+    """Discretise, then solve with Fast Downward within ``budget`` seconds.
+
+    The seconds reported include building the problem; the budget bounds Fast
+    Downward's own run (building the problem is not cut off).
+    """
+    try:  # imported before the clock starts: the first episode of a process must not pay for it
         import unified_planning.shortcuts as up
         from unified_planning.engines import PlanGenerationResultStatus as Status
     except ImportError:
         return PeerResult(False, 0, 0.0, "the peer needs pip install -e '.[peer]' (unified-planning, up-fast-downward)")
+    t0 = time.perf_counter()
     try:
         problem = pddl_problem(state, goal)
     except NotPosable as e:
@@ -177,4 +181,4 @@ def solve(state: State, goal: Goal, budget: float) -> PeerResult:
     if result.status in (Status.SOLVED_SATISFICING, Status.SOLVED_OPTIMALLY) and result.plan is not None:
         acts = tuple((a.action.name, *(str(x) for x in a.actual_parameters)) for a in result.plan.actions)
         return PeerResult(True, len(acts), secs, actions=acts)
-    return PeerResult(False, 0, secs, f"Fast Downward: {result.status.name.lower()}")
+    return PeerResult(False, 0, secs, f"Fast Downward on the slot model: {result.status.name.lower().replace('_', ' ')}")

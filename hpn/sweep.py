@@ -119,7 +119,8 @@ def run(episodes: Sequence[Episode], workers: int = 1, scheduler: Any = None) ->
         for i, ep in enumerate(episodes):
             yield i, run_episode(ep)
     else:
-        with ProcessPoolExecutor(max_workers=min(workers, len(episodes))) as pool:
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(episodes)))
+        try:
             futures = {pool.submit(run_episode, ep): i for i, ep in enumerate(episodes)}
             for fut in as_completed(futures):
                 i = futures[fut]
@@ -127,6 +128,8 @@ def run(episodes: Sequence[Episode], workers: int = 1, scheduler: Any = None) ->
                     yield i, fut.result()
                 except Exception as e:  # noqa: BLE001 - a worker that died (BrokenProcessPool) or failed to pickle
                     yield i, crashed(episodes[i], f"worker failed: {type(e).__name__}: {e}")
+        finally:  # also on Ctrl-C: the queued episodes are dropped, not run for nothing
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _on_dask(episodes: Sequence[Episode], scheduler: Any) -> Iterator[tuple[int, Row]]:
@@ -135,7 +138,7 @@ def _on_dask(episodes: Sequence[Episode], scheduler: Any) -> Iterator[tuple[int,
     except ImportError:
         raise InvalidConfig("--scheduler needs Dask: pip install -e '.[cluster]'") from None
     own = not isinstance(scheduler, Client)
-    client = Client(scheduler) if own else scheduler
+    client = connect(scheduler) if own else scheduler
     try:
         futures = client.map(run_episode, list(episodes), pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
@@ -148,6 +151,19 @@ def _on_dask(episodes: Sequence[Episode], scheduler: Any) -> Iterator[tuple[int,
     finally:
         if own:
             client.close()
+
+
+def connect(address: str, timeout: float = 10.0) -> Any:
+    """A ``distributed.Client`` of the Dask scheduler at ``address``; InvalidConfig if it cannot be reached."""
+    try:
+        from distributed import Client
+    except ImportError:
+        raise InvalidConfig("--scheduler needs Dask: pip install -e '.[cluster]'") from None
+    try:
+        return Client(address, timeout=timeout)
+    except (OSError, TimeoutError, ValueError, TypeError) as e:
+        raise InvalidConfig(f"--scheduler {address}: cannot reach a Dask scheduler there "
+                            f"({type(e).__name__}: {str(e).splitlines()[0] if str(e) else 'no answer'})") from None
 
 
 def in_order(results: Iterable[tuple[int, Row]], total: int) -> Iterator[tuple[int, Row]]:
@@ -177,7 +193,14 @@ def read_rows(path: str | Path) -> list[Row]:
             continue
         try:
             d = json.loads(line)
-            rows.append(Row(**{k: v for k, v in d.items() if k in names}))
+            if not isinstance(d, dict):
+                raise TypeError(f"a JSON {type(d).__name__}, not an object")
+            row = Row(**{k: v for k, v in d.items() if k in names})
+            for f, kinds in (("problem", str), ("mode", str), ("seed", int), ("objects", (int, type(None))),
+                             ("cook", (int, type(None))), ("solved", bool)):
+                if not isinstance(getattr(row, f), kinds):
+                    raise TypeError(f"field {f!r} is {getattr(row, f)!r}")
+            rows.append(row)
         except (json.JSONDecodeError, TypeError) as e:
             raise InvalidConfig(f"{path}:{n}: not a benchmark row ({e})") from None
     return rows

@@ -93,3 +93,30 @@ def test_the_sweep_plot_has_success_rate_expansions_and_seconds(tmp_path: Path) 
                        "--mode", "both", "--flat-nodes", "200", "--plot", str(png)]) == 0
     img = imread(png)
     assert img.shape[1] > 3 * img.shape[0]  # three panels side by side
+
+
+def test_resume_reports_only_this_sweeps_rows_and_refuses_non_rows(tmp_path: Path,
+                                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    f = tmp_path / "mixed.jsonl"
+    assert bench.main(["--problem", "cook", "--objects", "4", "--cook", "2", "--seeds", "0-1", "--workers", "1",
+                       "--out", str(f)]) == 0
+    capsys.readouterr()
+    assert bench.main(["--problem", "cook", "--objects", "4", "--cook", "1", "--seeds", "0", "--workers", "1",
+                       "--resume", str(f)]) == 0
+    out = capsys.readouterr().out
+    assert "2 rows of other sweeps left as they are" in out and "solved 1/1" in out
+    assert len(f.read_text().splitlines()) == 3
+    for junk in ("[1, 2]", "null", '{"problem": "cook", "objects": "x", "cook": 1, "seed": 0, "mode": "h", '
+                 '"solved": true, "plans": 1, "longest_plan": 1, "primitive_steps": 1, "expansions": 1, '
+                 '"plan_seconds": 0.1}'):
+        bad = tmp_path / "bad.jsonl"
+        bad.write_text(junk + "\n")
+        assert bench.main(["--resume", str(bad)]) == 2
+    assert capsys.readouterr().err.count("bad.jsonl:1: not a benchmark row") == 3
+
+
+def test_an_unreachable_scheduler_is_refused_before_any_run(capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("distributed")
+    assert bench.main(["--scheduler", "not-an-address", "--objects", "4", "--cook", "2"]) == 2
+    err = capsys.readouterr()
+    assert "cannot reach a Dask scheduler" in err.err and "problem" not in err.out
