@@ -39,8 +39,10 @@ import argparse
 import json
 import math
 import os
+import signal
 import statistics
 import sys
+import threading
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -281,6 +283,10 @@ def _plot_path(text: str) -> str:
     return text
 
 
+def _stop(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def _results_path(text: str) -> str:
     folder = Path(text).parent
     if Path(text).is_dir():
@@ -358,7 +364,21 @@ def fastest(row: Row, again: Row) -> Row:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the benchmark; malformed flags are one line on standard error and exit status 2."""
+    """Run the benchmark; malformed flags are one line on standard error and exit status 2.
+
+    SIGTERM stops a sweep as Ctrl-C does (the queued episodes are dropped and
+    the workers shut down); the previous handler is restored afterwards.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return _main(argv)
+    previous = signal.signal(signal.SIGTERM, _stop)
+    try:
+        return _main(argv)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     try:
         a = _parser().parse_args(argv)
         if a.out is not None and a.resume is not None and a.out != a.resume:
@@ -585,8 +605,8 @@ def plot(rows: Sequence[Row], path: str) -> None:
     """Draw the sweep against the number of objects, one line per kind of run.
 
     Three panels: the success rate, nodes expanded and planning seconds (the
-    medians over seeds). Unsolved runs are drawn hollow in the last two (they
-    stopped at a budget). Draws on a :class:`matplotlib.figure.Figure` (Agg
+    medians over seeds). Unsolved runs are crosses in the last two (they
+    stopped at a budget, so their values are limits, not measurements). Draws on a :class:`matplotlib.figure.Figure` (Agg
     canvas): no window and no global backend change.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -604,8 +624,9 @@ def plot(rows: Sequence[Row], path: str) -> None:
             med = [statistics.median(value(r) for r in mine if r.objects == n) for n in xs]
             ax.plot(xs, med, marker="o", label=kind, color=line.get_color())
             bad = [(r.objects, value(r)) for r in mine if not r.solved]
-            if bad:
-                ax.scatter(*zip(*bad), facecolors="none", edgecolors=line.get_color(), s=60, zorder=3)
+            if bad:  # where a run stopped at its budget: a cross, not a measurement
+                ax.scatter(*zip(*bad), marker="x", color=line.get_color(), s=70, zorder=3,
+                           label=f"{kind}: unsolved (stopped at a budget)")
     xlabel = "objects n (cook n, n/2)" if rows and rows[0].problem == "cook" else "objects n"
     rate_ax.set(xlabel=xlabel, ylabel="solved (% of seeds)", ylim=(-5, 105))
     rate_ax.grid(True, alpha=0.3)
@@ -615,6 +636,8 @@ def plot(rows: Sequence[Row], path: str) -> None:
         ax.set_yscale("log")
         ax.grid(True, alpha=0.3)
     rate_ax.legend(fontsize=8)
+    if any(not r.solved for r in rows):
+        axes[0].legend(fontsize=7)
     fig.savefig(path, dpi=110)
 
 
