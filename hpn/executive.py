@@ -48,7 +48,7 @@ from hpn.hierarchy import Levels, next_level
 from hpn.memory import Failure, Memory
 from hpn.operators.base import OperatorInstance
 from hpn.plan_tree import PlanRecord, PlanTree
-from hpn.planner import Plan, PlannerConfig, plan
+from hpn.planner import Evaluations, Plan, PlannerConfig, plan
 from hpn.world.base import World
 from hpn.world.commands import Outcome
 
@@ -193,14 +193,17 @@ class _Executive:
         if domain.validate_goal is not None:
             domain.call("validate_goal", goal, self.state)
         check_evaluable(goal, self.state)
-        self._truth: dict[Fluent, bool] = {}  # fluent values on self.state (cleared on observing)
+        self._values = Evaluations(self.state)  # fluent values on self.state (new on observing)
+        # Per goal, the fluent found false last time: usually still false, so a monitored
+        # pre-image that does not hold is usually answered by one lookup (a watched literal).
+        self._witness: dict[Goal, Fluent] = {}
         # Worlds that record frames may take a label for what is running (optional).
         self.annotate = getattr(world, "annotate", None)
 
     def observe(self) -> None:
         """Read the world's state (a world may reuse and mutate its state object: forget all values)."""
         self.state = self.world.observe()
-        self._truth = {}
+        self._values = Evaluations(self.state)
 
     def holds(self, goal: Goal) -> bool:
         """Evaluate ``goal`` on the observed state, each fluent once per observation.
@@ -208,12 +211,20 @@ class _Executive:
         Monitoring tests the pre-image of every step of every open frame after
         each primitive; the frames share most of their fluents.
         """
-        truth = self._truth
+        truth = self._values.holds
+        w = self._witness.get(goal)
+        if w is not None:
+            v = truth.get(w)
+            if v is None:
+                v = truth[w] = bool(w.holds(self.state))
+            if not v:
+                return False
         for f in goal.fluents:  # any order: the answer is the same, and no sorting is needed
             v = truth.get(f)
             if v is None:
-                v = truth[f] = f.holds(self.state)
+                v = truth[f] = bool(f.holds(self.state))
             if not v:
+                self._witness[goal] = f
                 return False
         return True
 
@@ -368,7 +379,7 @@ class _Executive:
             cfg = replace(cfg, max_seconds=left)
         try:
             try:
-                p = plan(self.state, g, self.domain, levels, cfg, self.memory)
+                p = plan(self.state, g, self.domain, levels, cfg, self.memory, self._values)
             except InconsistentGoal as bad:
                 if parent is None and not self.tree.records:
                     raise  # the user's goal itself: refused before any work

@@ -21,7 +21,7 @@ import itertools
 import time
 from collections import Counter
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from hpn.checks import check_int, check_real
@@ -59,6 +59,20 @@ class PlannerConfig:
         check_real("PlannerConfig.reachieve_penalty", self.reachieve_penalty)
 
 
+@dataclass(slots=True)
+class Evaluations:
+    """Values of fluents on one state, shared by the PLAN calls (and the monitor) that see it.
+
+    The executive makes one per observation and passes it to every PLAN call
+    until the next primitive runs: the subgoals it hands down share most of
+    their fluents. Whoever mutates ``state`` must start a new one.
+    """
+
+    state: Any
+    holds: dict[Fluent, bool] = field(default_factory=dict)
+    violations: dict[Fluent, int] = field(default_factory=dict)
+
+
 @dataclass(frozen=True, slots=True)
 class Step:
     """One plan step: ``op`` achieves ``goal`` (g_i) from ``pre_image`` (g_{i-1})."""
@@ -92,6 +106,8 @@ class _Node:
     pending: list[Fluent] | None = None  # fluents whose successors are not yet generated (reversed)
     base: float = 0.0  # sum of the violations of the goal's fluents (h without re-achievement charges)
     dooming: bool = False  # some false fluent's achievers all disturb: h needs the full computation
+    again: bool = False  # the true (re-achievable) fluents have been added to ``pending``
+    false: frozenset[Fluent] = frozenset()  # the goal's fluents false in the state (set with h)
 
 
 def plan(
@@ -101,12 +117,15 @@ def plan(
     levels: Levels = Levels(),
     config: PlannerConfig = PlannerConfig(),
     memory: Memory | None = None,
+    evaluations: Evaluations | None = None,
 ) -> Plan:
     """Return a plan achieving ``goal`` from ``state``; raise :class:`PlanningFailure` if none.
 
     ``goal`` is a :class:`Goal` (a single fluent or an iterable of fluents is
     turned into one). ``memory`` holds what failed execution taught (excluded
-    instances, learned preconditions; see :mod:`hpn.memory`). The search stops
+    instances, learned preconditions; see :mod:`hpn.memory`); ``evaluations``
+    holds fluent values already computed on ``state`` (and receives the ones
+    this call computes). The search stops
     at ``config.max_expansions`` expansions or ``config.max_seconds`` seconds,
     whichever comes first; the clock is read between successors and between
     generator candidates, so a slow generator or heuristic cannot overrun it
@@ -133,16 +152,20 @@ def plan(
         raise InvalidConfig(f"config must be a PlannerConfig, got {type(config).__name__}")
     if domain.validate_goal is not None:
         domain.call("validate_goal", goal, state)
-    truth = check_evaluable(goal, state)
+    if evaluations is None:
+        evaluations = Evaluations(state)
+    elif not isinstance(evaluations, Evaluations) or evaluations.state is not state:
+        raise InvalidConfig("evaluations must be an Evaluations made for this very state object")
+    check_evaluable(goal, state, evaluations.holds)
     try:
-        return _search(state, goal, domain, levels, config, memory, t0, deadline, truth)
+        return _search(state, goal, domain, levels, config, memory, t0, deadline, evaluations)
     except TimeoutError as e:  # raised by the quadratic goal checks when the budget runs out
         raise PlanningFailure(f"no plan for {_short(goal.false_in(state))} (time budget ran out while {e})",
                               unachieved=goal.false_in(state), reason="time budget") from None
 
 
 def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: PlannerConfig,
-            memory: Memory | None, t0: float, deadline: float, truth: dict[Fluent, bool]) -> Plan:
+            memory: Memory | None, t0: float, deadline: float, evaluations: Evaluations) -> Plan:
     """The A* search of :func:`plan`, on a validated goal."""
     pair = goal.contradiction(deadline)
     if pair is not None:
@@ -153,8 +176,8 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         if reason is not None:
             raise InconsistentGoal(f"goal cannot hold in this world: {reason}", tuple(goal))
 
-    holds: dict[Fluent, bool] = truth  # the goal's fluents were evaluated by check_evaluable
-    viol: dict[Fluent, int] = {}
+    holds = evaluations.holds  # the goal's fluents were evaluated by check_evaluable
+    viol = evaluations.violations
 
     def is_true(f: Fluent) -> bool:
         v = holds.get(f)
@@ -177,36 +200,92 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         except Exception as e:
             raise InvalidDomain(f"{type(f).__name__}.{method} raised {type(e).__name__} on {f}: {e}") from e
 
-    def h_of(node: _Node) -> float:
-        """Set ``node.base`` and ``node.dooming`` and return h (false fluents, plus what they doom)."""
+    def h_of(node: _Node, false: frozenset[Fluent] | None = None) -> float:
+        """Set ``node.base``, ``node.dooming`` and ``node.false``; return h (false fluents, plus what they doom).
+
+        ``false``: the goal's false fluents, if known.
+        """
+        goal = node.goal.fluents
+        if false is None:
+            false = frozenset(f for f in goal if not is_true(f))
+        node.false = false
         total: float = 0
         dooming: list[Fluent] = []
-        for f in node.goal.fluents:
-            v = violations(f)
-            if v:
-                total += v
-                if may_doom(f):
-                    dooming.append(f)
+        for f in false:
+            total += violations(f)
+            if may_doom(f):
+                dooming.append(f)
         node.base, node.dooming = total, bool(dooming)
         if config.reachieve_penalty and dooming:
             # True fluents that every way of achieving a false one disturbs will have
             # to be re-achieved: count their penalty now, not when it is paid (otherwise
             # A* enumerates every subset of re-achievements before going on).
-            for f in node.goal.fluents:
-                if not viol[f] and f.reachievable and any(_doomed(x, f) for x in dooming):
+            bound = reach(dooming)
+            if bound is None:
+                candidates: Iterable[Fluent] = goal - false
+            else:  # only fluents about the subjects the achievers touch (or about none) can be doomed
+                near = set(about.get(None, ()))
+                for s in bound:
+                    near.update(about.get(s, ()))
+                candidates = near.intersection(goal).difference(false)
+            for f in candidates:
+                if f.reachievable and any(_doomed(x, f) for x in dooming):
                     total += config.reachieve_penalty + _cheapest(f)
         return total
 
+    about: dict[Any, set[Fluent]] = {}  # every fluent of the search's goals, by subject
+
+    def register(fs: Iterable[Fluent]) -> None:
+        for f in fs:
+            about.setdefault(f.subject, set()).add(f)
+
+    reach_of: dict[Fluent, frozenset[Any] | None] = {}
+
+    def reach(xs: list[Fluent]) -> frozenset[Any] | None:
+        """The subjects of the fluents that achieving the ``xs`` may make false (None: any subject).
+
+        Fluents with no subject are always candidates. An achiever bounds the
+        set when the only fluents it can make false are those its regression
+        rules reject and it declares ``touches``; a fluent is doomed only if
+        every achiever makes it false, so the bounds of an ``x``'s achievers
+        intersect, and the ``xs`` unite.
+        """
+        out: set[Any] = set()
+        for x in xs:
+            if x not in reach_of:
+                bound: frozenset[Any] | None = None
+                for op in achievers(x):
+                    if (op.disturbs is not None and levels.level(x, op) < op.max_level) or op.side_effects is not None:
+                        continue
+                    t = op.touched(bindings_of(x), partial=True) if op.regressors else frozenset()
+                    if t is not None:
+                        bound = t if bound is None else bound & t
+                reach_of[x] = bound
+            b = reach_of[x]
+            if b is None:
+                return None
+            out |= b
+        return frozenset(out)
+
+    def bindings_of(x: Fluent) -> Bindings:
+        b = target_bindings.get(x)
+        if b is None:
+            b = target_bindings[x] = Bindings.of(**fluent_fields(x))
+        return b
+
     def h_child(child: _Node, parent: _Node) -> float:
         """h of a successor from its parent's, visiting only the fluents that changed."""
-        if parent.dooming:
-            return h_of(child)
         before, after = parent.goal.fluents, child.goal.fluents
-        added = after - before
-        if any(violations(f) and may_doom(f) for f in added):
-            return h_of(child)
-        child.base = (parent.base - sum(violations(f) for f in before - after)
-                      + sum(violations(f) for f in added))
+        added, gone = after - before, before - after
+        new_false = [f for f in added if not is_true(f)]
+        false = parent.false - gone
+        if new_false:
+            false = false.union(new_false)
+        if parent.dooming or any(may_doom(f) for f in new_false):
+            return h_of(child, false)
+        child.false = false
+        child.base = (parent.base - sum(violations(f) for f in gone.intersection(parent.false))
+                      + sum(violations(f) for f in new_false))
         return child.base
 
     achievers_of: dict[Fluent, tuple[Operator, ...]] = {}
@@ -231,6 +310,7 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         return v
 
     doomed: dict[tuple[Fluent, Fluent], bool] = {}
+    target_bindings: dict[Fluent, Bindings] = {}
 
     def _cheapest(f: Fluent) -> float:
         return min((op.cost for op in achievers(f)), default=0.0)
@@ -240,7 +320,7 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         key = (x, f)
         v = doomed.get(key)
         if v is None:
-            b = Bindings.of(**fluent_fields(x))
+            b = bindings_of(x)
             v = doomed[key] = all(_makes_false(op, levels.level(x, op), b, f) for op in achievers(x))
         return v
 
@@ -265,26 +345,35 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         when its first choice leads on.
         """
         if node.pending is None:
-            # False fluents first (they must be achieved); true ones only to re-achieve. Each
-            # part is put in rank order on its own (the same order as sorting the whole goal).
+            # False fluents first (they must be achieved); true ones only to re-achieve, listed
+            # when the false ones are done (most nodes never get there). Each part is put in
+            # rank order on its own (the same order as sorting the whole goal).
             fl = node.goal if rank is None else node.goal.fluents
-            false = [f for f in fl if not is_true(f)]
-            again = [f for f in fl if f.reachievable and is_true(f)]
+            false = list(node.false) if rank is not None else [f for f in node.goal if f in node.false]
             if rank is not None:
                 false.sort(key=rank_of)
-                again.sort(key=rank_of)
-            node.pending = false + again
-            node.pending.reverse()  # popped from the end
+            false.reverse()  # popped from the end
+            node.pending = false
         pending = node.pending
-        while pending:
+        while True:
+            if not pending:
+                if node.again:
+                    return True
+                node.again = True
+                fl = node.goal if rank is None else node.goal.fluents
+                pending.extend(f for f in fl if f.reachievable and f not in node.false)
+                if not pending:
+                    return True
+                if rank is not None:
+                    pending.sort(key=rank_of)
+                pending.reverse()
             f = pending.pop()
             pushed = push_successors(node, f)
             if pushed is None:
                 return False
-            if pushed and pending:
+            if pushed and (pending or (not node.again and any(f.reachievable for f in node.goal.fluents - node.false))):
                 heapq.heappush(open_heap, (round(node.g + node.h, 9), round(node.h, 9), next(counter), node, True))
                 return True
-        return True
 
     def push_successors(node: _Node, f: Fluent) -> int | None:
         """Push the successors of ``node`` that achieve ``f``; return how many (None: out of time)."""
@@ -318,6 +407,7 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
                     continue
                 best_g[pre] = g
                 child = _Node(pre, g, 0.0, node, inst, new)
+                register(new)
                 child.h = h_child(child, node)
                 # Keys rounded: float noise in cost sums must not break FIFO ties.
                 heapq.heappush(open_heap, (round(g + child.h, 9), round(child.h, 9), next(counter), child, False))
@@ -327,6 +417,7 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
     counter = itertools.count()
     # Regression keeps goals free of fluents entailed by others; start that way.
     root = _Node(goal.simplified(deadline), 0.0, 0, None, None)
+    register(root.goal.fluents)
     root.h = h_of(root)
     # Entries: (f, h, FIFO counter, node, resume); resume=True continues a partial expansion.
     open_heap: list[tuple[float, float, int, _Node, bool]] = [
@@ -352,7 +443,7 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
             # Its parent was consistent, and no new fluent contradicts another (with none, the goal is
             # a subset of the parent's): a subgoal handed down from this node is not checked again.
             node.goal.know("consistent")
-            if node.h == 0 and all(is_true(f) for f in node.goal.fluents):
+            if node.h == 0 and not node.false:
                 return Plan(goal, _extract(node), expansions, time.perf_counter() - t0)
             closed.add(node.goal)
             if node.h < best.h:
@@ -392,6 +483,10 @@ def _makes_false(op: Operator, level: int, b: Bindings, f: Fluent) -> bool:
     if op.disturbs is not None and level < op.max_level and op.may_disturb(b, f):
         return True
     fn = op.regressors.get(type(f))
+    if fn is not None and f.subject is not None:
+        touched = op.touched(b, partial=True)
+        if touched is not None and f.subject not in touched:
+            fn = None  # the rules leave fluents about untouched subjects alone
     if fn is not None:
         try:
             if fn(b, f) is REJECT:

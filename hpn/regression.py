@@ -53,19 +53,16 @@ def pre_image(goal: Goal, step: OperatorInstance, *, canonical: bool = False,
         return _target_only_pre_image(goal, step, disturbs, extra)
     kept: list[Fluent] = []
     changed: list[Fluent] = []
+    touched = step.op.touched(step.bindings) if regressors else None
     for f in goal:
-        if only_target:
-            if f == step.target:
-                continue
-        else:
-            if any(e.contradicts(f) for e in effects):
-                return Rejected(f"{step.name} makes {f} false")
-            if any(e.entails(f) for e in effects):
-                continue
+        if any(e.contradicts(f) for e in effects):
+            return Rejected(f"{step.name} makes {f} false")
+        if any(e.entails(f) for e in effects):
+            continue
         if disturbs is not None and _call(step, "disturbs", step.op.may_disturb, f):
             return Rejected(f"{step.name} at level {step.level} may disturb {f}")
         fn = regressors.get(type(f))
-        if fn is None:
+        if fn is None or (touched is not None and f.subject is not None and f.subject not in touched):
             kept.append(f)
             continue
         r = _call(step, f"regressor for {type(f).__name__}", fn, f)
@@ -117,8 +114,9 @@ def _target_only_pre_image(goal: Goal, step: OperatorInstance, disturbs: Any,
     idx = goal.index
     removed = {target}
     changed: list[Fluent] = []
+    touched = step.op.touched(b) if step.op.regressors else None
     for cls, fn in step.op.regressors.items():
-        for f in idx.by_type.get(cls, ()):
+        for f in idx.about(cls, touched):
             if f == target:
                 continue
             r = _call(step, f"regressor for {cls.__name__}", fn, f)
@@ -145,7 +143,7 @@ def _target_only_pre_image(goal: Goal, step: OperatorInstance, disturbs: Any,
             kept = kept.difference(drop)
         if len(new) > 1:
             new = simplify(new)
-    pre = Goal(kept.union(new))
+    pre = goal.derived(kept, new)
     pre.know("simple")
     return pre, tuple(new)
 
@@ -181,13 +179,15 @@ def _call(step: OperatorInstance, part: str, fn: Any, f: Fluent) -> Any:
 def inconsistency(pre: Goal, new: tuple[Fluent, ...], checker: Checker | None = None) -> Rejected | None:
     """Why the pre-image ``pre`` (whose fluents other than ``new`` are consistent) cannot hold, or None."""
     groups = pre.index.by_type if new else {}
-    for i, a in enumerate(new):
+    earlier: set[Fluent] = set()  # new fluents already checked against everything
+    for a in new:
         ta = type(a)
+        earlier.add(a)
         for tb, bs in groups.items():  # canonical order: the reason must not depend on hashing
             if not may_contradict(ta, tb):
                 continue
             for b in bs:
-                if b is not a and b not in new[:i] and a.contradicts(b):
+                if b not in earlier and a.contradicts(b):
                     return Rejected(f"{a} contradicts {b}")
     if checker is not None and new:
         reason = checker(pre)

@@ -10,6 +10,7 @@ that contradiction is symmetric by construction.
 
 from __future__ import annotations
 
+import bisect
 import functools
 import math
 import time
@@ -208,6 +209,10 @@ class Goal:
     #: Known facts about this goal object: "consistent" (no two fluents contradict, as found by
     #: the planner's checks) and "simple" (no fluent entails another). Both are state-independent.
     _known: set[str] | None = field(init=False, repr=False, compare=False, hash=False, default=None)
+    #: For a goal made by :meth:`derived`: (the goal it came from, fluents removed, fluents added),
+    #: from which its order and index are derived on first use instead of built from scratch.
+    _delta: tuple[Goal, frozenset[Fluent], tuple[Fluent, ...]] | None = field(
+        init=False, repr=False, compare=False, hash=False, default=None)
 
     def know(self, fact: str) -> None:
         """Record a state-independent fact (``"consistent"``, ``"simple"``) established about this goal."""
@@ -224,8 +229,13 @@ class Goal:
         """The goal's fluents by type and by subject (built once, on first use)."""
         idx = self._index
         if idx is None:
-            idx = GoalIndex(self._sorted)
+            delta = self._delta
+            if delta is not None and delta[0]._index is not None and len(self.fluents) >= _DERIVE_FROM:
+                idx = delta[0]._index.derived(self._sorted, delta[1], delta[2])
+            else:
+                idx = GoalIndex(self._sorted)
             object.__setattr__(self, "_index", idx)
+            object.__setattr__(self, "_delta", None)
         return idx
 
     def __post_init__(self) -> None:
@@ -244,9 +254,33 @@ class Goal:
         # Sorted on first use: the planner builds many goals it never iterates.
         order = self._order
         if order is None:
-            order = tuple(sorted(self.fluents, key=Fluent.sort_key))
+            delta = self._delta
+            if delta is not None and delta[0]._order is not None and len(self.fluents) >= _DERIVE_FROM:
+                order = _patched(delta[0]._order, delta[1], delta[2])
+            else:
+                order = tuple(sorted(self.fluents, key=Fluent.sort_key))
             object.__setattr__(self, "_order", order)
         return order
+
+    def derived(self, kept: frozenset[Fluent], new: Iterable[Fluent]) -> Goal:
+        """The goal ``kept ∪ new``, where ``kept`` is a subset of this goal and ``new`` are fluents.
+
+        The planner's constructor for pre-images (its members are fluents
+        already): no member check, and if this goal is sorted the result's
+        canonical order is this goal's order filtered, with the new fluents
+        inserted (no full sort).
+        """
+        added = tuple(dict.fromkeys(f for f in new if f not in kept))
+        for f in added:
+            if not isinstance(f, Fluent):
+                raise InvalidDomain(f"goal member {f!r} is not a Fluent")
+        g = object.__new__(Goal)
+        object.__setattr__(g, "fluents", kept.union(added) if added else kept)
+        object.__setattr__(g, "_order", None)
+        object.__setattr__(g, "_index", None)
+        object.__setattr__(g, "_known", None)
+        object.__setattr__(g, "_delta", (self, self.fluents.difference(kept), added))
+        return g
 
     @classmethod
     def of(cls, *fluents: Fluent) -> Goal:
@@ -313,6 +347,30 @@ class Goal:
         return "{" + ", ".join(map(repr, self._sorted)) + "}"
 
 
+#: From this many fluents on, a goal's order and index are derived from its parent's (below, a
+#: fresh sort and index cost less than the bookkeeping).
+_DERIVE_FROM = 32
+
+
+def _patched(order: tuple[Fluent, ...] | list[Fluent], removed: frozenset[Fluent] | set[Fluent],
+             added: Iterable[Fluent]) -> tuple[Fluent, ...]:
+    """``order`` (canonical) without ``removed`` and with ``added``, still canonical.
+
+    Bisection on the sort key finds each change, so a goal that differs from
+    its parent by a few fluents costs a few key lookups, not a full sort.
+    """
+    out = list(order)
+    key = Fluent.sort_key
+    for f in removed:
+        i = bisect.bisect_left(out, key(f), key=key)
+        while out[i] is not f and out[i] != f:  # equal keys of different fluents: rare
+            i += 1
+        del out[i]
+    for f in sorted(added, key=key):
+        bisect.insort_right(out, f, key=key)
+    return tuple(out)
+
+
 def _entails_something(cls: type) -> bool:
     return cls._entails is not Fluent._entails  # type: ignore[attr-defined]
 
@@ -325,7 +383,7 @@ class GoalIndex:
     the canonical order.
     """
 
-    __slots__ = ("by_type", "_by_subject", "_entailing_any", "_entailing", "_all")
+    __slots__ = ("by_type", "_by_subject", "_entailing_any", "_entailing", "_all", "_no_subject")
 
     def __init__(self, fluents: tuple[Fluent, ...]) -> None:
         self._all = fluents
@@ -333,15 +391,88 @@ class GoalIndex:
         self._by_subject: dict[Any, list[Fluent]] = {}
         self._entailing_any: list[Fluent] = []
         self._entailing: dict[Any, list[Fluent]] = {}
+        self._no_subject: dict[type, list[Fluent]] = {}
         for f in fluents:
             self.by_type.setdefault(type(f), []).append(f)
             subj = f.subject
             self._by_subject.setdefault(subj, []).append(f)
+            if subj is None:
+                self._no_subject.setdefault(type(f), []).append(f)
             if _entails_something(type(f)):
                 if subj is None:
                     self._entailing_any.append(f)
                 else:
                     self._entailing.setdefault(subj, []).append(f)
+
+    def derived(self, fluents: tuple[Fluent, ...], removed: frozenset[Fluent],
+                added: tuple[Fluent, ...]) -> GoalIndex:
+        """The index of ``fluents`` (canonical), which are this index's less ``removed`` plus ``added``.
+
+        Only the groups a changed fluent belongs to are rebuilt; the others
+        are shared with this index (groups are never changed in place).
+        """
+        idx = GoalIndex.__new__(GoalIndex)
+        idx._all = fluents
+        idx.by_type, idx._by_subject = dict(self.by_type), dict(self._by_subject)
+        idx._entailing, idx._no_subject = dict(self._entailing), dict(self._no_subject)
+        idx._entailing_any = self._entailing_any
+        # (dict, key) -> (fluents leaving that group, fluents joining it)
+        changes: dict[tuple[int, Any], tuple[dict[Any, list[Fluent]], Any, set[Fluent], list[Fluent]]] = {}
+
+        def note(d: dict[Any, list[Fluent]], k: Any, f: Fluent, joins: bool) -> None:
+            c = changes.get((id(d), k))
+            if c is None:
+                c = changes[(id(d), k)] = (d, k, set(), [])
+            if joins:
+                c[3].append(f)
+            else:
+                c[2].add(f)
+
+        any_changed = False
+        for joins, fs in ((False, removed), (True, added)):
+            for f in fs:
+                t, subj = type(f), f.subject
+                note(idx.by_type, t, f, joins)
+                note(idx._by_subject, subj, f, joins)
+                if subj is None:
+                    note(idx._no_subject, t, f, joins)
+                if _entails_something(t):
+                    if subj is None:
+                        any_changed = True
+                    else:
+                        note(idx._entailing, subj, f, joins)
+        new_type = False
+        for d, k, gone, joining in changes.values():
+            if d is idx.by_type and k not in d:
+                new_type = True
+            group = _patched(d.get(k, ()), gone, joining)
+            if group:
+                d[k] = list(group)
+            else:
+                d.pop(k, None)
+        if new_type:  # groups by type are listed in canonical order (of their first fluent)
+            idx.by_type = {t: idx.by_type[t] for t in sorted(idx.by_type, key=lambda t: Fluent.sort_key(idx.by_type[t][0]))}
+        if any_changed:
+            idx._entailing_any = [f for f in fluents if f.subject is None and _entails_something(type(f))]
+        return idx
+
+    def about(self, cls: type, subjects: frozenset[Any] | None) -> list[Fluent]:
+        """The fluents of type ``cls`` whose subject is None or in ``subjects`` (None: all of them)."""
+        if subjects is None:
+            return self.by_type.get(cls, [])
+        free = self._no_subject.get(cls, [])
+        found = [f for s in sorted(subjects, key=repr) for f in self._by_subject.get(s, ()) if type(f) is cls]
+        if not found:
+            return free
+        if free or len(subjects) > 1:
+            found = sorted(found + free, key=Fluent.sort_key)
+        return found
+
+    def subjects(self, subjects: frozenset[Any]) -> list[Fluent]:
+        """The fluents whose subject is None or in ``subjects`` (canonical order)."""
+        found = [f for s in subjects for f in self._by_subject.get(s, ())]
+        found += self._by_subject.get(None, [])
+        return sorted(found, key=Fluent.sort_key) if len(found) > 1 else found
 
     def entailers(self, a: Fluent) -> list[Fluent]:
         subj = a.subject
@@ -394,14 +525,16 @@ def as_goal(goal: Any) -> Goal:
     return Goal(frozenset(members))
 
 
-def check_evaluable(goal: Goal, state: Any) -> dict[Fluent, bool]:
+def check_evaluable(goal: Goal, state: Any, known: dict[Fluent, bool] | None = None) -> dict[Fluent, bool]:
     """Raise :class:`~hpn.errors.InvalidProblem` if a goal fluent cannot be evaluated on ``state``.
 
     A fluent naming an object the state does not have fails here, once, with
-    its name, instead of deep inside the heuristic. Returns each fluent's value.
+    its name, instead of deep inside the heuristic. Returns each fluent's
+    value: ``known`` (values already computed on ``state``), if given, is
+    filled in and returned, and its fluents are not evaluated again.
     """
-    values: dict[Fluent, bool] = {}
-    for f in goal:
+    values: dict[Fluent, bool] = {} if known is None else known
+    for f in goal if known is None else sorted(goal.fluents.difference(values), key=Fluent.sort_key):
         try:
             v = f.holds(state)
         except Exception as e:  # noqa: BLE001 - any failure of a user's holds() is reported with the fluent

@@ -401,3 +401,12 @@ def regress_placement_through_pickplace(b: Any, f: Fluent) -> Fluent | None | _R
 #: The regression rules of a pick-and-place for every placement fluent (``regressors=`` of an Operator).
 PICKPLACE_REGRESSORS = {ClearX: regress_clearx_through_pickplace, In: regress_placement_through_pickplace,
                         Overlaps: regress_placement_through_pickplace, ObjLoc: regress_placement_through_pickplace}
+
+
+def pickplace_touches(b: Any) -> tuple[str]:
+    """What the pick-and-place rules may change (``touches=`` of the Operator): fluents about o.
+
+    The rules above return another object's ``In``, ``Overlaps`` and
+    ``ObjLoc`` unchanged; ``ClearX`` has no subject and is always asked.
+    """
+    return (b.obj.name,)

@@ -108,8 +108,13 @@ def allowed_pieces(obj: Obj, within: Interval, state: State, goal: Goal,
 
 def free_of_others(pieces: Pieces, obj: Obj, state: State) -> Pieces:
     """Remove the left edges at which ``obj`` would overlap another object's current place."""
-    w = obj.width
-    return _subtract(pieces, [(o.x - w, o.hi) for o in layout(state).order if o.name != obj.name])
+    if not pieces:
+        return pieces
+    w, lay = obj.width, layout(state)
+    # Only objects whose cut (x - w, hi) can reach a piece matter: bisect for them.
+    lo = bisect.bisect_left(lay.xs, min(a for a, _ in pieces) - lay.max_width)
+    hi = bisect.bisect_right(lay.xs, max(b for _, b in pieces) + w + EPS)
+    return _subtract(pieces, [(o.x - w, o.hi) for o in lay.order[lo:hi] if o.name != obj.name])
 
 
 def _points(pieces: Pieces, near: float) -> list[float]:

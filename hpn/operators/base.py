@@ -146,6 +146,18 @@ class Operator:
         Instead of a function, a tuple of fluent classes says "every fluent of
         these kinds" (``disturbs=(ObjLoc, In)``); the planner then finds them
         through the goal's index instead of asking each fluent.
+    touches:
+        Optional: ``touches(b)`` names the subjects (:attr:`Fluent.subject`)
+        whose fluents this operator's regression rules may change. A fluent
+        with a subject outside them passes through the step unchanged, and
+        its rule is not called; fluents whose subject is None are always
+        asked. A pick-and-place touches the object it moves
+        (``touches=lambda b: (b.obj.name,)``): its rule for another object's
+        place returns that place unchanged, and saying so spares the planner
+        one call per such fluent per successor. ``b`` holds the target's
+        variables (and, while regressing, the choose variables too); a
+        function that needs a choose variable is asked only when it is
+        bound. None (the default) asks the rules about every fluent.
     """
 
     name: str
@@ -158,6 +170,7 @@ class Operator:
     regressors: Mapping[type[Fluent], RegressFn] = field(default_factory=dict)
     applies: Callable[[Fluent], bool] | None = None
     disturbs: Callable[[Bindings, Fluent], bool] | tuple[type[Fluent], ...] | None = None
+    touches: Callable[[Bindings], Iterable[Any]] | None = None
 
     def __post_init__(self) -> None:
         who = f"operator {self.name!r}"
@@ -228,6 +241,31 @@ class Operator:
         elif self.disturbs is not None and (not callable(self.disturbs) or not _arity_ok(self.disturbs, 2)):
             raise InvalidDomain(f"{who}: disturbs must be a tuple of fluent classes, or callable as "
                                 "disturbs(bindings, fluent)")
+        if self.touches is not None and (not callable(self.touches) or not _arity_ok(self.touches, 1)):
+            raise InvalidDomain(f"{who}: touches must be None or callable as touches(bindings)")
+        # The most concrete level, read for every successor: computed once.
+        object.__setattr__(self, "_max_level", max((p.level for p in self.pre), default=0))
+
+    def touched(self, b: Bindings, *, partial: bool = False) -> frozenset[Any] | None:
+        """The subjects ``touches`` names for bindings ``b`` (None: any fluent may be changed).
+
+        ``partial=True``: ``b`` may lack choose variables, and a ``touches``
+        that needs one answers None (unknown) instead of raising.
+        """
+        if self.touches is None:
+            return None
+        try:
+            made = self.touches(b)
+            subjects = frozenset(made)
+        except HPNError:
+            raise
+        except AttributeError:
+            if partial:
+                return None
+            raise raised(self, "touches", AttributeError(f"bindings {b} lack a variable it reads")) from None
+        except Exception as e:
+            raise raised(self, "touches", e) from e
+        return subjects
 
     def may_disturb(self, b: Bindings, f: Fluent) -> bool:
         """Whether an abstract instance with bindings ``b`` may make ``f`` false (see ``disturbs``)."""
@@ -241,7 +279,7 @@ class Operator:
     @property
     def max_level(self) -> int:
         """The most concrete abstraction level (the highest precondition label)."""
-        return max((p.level for p in self.pre), default=0)
+        return self._max_level  # type: ignore[attr-defined]
 
     def achieves(self, f: Fluent) -> bool:
         """Return True if ``f`` is of this operator's target kind (and passes ``applies``)."""

@@ -23,6 +23,7 @@ from hpn.fluents.kitchen import CLEAR, PLACEMENTS, ClearX, Clean, Cooked, In, Ob
 from hpn.fluents.ordering import OrderingChecker
 from hpn.fluents.placement import (
     PICKPLACE_REGRESSORS,
+    pickplace_touches,
     regress_clearx_through_pickplace,
     regress_placement_through_pickplace,
 )
@@ -94,6 +95,7 @@ def kitchen_domain(state: State) -> Domain:
         ),
         primitive=lambda b: Transfer(b.obj.name, b.l_start, b.loc),
         regressors=PICKPLACE_REGRESSORS,
+        touches=pickplace_touches,
         cost=1.0,
     )
     shared = kitchen_operators(places=generate_locs_in_region, parking=generate_park_locs,
@@ -170,7 +172,7 @@ def validate_kitchen_goal(goal: Goal, state: State) -> None:
     passed = check.validated.setdefault(state.regions, set())
     if len(passed) > OrderingChecker.MAX_CACHED:
         passed.clear()
-    todo = [f for f in goal if f not in passed]
+    todo = sorted(goal.fluents.difference(passed), key=Fluent.sort_key)
     _validate_names(todo, state)
     for f in todo:
         if not isinstance(f, (Clean, Cooked)):

@@ -20,7 +20,7 @@ from hpn.domain import Domain
 from hpn.errors import InconsistentGoal, InvalidProblem
 from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen_2d import Clean, Cooked, Holding, RobotAt
-from hpn.fluents.placement import CLEAR, PICKPLACE_REGRESSORS, PLACEMENTS, ClearX, In, ObjLoc
+from hpn.fluents.placement import CLEAR, PICKPLACE_REGRESSORS, PLACEMENTS, ClearX, In, ObjLoc, pickplace_touches
 from hpn.generators.kitchen_2d import (
     generate_overlapping_poses,
     generate_park_poses,
@@ -93,6 +93,7 @@ def kitchen_2d_domain(state: Kitchen2D) -> Domain:
         ),
         primitive=lambda b: Carry(b.obj.name, b.path),
         regressors={**PICKPLACE_REGRESSORS, RobotAt: regress_robot_through_pickplace},
+        touches=pickplace_touches,
         cost=1.0,
     )
     shared = kitchen_operators(places=generate_poses_in_region, parking=generate_park_poses,
