@@ -37,7 +37,7 @@ from hpn.operators.base import REJECT, Bindings, Choose, Operator, OperatorInsta
 from hpn.operators.kitchen import kitchen_domain
 from hpn.memory import Failure, Memory
 from hpn.plan_tree import PlanRecord, PlanTree
-from hpn.planner import Plan, PlannerConfig, Step, plan
+from hpn.planner import Evaluations, Plan, PlannerConfig, Step, plan
 from hpn.regression import Rejected, regress
 from hpn.state import Obj, ObjectState, State
 from hpn.world.base import World
@@ -66,7 +66,7 @@ _LAZY = {
 __all__ = [
     "REJECT", "Bindings", "BodyPose", "Choose", "Disturbances", "Frame", "PhysicsConfig", "PhysicsKitchen",
     "Shove", "load_frames", "save_frames", "Clean", "ClearX", "Cooked", "Domain", "ExecutionFault", "Failure", "Faults",
-    "Fluent", "FunctionWorld", "Goal", "HPNConfig", "HPNError", "HPNResult", "In", "InconsistentGoal", "Interval",
+    "Evaluations", "Fluent", "FunctionWorld", "Goal", "HPNConfig", "HPNError", "HPNResult", "In", "InconsistentGoal", "Interval",
     "InvalidConfig", "InvalidDomain", "InvalidInput", "InvalidProblem", "InvalidTrace", "KinematicKitchen", "Levels", "Memory", "Nudge", "Obj", "ObjLoc",
     "ObjectState", "Operator", "OperatorInstance", "Outcome", "Overlaps", "Plan", "PlanRecord",
     "PlanTree", "PlannerConfig", "PlanningFailure", "Pre", "Rejected", "RunCook", "RunWash", "State",

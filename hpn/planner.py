@@ -200,10 +200,12 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         except Exception as e:
             raise InvalidDomain(f"{type(f).__name__}.{method} raised {type(e).__name__} on {f}: {e}") from e
 
-    def h_of(node: _Node, false: frozenset[Fluent] | None = None) -> float:
+    def h_of(node: _Node, false: frozenset[Fluent] | None = None,
+             change: tuple[_Node, frozenset[Fluent], frozenset[Fluent]] | None = None) -> float:
         """Set ``node.base``, ``node.dooming`` and ``node.false``; return h (false fluents, plus what they doom).
 
-        ``false``: the goal's false fluents, if known.
+        ``false``: the goal's false fluents, if known; ``change``: (parent, fluents
+        gone, fluents added), if ``node`` is a successor of an expanded node.
         """
         goal = node.goal.fluents
         if false is None:
@@ -223,21 +225,19 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
             bound = reach(dooming)
             if bound is None:
                 candidates: Iterable[Fluent] = goal - false
+            elif change is None:
+                candidates = [f for f in goal - false if f.subject is None or f.subject in bound]
             else:  # only fluents about the subjects the achievers touch (or about none) can be doomed
-                near = set(about.get(None, ()))
-                for s in bound:
-                    near.update(about.get(s, ()))
-                candidates = near.intersection(goal).difference(false)
+                parent, gone, added = change
+                near = set(parent.goal.index.subjects(bound))
+                near.difference_update(gone)
+                near.update(f for f in added if f.subject is None or f.subject in bound)
+                candidates = near.difference(false)
             for f in candidates:
                 if f.reachievable and any(_doomed(x, f) for x in dooming):
                     total += config.reachieve_penalty + _cheapest(f)
         return total
 
-    about: dict[Any, set[Fluent]] = {}  # every fluent of the search's goals, by subject
-
-    def register(fs: Iterable[Fluent]) -> None:
-        for f in fs:
-            about.setdefault(f.subject, set()).add(f)
 
     reach_of: dict[Fluent, frozenset[Any] | None] = {}
 
@@ -282,7 +282,7 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
         if new_false:
             false = false.union(new_false)
         if parent.dooming or any(may_doom(f) for f in new_false):
-            return h_of(child, false)
+            return h_of(child, false, (parent, gone, added))
         child.false = false
         child.base = (parent.base - sum(violations(f) for f in gone.intersection(parent.false))
                       + sum(violations(f) for f in new_false))
@@ -407,7 +407,6 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
                     continue
                 best_g[pre] = g
                 child = _Node(pre, g, 0.0, node, inst, new)
-                register(new)
                 child.h = h_child(child, node)
                 # Keys rounded: float noise in cost sums must not break FIFO ties.
                 heapq.heappush(open_heap, (round(g + child.h, 9), round(child.h, 9), next(counter), child, False))
@@ -417,7 +416,6 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
     counter = itertools.count()
     # Regression keeps goals free of fluents entailed by others; start that way.
     root = _Node(goal.simplified(deadline), 0.0, 0, None, None)
-    register(root.goal.fluents)
     root.h = h_of(root)
     # Entries: (f, h, FIFO counter, node, resume); resume=True continues a partial expansion.
     open_heap: list[tuple[float, float, int, _Node, bool]] = [

@@ -469,10 +469,10 @@ class GoalIndex:
         return found
 
     def subjects(self, subjects: frozenset[Any]) -> list[Fluent]:
-        """The fluents whose subject is None or in ``subjects`` (canonical order)."""
+        """The fluents whose subject is None or in ``subjects`` (in no particular order)."""
         found = [f for s in subjects for f in self._by_subject.get(s, ())]
         found += self._by_subject.get(None, [])
-        return sorted(found, key=Fluent.sort_key) if len(found) > 1 else found
+        return found
 
     def entailers(self, a: Fluent) -> list[Fluent]:
         subj = a.subject
