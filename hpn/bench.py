@@ -489,7 +489,18 @@ def _main(argv: Sequence[str] | None) -> int:
                 + f"; {len(todo)} episodes to run)")
         # Rows are released in the sweep's order as soon as every earlier one is in: the file and
         # the table are the same whatever the executor and however the episodes interleave.
-        for _, row in sweep.in_order(sweep.run(todo, a.workers, scheduler), len(todo)):
+        if a.repeat > 1:
+            # Repeats spread over rounds (each round runs every job once): a slow spell of the
+            # machine then costs one run of many jobs, not every run of a few.
+            def said(r: int) -> None:
+                if r < a.repeat:
+                    print(f"(round {r} of {a.repeat} done: {len(todo)} runs; rows follow with the last round)",
+                          file=sys.stderr if a.json else sys.stdout, flush=True)
+
+            results = sweep.rounds(todo, a.workers, scheduler, said)
+        else:
+            results = sweep.run(todo, a.workers, scheduler)
+        for _, row in sweep.in_order(results, len(todo)):
             rows.append(row)
             if progress is not None:
                 progress.update(1)
@@ -566,7 +577,8 @@ def _parser() -> argparse.ArgumentParser:
                          "(matplotlib, headless)")
     ap.add_argument("--repeat", type=_count, default=1, metavar="N",
                     help="run each job N times and report the fastest planning time (the runs must agree on "
-                         "everything else: a row whose repeats differ says so); damps timing noise")
+                         "everything else: a row whose repeats differ says so); damps timing noise. The runs "
+                         "go in rounds (every job once per round), so rows print with the last round")
     ap.add_argument("--peer", choices=("fast-downward",), default=None,
                     help="also solve each problem with a classical planner on the kitchen discretised into slots "
                          "(Fast Downward through unified-planning; pip install -e '.[peer]'), same time budget")

@@ -21,9 +21,10 @@ note says so: a sweep never loses its other rows.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable, Iterator, Sequence
+from collections import Counter
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -134,6 +135,35 @@ def run(episodes: Sequence[Episode], workers: int = 1, scheduler: Any = None) ->
                     yield i, crashed(episodes[i], f"worker failed: {type(e).__name__}: {e}")
         finally:  # also on Ctrl-C: the queued episodes are dropped, not run for nothing
             pool.shutdown(wait=True, cancel_futures=True)
+
+
+def rounds(episodes: Sequence[Episode], workers: int = 1, scheduler: Any = None,
+           done: Callable[[int], None] | None = None) -> Iterator[tuple[int, Row]]:
+    """Like :func:`run`, but each episode's ``repeat`` runs are spread over rounds.
+
+    Round r runs every episode once; an episode's row (its fastest run, see
+    :func:`hpn.bench.fastest`) is yielded when its last round is in. Repeats
+    run back to back share whatever slowed the machine down at that moment;
+    spread out, a slow spell costs one run of many jobs instead of every run
+    of a few, so the fastest of N is a fair time for each job and sizes
+    measured in one sweep stay comparable. ``done(r)`` is called as round
+    ``r`` (from 1) completes, so a long sweep can say how far it is.
+    """
+    reps = [max(1, ep.repeat) for ep in episodes]
+    singles = [replace(ep, repeat=1) for ep in episodes]
+    order = [(r, i) for r in range(max(reps, default=0)) for i in range(len(episodes)) if r < reps[i]]
+    best: dict[int, Row] = {}
+    seen: dict[int, int] = {}
+    left = Counter(r for r, _ in order)
+    for j, row in run([singles[i] for _, i in order], workers, scheduler):
+        r, i = order[j]
+        best[i] = row if i not in best else fastest(best[i], row)
+        seen[i] = seen.get(i, 0) + 1
+        left[r] -= 1
+        if left[r] == 0 and done is not None:
+            done(r + 1)
+        if seen[i] == reps[i]:
+            yield i, best.pop(i)
 
 
 def _on_dask(episodes: Sequence[Episode], scheduler: Any) -> Iterator[tuple[int, Row]]:

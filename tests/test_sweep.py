@@ -120,3 +120,34 @@ def test_an_unreachable_scheduler_is_refused_before_any_run(capsys: pytest.Captu
     assert bench.main(["--scheduler", "not-an-address", "--objects", "4", "--cook", "2"]) == 2
     err = capsys.readouterr()
     assert "cannot reach a Dask scheduler" in err.err and "problem" not in err.out
+
+
+def test_repeats_run_in_rounds_and_keep_the_fastest(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``--repeat``: every job runs once per round; a row comes when its last round is in."""
+    calls: list[tuple[int, int]] = []
+    real = bench.run_one
+
+    def counted(*args, **kw):  # type: ignore[no-untyped-def]
+        row = real(*args, **kw)
+        calls.append((args[1], args[3]))
+        return row
+
+    monkeypatch.setattr(bench, "run_one", counted)
+    eps = [sweep.Episode("cook", n, n // 2, seed, "hierarchical", repeat=3) for n in (4, 6) for seed in (0, 1)]
+    rounds_done: list[int] = []
+    got = list(sweep.rounds(eps, done=rounds_done.append))
+    assert calls == [(4, 0), (4, 1), (6, 0), (6, 1)] * 3  # round-major, not each job three times in a row
+    assert rounds_done == [1, 2, 3]
+    assert sorted(i for i, _ in got) == [0, 1, 2, 3] and [i for i, _ in got] == [0, 1, 2, 3]
+    single = [r for _, r in sweep.run([sweep.Episode("cook", n, n // 2, seed, "hierarchical")
+                                      for n in (4, 6) for seed in (0, 1)])]
+    for (_, r), s in zip(got, single):
+        assert (r.primitive_steps, r.expansions, r.solved, r.note) == (s.primitive_steps, s.expansions, True, "")
+
+
+def test_bench_repeat_says_each_round(capsys: pytest.CaptureFixture[str]) -> None:
+    assert bench.main(["cook", "--objects", "4", "--cook", "2", "--seeds", "0-1", "--repeat", "2",
+                       "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "(round 1 of 2 done: 2 runs; rows follow with the last round)" in out
+    assert out.index("round 1 of 2") < out.index("   cook  4  2     0")
