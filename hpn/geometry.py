@@ -151,7 +151,7 @@ class Line:
 
     __slots__ = ()
     name = "line"
-    reachieve_poses = False
+    reachieve_poses = True  # a box washed or cooked may come back to its exact place
 
     def pose(self, state: Any, name: str) -> float:
         return state[name].x

@@ -25,7 +25,7 @@
     clean = ["cup"]                          # Clean(o)
     cooked = []                              # Cooked(o)
     in = { cup = "warehouse" }               # In(o, region)
-    # at = { plate = 5.0 }                 # ObjLoc(o, x): left edge at x (see the note below)
+    at = { plate = 5.0 }                     # ObjLoc(o, x): left edge at x
     clear = ["sink"]                         # ClearX(region, no exceptions)
     out_of = { plate = "sink" }              # ¬Overlaps(o, region)
 

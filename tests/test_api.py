@@ -93,6 +93,9 @@ def test_a_new_domain_refuses_a_contradictory_goal() -> None:
         ({"target": int}, "'Heat': target: .*not a Fluent subclass"),
         ({"choose": (Choose("start", lambda b: [1.0]),)}, "generator of choose variable 'start'"),
         ({"choose": (Choose("start", _from, limit=0),)}, "'start': limit must be a positive int"),
+        ({"choose": (Choose("start", _from, level=-1),)}, "'start': level must be an int >= 0"),
+        ({"choose": (Choose("start", _from, level=2),)}, "'start' is bound from level 2, above the operator's "
+                                                           "most concrete level \\(1\\)"),
         ({"pre": (Pre(-1, lambda b: AtLeast(0.0), "warm"),)}, "precondition warm: level must be an int >= 0"),
         ({"pre": ("AtLeast(1)",)}, "must be Pre\\(level, make\\)"),
         ({"cost": float("nan")}, "cost must be a finite number"),
@@ -105,6 +108,22 @@ def test_malformed_operators_fail_at_construction_naming_the_part(kwargs: dict, 
                 pre=(Pre(1, lambda b: AtLeast(b.start), "warm"),), primitive=lambda b: ("heat",))
     with pytest.raises(InvalidDomain, match=message):
         Operator(**{**base, **kwargs})
+
+
+def test_a_choose_variable_is_bound_from_its_level_on() -> None:
+    """An abstract instance leaves out a variable only its postponed preconditions read."""
+    op = Operator(name="Heat", target=AtLeast, choose=(Choose("start", _from, level=1),),
+                  pre=(Pre(1, lambda b: AtLeast(b.start), "warm"),), primitive=lambda b: ("heat",))
+    goal = Goal.of(AtLeast(3.0))
+    abstract = list(op.instances(AtLeast(3.0), 2.0, goal, 0))
+    concrete = list(op.instances(AtLeast(3.0), 2.0, goal, 1))
+    assert len(abstract) == 1 and "start" not in dict(abstract[0].bindings.items)
+    assert len(concrete) >= 1 and all("start" in dict(i.bindings.items) for i in concrete)
+    early = Operator(name="Early", target=AtLeast, choose=(Choose("start", _from, level=1),),
+                     pre=(Pre(0, lambda b: AtLeast(b.start), "warm"), Pre(1, lambda b: AtLeast(0.0), "on")))
+    with pytest.raises(InvalidDomain, match="operator 'Early': precondition warm raised AttributeError: "
+                                            "no variable 'start' bound"):
+        list(early.instances(AtLeast(3.0), 2.0, goal, 0))[0].preconditions()
 
 
 def test_malformed_domains_and_fluent_classes_fail_at_construction() -> None:

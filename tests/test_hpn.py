@@ -178,7 +178,7 @@ def test_planner_budget_gives_structured_failure() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("n", "steps", "expansions"), [(20, 69, 271), (40, 139, 537), (100, 349, 1351)])
+@pytest.mark.parametrize(("n", "steps", "expansions"), [(20, 69, 273), (40, 139, 539), (100, 349, 1357)])
 def test_cook_scales_linearly(n: int, steps: int, expansions: int) -> None:
     """cook(n, n/2): 6k - 1 + clutter primitives (each target but the last cooked leaves the stove once),
     under 4 expansions per primitive; exact, deterministic counts (pinned: a change must be deliberate)."""

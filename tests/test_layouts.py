@@ -16,6 +16,7 @@ from hpn import (
     InconsistentGoal,
     Interval,
     KinematicKitchen,
+    ObjLoc,
     Overlaps,
     hpn,
     problems,
@@ -75,6 +76,22 @@ def test_zero_slack_packing_plans_no_overlap() -> None:
     order = world.observe().in_counter_order()
     assert max(a.hi - b.x for a, b in zip(order, order[1:])) <= 1e-9  # abutting, never overlapping
     _solve_in_both(tight, goal)
+
+
+def test_an_exact_place_beside_washing_and_cooking() -> None:
+    """``ObjLoc`` with ``Clean`` / ``Cooked``: wash or cook first, then the exact place (planned
+    hierarchically: the abstract move needs no start, so it may follow the abstract Wash / Cook)."""
+    p = problems.make("wash", seed=0)
+    a = p.obj("t0")
+    here = p.state["t0"].x
+    assert _solve_in_both(p.state, Goal.of(Clean(a), ObjLoc(a, here))) == [6, 6]  # washed, and back
+    assert _solve_in_both(p.state, Goal.of(Cooked(a), ObjLoc(a, here + 0.3))) == [8, 8]
+    q = problems.make("cook", objects=4, cook=2, seed=0)
+    t0, t1 = q.obj("t0"), q.obj("t1")
+    goal = Goal.of(Cooked(t0), ObjLoc(t0, q.state["t0"].x), Cooked(t1), In(t1, q.region("warehouse")))
+    r = hpn(KinematicKitchen(q.state), goal, q.domain())
+    assert r.solved and r.tree.records[0].kind == "plan" and not any(x.kind == "fallback" for x in r.tree.records)
+    _solve_in_both(q.state, goal)
 
 
 def _stove_at_the_end() -> State:
@@ -168,14 +185,19 @@ def witnessed(draw: st.DrawFn) -> tuple[State, Goal]:
         elif o.clean and not start[o.name].clean:
             wanted.append(Clean(o.obj))
         region = next((r for r in REGIONS if r.contains(o.x, o.hi)), None)
-        if region is not None and draw(st.booleans()):
+        if draw(st.integers(0, 4)) == 0:
+            wanted.append(ObjLoc(o.obj, o.x))  # exactly where the witness left it
+        elif region is not None and draw(st.booleans()):
             wanted.append(In(o.obj, region))
         elif region is None and draw(st.booleans()):
-            wanted += [Overlaps(o.obj, r, False) for r in REGIONS]
+            wanted += [f for f in (Overlaps(o.obj, r, False) for r in REGIONS) if f.holds(end)]
     if not wanted:
         o = end.objects[0]
-        wanted.append(Overlaps(o.obj, REGIONS[1], False))
-    return start, Goal(frozenset(wanted))
+        away = Overlaps(o.obj, REGIONS[1], False)
+        wanted.append(away if away.holds(end) else ObjLoc(o.obj, o.x))
+    goal = Goal(frozenset(wanted))
+    assert goal.holds(end), f"the witness does not reach {goal.false_in(end)}"  # feasible by construction
+    return start, goal
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])

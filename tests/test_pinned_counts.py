@@ -21,11 +21,12 @@ from hpn import KinematicKitchen, hpn, problems
 
 #: (problem, parameters) -> (primitive steps, expansions, PLAN calls, longest plan).
 PINNED: dict[tuple[str, tuple[tuple[str, int], ...]], tuple[int, int, int, int]] = {
-    # Measured at 44bb715.
-    ("cook", (("objects", 4), ("cook", 2))): (13, 54, 27, 6),
-    ("cook", (("objects", 6), ("cook", 3))): (20, 81, 40, 9),
-    ("cook", (("objects", 8), ("cook", 4))): (27, 108, 53, 12),
-    ("cook", (("objects", 20), ("cook", 10), ("seed", 0))): (69, 271, 131, 30),
+    # Measured at 44bb715; the cook rows again when exact places became re-achievable on the line
+    # (one or two more expansions: a true ObjLoc is tried for re-achievement once; same plans).
+    ("cook", (("objects", 4), ("cook", 2))): (13, 55, 27, 6),
+    ("cook", (("objects", 6), ("cook", 3))): (20, 82, 40, 9),
+    ("cook", (("objects", 8), ("cook", 4))): (27, 109, 53, 12),
+    ("cook", (("objects", 20), ("cook", 10), ("seed", 0))): (69, 273, 131, 30),
     ("wash", ()): (6, 24, 13, 4),
     ("wash", (("objects", 5), ("seed", 3))): (7, 28, 15, 5),
     ("wash_all", ()): (11, 46, 23, 6),

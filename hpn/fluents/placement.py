@@ -131,8 +131,8 @@ class ObjLoc(Fluent):
     @property
     def reachievable(self) -> bool:  # type: ignore[override]
         """Whether the planner may plan to put ``obj`` back at ``loc`` when it is there now: the
-        space decides (``Space.reachieve_poses``). On the line it does not (a box that must keep its
-        exact place is never planned around); on the plane a box may go round and come back."""
+        space decides (``Space.reachieve_poses``). Both kitchens allow it: a box cooked and put back
+        where it was, or moved out of the way and back, re-achieves its place."""
         return self.obj.space.reachieve_poses  # type: ignore[no-any-return]
 
     @property

@@ -95,11 +95,21 @@ def _arity_ok(fn: Callable[..., Any], n: int) -> bool:
 
 @dataclass(frozen=True, slots=True)
 class Choose:
-    """A choose variable bound from a generator's first ``limit`` candidates."""
+    """A choose variable bound from a generator's first ``limit`` candidates.
+
+    ``level``: the lowest abstraction level at which the variable is bound.
+    Below it the instance leaves the variable out, so a value that only
+    postponed preconditions (or the primitive) read is not chosen at an
+    abstract level where every candidate would give the same step: an
+    abstract move "get o to loc" needs no start, and offering six starts
+    would make six identical instances (each of them refined, and excluded
+    after a failure, in turn).
+    """
 
     name: str
     generator: GeneratorFn
     limit: int = 6
+    level: int = 0
 
 
 @dataclass(frozen=True, slots=True)
@@ -205,6 +215,8 @@ class Operator:
                 )
             if not isinstance(c.limit, int) or c.limit < 1:
                 raise InvalidDomain(f"{who}: choose {c.name!r}: limit must be a positive int")
+            if not isinstance(c.level, int) or isinstance(c.level, bool) or c.level < 0:
+                raise InvalidDomain(f"{who}: choose {c.name!r}: level must be an int >= 0, got {c.level!r}")
         for i, p in enumerate(self.pre):
             label = p.name or f"#{i}" if isinstance(p, Pre) else f"#{i}"
             if not isinstance(p, Pre):
@@ -245,6 +257,10 @@ class Operator:
             raise InvalidDomain(f"{who}: touches must be None or callable as touches(bindings)")
         # The most concrete level, read for every successor: computed once.
         object.__setattr__(self, "_max_level", max((p.level for p in self.pre), default=0))
+        for c in self.choose:
+            if c.level > self._max_level:  # type: ignore[attr-defined]
+                raise InvalidDomain(f"{who}: choose {c.name!r} is bound from level {c.level}, above the "
+                                    f"operator's most concrete level ({self._max_level}): it would never be bound")  # type: ignore[attr-defined]
 
     def touched(self, b: Bindings, *, partial: bool = False) -> frozenset[Any] | None:
         """The subjects ``touches`` names for bindings ``b`` (None: any fluent may be changed).
@@ -294,10 +310,14 @@ class Operator:
         ``time.perf_counter()`` passes ``deadline``.
         """
         base = Bindings.of(**fluent_fields(target))
-        for b in self._bind(0, base, state, goal, deadline):
-            yield OperatorInstance(self, target, b, min(level, self.max_level))
+        lvl = min(level, self.max_level)
+        for b in self._bind(0, base, state, goal, deadline, lvl):
+            yield OperatorInstance(self, target, b, lvl)
 
-    def _bind(self, i: int, b: Bindings, state: Any, goal: Goal, deadline: float) -> Iterator[Bindings]:
+    def _bind(self, i: int, b: Bindings, state: Any, goal: Goal, deadline: float,
+              level: int) -> Iterator[Bindings]:
+        while i < len(self.choose) and self.choose[i].level > level:
+            i += 1  # not chosen at this level
         if i == len(self.choose):
             yield b
             return
@@ -332,7 +352,7 @@ class Operator:
                     f"operator {self.name!r}: generator of {c.name!r} yielded {v!r}, which is not hashable "
                     "(bindings are part of search nodes: yield numbers, strings, tuples or frozen values)"
                 ) from None
-            yield from self._bind(i + 1, b.with_(**{c.name: v}), state, goal, deadline)
+            yield from self._bind(i + 1, b.with_(**{c.name: v}), state, goal, deadline, level)
             n += 1
             if n >= c.limit or time.perf_counter() > deadline:
                 break

@@ -1,10 +1,13 @@
 """The kitchen's operators: PickPlace, In, Clear, Park, Overlap, Wash, Cook.
 
-Levels give the hierarchy. PickPlace plans at level 0 without its swept-volume
-precondition, which is postponed to level 1 (where the hierarchy pays; an own
-level for ``ObjLoc(o, l_start)``, which nearly always holds, would cost a PLAN
-call per move for nothing). Wash and Cook postpone being in the sink / on the
-stove to level 1. In, Clear, Park and Overlap are definitional: they have no
+Levels give the hierarchy. PickPlace plans at level 0 as "get o to loc",
+with no precondition: being at the start and the swept volume being clear are
+postponed to level 1 (where the hierarchy pays; an own level for
+``ObjLoc(o, l_start)``, which nearly always holds, would cost a PLAN call per
+move for nothing). Postponing the start too lets an abstract plan wash or
+cook an object and then move it to an exact place (the abstract Wash and Cook
+may move things, so no placement can be required to survive them). Wash and
+Cook postpone being in the sink / on the stove to level 1. In, Clear, Park and Overlap are definitional: they have no
 primitive, and executing them only checks their subgoal. In, Clear and
 Overlap postpone their preconditions to level 1, so that an abstract plan can
 order them after the abstract Wash/Cook steps that move things around (a
@@ -88,9 +91,9 @@ def kitchen_domain(state: State) -> Domain:
     pick_place = Operator(
         name="PickPlace",
         target=ObjLoc,
-        choose=(Choose("l_start", generate_start_locs, limit=6),),
+        choose=(Choose("l_start", generate_start_locs, limit=6, level=1),),  # the start matters from level 1
         pre=(
-            Pre(0, lambda b: ObjLoc(b.obj, b.l_start), "at start"),
+            Pre(1, lambda b: ObjLoc(b.obj, b.l_start), "at start"),
             Pre(1, lambda b: ClearX(swept_volume(b.l_start, b.loc, b.obj.width), frozenset({b.obj.name})), "path clear"),
         ),
         primitive=lambda b: Transfer(b.obj.name, b.l_start, b.loc),

@@ -86,7 +86,9 @@ def kitchen_2d_domain(state: Kitchen2D) -> Domain:
     pick_place = Operator(
         name="PickPlace",
         target=ObjLoc,
-        choose=(Choose("l_start", generate_start_poses, limit=3), Choose("path", generate_routes, limit=2)),
+        # Start and route matter from level 1 (where the preconditions reading them are).
+        choose=(Choose("l_start", generate_start_poses, limit=3, level=1),
+                Choose("path", generate_routes, limit=2, level=1)),
         pre=(
             Pre(1, lambda b: ObjLoc(b.obj, b.l_start), "at start"),
             Pre(1, lambda b: ClearX(sweep(b.obj.w, b.obj.h, b.path), frozenset({b.obj.name})), "route clear"),
