@@ -238,7 +238,6 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
                     total += config.reachieve_penalty + _cheapest(f)
         return total
 
-
     reach_of: dict[Fluent, frozenset[Any] | None] = {}
 
     def reach(xs: list[Fluent]) -> frozenset[Any] | None:
@@ -348,7 +347,6 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
             # False fluents first (they must be achieved); true ones only to re-achieve, listed
             # when the false ones are done (most nodes never get there). Each part is put in
             # rank order on its own (the same order as sorting the whole goal).
-            fl = node.goal if rank is None else node.goal.fluents
             false = list(node.false) if rank is not None else [f for f in node.goal if f in node.false]
             if rank is not None:
                 false.sort(key=rank_of)
