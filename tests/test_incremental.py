@@ -11,13 +11,14 @@ slow way it replaces.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import hpn.fluents.base as fb
-from hpn import Bindings, Fluent, Goal, Operator, Pre, plan, problems
+from hpn import Bindings, Fluent, Goal, Operator, Pre, fluent_class, plan, problems
 from hpn.errors import InvalidConfig, InvalidDomain
 from hpn.fluents.base import GoalIndex
 from hpn.fluents.kitchen import Clean, ClearX, Cooked, In, ObjLoc, Overlaps
@@ -132,3 +133,61 @@ def test_evaluations_are_shared_and_checked() -> None:
         plan(p.state, p.goal, p.domain(), evaluations=Evaluations(other))
     with pytest.raises(InvalidConfig, match="made for this very state"):
         plan(p.state, p.goal, p.domain(), evaluations={})  # type: ignore[arg-type]
+
+
+@fluent_class
+class Mark(Fluent):
+    """A fluent kind whose subject may be None (about no one) or a name."""
+
+    who: str | None
+
+    def holds(self, state: object) -> bool:
+        return True
+
+    @property
+    def subject(self) -> str | None:
+        return self.who
+
+
+MARKS = tuple(Mark(s) for s in (None, "a", "b", "c"))
+SUBJECT_SETS = [frozenset(c) for k in range(4) for c in itertools.combinations(("a", "b", "c", "z"), k)]
+
+
+def test_a_derived_goal_forgets_its_parent_once_indexed() -> None:
+    """The delta is only needed until the order and index exist; kept, it holds every ancestor alive."""
+    pool = [Clean(Obj(f"o{i}", 0.1)) for i in range(40)]  # above _DERIVE_FROM: the derived path
+    parent = Goal(frozenset(pool))
+    parent.index  # noqa: B018
+    child = parent.derived(frozenset(pool[1:]), [Cooked(pool[0].obj)])
+    assert tuple(child) == tuple(Goal(child.fluents))
+    child.index  # noqa: B018
+    assert child._delta is None
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(fluents, max_size=10, unique=True), st.sets(st.sampled_from(MARKS), min_size=1))
+def test_about_and_subjects_are_a_filter_of_the_goal(pool: list[Fluent], marks: set[Mark]) -> None:
+    """``about``/``subjects``: the fluents whose subject is None or in ``subjects`` (``about`` in canonical order)."""
+    idx = Goal(frozenset(pool) | marks).index
+    for subjects in SUBJECT_SETS:
+        near = [f for f in idx._all if f.subject is None or f.subject in subjects]
+        for cls in idx.by_type:
+            assert idx.about(cls, subjects) == [f for f in near if type(f) is cls], (cls, subjects)
+            assert idx.about(cls, None) == idx.by_type[cls]
+        assert sorted(idx.subjects(subjects), key=Fluent.sort_key) == near
+
+
+def test_the_kitchens_abstract_move_is_one_instance() -> None:
+    """``Choose(level=1)``: at level 0 a move is "get o to loc" (no start, no route), one instance;
+    at level 1 the start (and on the plane the route) candidates appear."""
+    from hpn import problems_2d
+
+    line, plane = problems.make("wash", seed=0), problems_2d.make("wash", seed=0)
+    a, b = line.obj("t0"), next(iter(plane.goal.fluents)).obj
+    bx, by = plane.state[b.name].pose
+    for p, target in ((line, ObjLoc(a, line.state["t0"].x + 0.3)), (plane, ObjLoc(b, (bx + 0.3, by)))):
+        op = p.domain().operator("PickPlace")
+        abstract = list(op.instances(target, p.state, Goal.of(target), 0))
+        assert len(abstract) == 1 and "l_start" not in dict(abstract[0].bindings.items)
+        concrete = list(op.instances(target, p.state, Goal.of(target), 1))
+        assert concrete and all("l_start" in dict(i.bindings.items) for i in concrete)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import asdict
 from pathlib import Path
@@ -151,3 +152,14 @@ def test_bench_repeat_says_each_round(capsys: pytest.CaptureFixture[str]) -> Non
     out = capsys.readouterr().out
     assert "(round 1 of 2 done: 2 runs; rows follow with the last round)" in out
     assert out.index("round 1 of 2") < out.index("   cook  4  2     0")
+
+
+def test_repeats_in_rounds_keep_each_jobs_fastest_time(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A row of ``rounds`` has the smallest planning time of its job's runs (not the first, last or slowest)."""
+    times = iter([3.0, 5.0, 1.0, 4.0, 2.0, 6.0])  # round-major: job 0, job 1, job 0, job 1, job 0, job 1
+    monkeypatch.setattr(sweep, "run_episode",
+                        lambda ep: dataclasses.replace(sweep.crashed(ep, "x"), plan_seconds=next(times)))
+    eps = [sweep.Episode("cook", n, 1, 0, "hierarchical", repeat=3) for n in (4, 6)]
+    got = dict(sweep.rounds(eps))
+    assert (got[0].plan_seconds, got[1].plan_seconds) == (1.0, 4.0)
+    assert got[0].note == got[1].note == "crashed: x"  # the runs agreed: no NOT DETERMINISTIC note

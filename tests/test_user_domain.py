@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
-from hpn import ExecutionFault, FunctionWorld, InvalidDomain, Outcome, hpn, plan
+from hpn import (REJECT, Domain, ExecutionFault, Fluent, FunctionWorld, Goal, InvalidDomain, Operator, Outcome, Pre,
+                 fluent_class, hpn, plan)
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples" / "dish_rack"))
 import dish_rack  # noqa: E402
@@ -130,3 +132,49 @@ def test_unhashable_fluents_and_empty_goals_are_refused_clearly() -> None:
     for empty in ([], Goal.of()):
         with pytest.raises(InvalidProblem, match="the goal is empty"):
             hpn(dish_rack.world(1), empty, dish_rack.domain())
+
+
+# ------------------------------------------------------------------ Operator.touches in a user domain
+@fluent_class
+class DryDish(Fluent):
+    """``dish_rack.Dry`` with a subject (its dish), so that a ``touches`` bound applies to it."""
+
+    dish: str
+
+    def holds(self, state: dict) -> bool:
+        return not state[self.dish]["wet"]
+
+    @property
+    def subject(self) -> str:
+        return self.dish
+
+
+def _dish_rack_with_subjects() -> Domain:
+    At, Rinsed = dish_rack.At, dish_rack.Rinsed
+    move = Operator("Move", At, primitive=lambda b: ("move", b.dish, b.place))
+    rinse = Operator("Rinse", Rinsed, pre=(Pre(1, lambda b: At(b.dish, "sink")),),
+                     primitive=lambda b: ("rinse", b.dish),
+                     regressors={DryDish: lambda b, f: REJECT if f.dish == b.dish else f})
+    dry = Operator("DryOff", DryDish, pre=(Pre(0, lambda b: Rinsed(b.dish)), Pre(1, lambda b: At(b.dish, "rack"))),
+                   primitive=lambda b: ("dry", b.dish))
+    return Domain("dish rack, Dry about its dish", (move, rinse, dry))
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+@pytest.mark.parametrize("subjects", [False, True], ids=["Dry about no one", "Dry about its dish"])
+def test_touches_spares_work_and_keeps_the_dish_rack_linear(n: int, subjects: bool) -> None:
+    """Rinse declares it touches its dish: the heuristic still charges re-drying (a subject-less Dry is
+    always a candidate; several dooming fluents unite their subjects; a fluent regressed away is not
+    charged), so plans and expansions equal those without the declaration: 3n, one per step."""
+    if subjects:
+        d = _dish_rack_with_subjects()
+        g = Goal(frozenset(f for i in range(n) for f in (
+            dish_rack.Rinsed(f"d{i}"), DryDish(f"d{i}"), dish_rack.At(f"d{i}", "cupboard"))))
+    else:
+        d, g = dish_rack.domain(), dish_rack.goal(n)
+    told = dataclasses.replace(d, operators=tuple(
+        dataclasses.replace(op, touches=lambda b: (b.dish,)) for op in d.operators))
+    s = dish_rack.world(n).observe()
+    blind, fast = plan(s, g, d), plan(s, g, told)
+    assert (fast.expansions, len(fast.steps)) == (blind.expansions, len(blind.steps)) == (3 * n, 3 * n)
+    assert [repr(x.op) for x in fast.steps] == [repr(x.op) for x in blind.steps]
