@@ -347,7 +347,10 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
             # False fluents first (they must be achieved); true ones only to re-achieve, listed
             # when the false ones are done (most nodes never get there). Each part is put in
             # rank order on its own (the same order as sorting the whole goal).
-            false = list(node.false) if rank is not None else [f for f in node.goal if f in node.false]
+            # Canonical order first, then rank (a stable sort): a domain's rank may remember what it
+            # was asked first (the kitchen's parking direction per span), so the asking order must
+            # not depend on string hashing.
+            false = sorted(node.false, key=Fluent.sort_key)
             if rank is not None:
                 false.sort(key=rank_of)
             false.reverse()  # popped from the end
@@ -358,10 +361,10 @@ def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: Plan
                 if node.again:
                     return True
                 node.again = True
-                fl = node.goal if rank is None else node.goal.fluents
-                pending.extend(f for f in fl if f.reachievable and f not in node.false)
+                pending.extend(f for f in node.goal.fluents if f.reachievable and f not in node.false)
                 if not pending:
                     return True
+                pending.sort(key=Fluent.sort_key)
                 if rank is not None:
                     pending.sort(key=rank_of)
                 pending.reverse()

@@ -52,3 +52,22 @@ def test_pinned_counts_of_undisturbed_kinematic_runs(key: tuple, expected: tuple
         f"{name}{dict(params)}: (steps, expansions, plan calls, longest plan) = {got}, pinned {expected}; "
         "if the change is deliberate, update PINNED (see the module docstring)"
     )
+
+
+def test_counts_do_not_depend_on_string_hashing() -> None:
+    """Same problem, different ``PYTHONHASHSEED``: same plan tree. pack(seed=0) used to take 16 or 21
+    expansions by hash seed (the kitchen's rank remembers the parking direction of the first fluent it
+    is asked about, and the planner asked in set order)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("from hpn import problems, hpn, KinematicKitchen\n"
+            "p = problems.make('pack', seed=0); r = hpn(KinematicKitchen(p.state), p.goal, p.domain())\n"
+            "print(r.expansions, r.primitive_steps, [x.steps for x in r.tree.records])")
+    root = str(Path(__file__).resolve().parent.parent)
+    outs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                           env={**os.environ, "PYTHONHASHSEED": str(h), "PYTHONPATH": root}).stdout
+            for h in (0, 1, 2, 3)}
+    assert len(outs) == 1, outs
