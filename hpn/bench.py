@@ -489,18 +489,14 @@ def _main(argv: Sequence[str] | None) -> int:
                 + f"; {len(todo)} episodes to run)")
         # Rows are released in the sweep's order as soon as every earlier one is in: the file and
         # the table are the same whatever the executor and however the episodes interleave.
-        if a.repeat > 1:
-            # Repeats spread over rounds (each round runs every job once): a slow spell of the
-            # machine then costs one run of many jobs, not every run of a few.
-            def said(r: int) -> None:
-                if r < a.repeat:
-                    print(f"(round {r} of {a.repeat} done: {len(todo)} runs; rows follow with the last round)",
-                          file=sys.stderr if a.json else sys.stdout, flush=True)
+        # Repeats spread over rounds (each round runs every job once): a slow spell of the
+        # machine then costs one run of many jobs, not every run of a few.
+        def said(r: int) -> None:
+            if r < a.repeat:
+                print(f"(round {r} of {a.repeat} done: {len(todo)} runs; rows follow with the last round)",
+                      file=sys.stderr if a.json else sys.stdout, flush=True)
 
-            results = sweep.rounds(todo, a.workers, scheduler, said)
-        else:
-            results = sweep.run(todo, a.workers, scheduler)
-        for _, row in sweep.in_order(results, len(todo)):
+        for _, row in sweep.in_order(sweep.rounds(todo, a.workers, scheduler, said), len(todo)):
             rows.append(row)
             if progress is not None:
                 progress.update(1)
