@@ -12,8 +12,6 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import argparse
 import math
 import os
@@ -21,14 +19,15 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
-from hpn import problems
+from hpn.arguments import add_problem_arguments, settle_problem
 from hpn.errors import HPNError, InvalidInput
 from hpn.executive import hpn
-from hpn.problem_file import add_problem_arguments, load_problem, settle_problem
-from hpn.world.kinematic import Faults, KinematicKitchen, Nudge
-from hpn.world.physics import Disturbances, PhysicsKitchen
+from hpn.problems import kitchen_1d as problems
+from hpn.problems.kitchen_1d_file import load_problem
+from hpn.world.kitchen_1d.kinematic import Faults, KinematicWorld, Nudge
+from hpn.world.kitchen_1d.physics import Disturbances, PhysicsWorld
 
 #: Exit status of a run refused for bad input (a flag, a problem, a world): nothing was simulated.
 EXIT_BAD_INPUT = 2
@@ -166,12 +165,12 @@ def demo(args: argparse.Namespace) -> int:
         if n.obj not in p.state:
             return _refuse(f"--nudge {n.after_step}:{n.obj}:{n.dx:g}: problem {p.name!r} has no object {n.obj!r} "
                            f"(objects: {', '.join(p.state.names)})")
-    world: KinematicKitchen | PhysicsKitchen
+    world: KinematicWorld | PhysicsWorld
     try:
         if args.world == "kinematic":
-            world = KinematicKitchen(p.state, Faults(nudges=tuple(args.nudge)))
+            world = KinematicWorld(p.state, Faults(nudges=tuple(args.nudge)))
         else:
-            world = PhysicsKitchen(p.state, disturb=Disturbances.default(args.seed) if args.disturb else Disturbances())
+            world = PhysicsWorld(p.state, disturb=Disturbances.default(args.seed) if args.disturb else Disturbances())
     except InvalidInput as e:
         return _refuse(str(e))
     try:
@@ -192,14 +191,14 @@ def demo(args: argparse.Namespace) -> int:
         flags = ", ".join(x for x, on in (("clean", o.clean), ("cooked", o.cooked)) if on)
         print(f"  {o.name:>{width}} [{o.x:7.3f}, {o.hi:7.3f}]  {where:<{places}} {flags}")
     _print_goal(p.goal, final)
-    if isinstance(world, PhysicsKitchen):
+    if isinstance(world, PhysicsWorld):
         print(f"\nsimulated {world.sim_seconds:.1f} s in {world.wall_seconds:.2f} s "
               f"({world.sim_seconds / max(world.wall_seconds, 1e-9):.0f}x real time), {len(world.frames)} frames")
     print(f"\n{'solved' if r.solved else 'NOT solved'}: {r.plan_calls} PLAN calls, longest plan {r.longest_plan}, "
           f"{r.primitive_steps} primitive steps, {r.expansions} nodes expanded, {r.plan_seconds:.2f} s planning"
           + ("" if r.solved else f"\nfailure: {r.failure}"))
-    if args.out is not None and isinstance(world, PhysicsKitchen):
-        from hpn.replay import save_movie
+    if args.out is not None and isinstance(world, PhysicsWorld):
+        from hpn.replay.kitchen_1d import save_movie
 
         world.mark("goal reached: every goal fluent holds" if r.solved else f"stopped: {r.failure[:120]}")
         try:
@@ -213,9 +212,11 @@ def demo(args: argparse.Namespace) -> int:
 
 def demo_2d(args: argparse.Namespace) -> int:
     """``hpn demo NAME --domain kitchen_2d``: the 2-D kitchen, in its pymunk world (or the kinematic one)."""
-    from hpn import problems_2d
-    from hpn.world.kitchen_2d import Faults2D, KinematicKitchen2D
-    from hpn.world.physics_2d import Disturbances2D, PhysicsKitchen2D
+    from hpn.problems import kitchen_2d as problems_2d
+    from hpn.world.kitchen_2d.kinematic import Faults as Faults2D
+    from hpn.world.kitchen_2d.kinematic import KinematicWorld
+    from hpn.world.kitchen_2d.physics import Disturbances as Disturbances2D
+    from hpn.world.kitchen_2d.physics import PhysicsWorld
 
     if args.problem_file is not None:
         return _refuse("--problem-file poses 1-D problems only; the 2-D kitchen takes a problem name")
@@ -236,9 +237,9 @@ def demo_2d(args: argparse.Namespace) -> int:
         params.update(objects=8, cook=4)
     try:
         p = problems_2d.make(args.problem, **params)
-        world: Any = (KinematicKitchen2D(p.state, Faults2D(shove_rate=0.15, seed=args.seed) if args.disturb
+        world: Any = (KinematicWorld(p.state, Faults2D(shove_rate=0.15, seed=args.seed) if args.disturb
                                          else Faults2D()) if args.world == "kinematic" else
-                      PhysicsKitchen2D(p.state, disturb=Disturbances2D.default(args.seed) if args.disturb
+                      PhysicsWorld(p.state, disturb=Disturbances2D.default(args.seed) if args.disturb
                                        else Disturbances2D()))
     except InvalidInput as e:
         return _refuse(f"{args.problem}: {e}")
@@ -259,7 +260,7 @@ def demo_2d(args: argparse.Namespace) -> int:
         flags = ", ".join(x for x, on in (("clean", o.clean), ("cooked", o.cooked)) if on)
         print(f"  {o.name:>4} at ({o.x:6.3f}, {o.y:6.3f})  {where:<14} {flags}")
     _print_goal(p.goal, final)
-    if isinstance(world, PhysicsKitchen2D):
+    if isinstance(world, PhysicsWorld):
         print(f"\nsimulated {world.sim_seconds:.1f} s in {world.wall_seconds:.2f} s "
               f"({world.sim_seconds / max(world.wall_seconds, 1e-9):.0f}x real time), {len(world.frames)} frames")
     paper = problems_2d.PAPER.get(p.name)
@@ -267,8 +268,8 @@ def demo_2d(args: argparse.Namespace) -> int:
           f"{r.primitive_steps} primitive steps, {r.expansions} nodes expanded, {r.plan_seconds:.2f} s planning"
           + (f" (ICRA 2011 paper: {paper[0]} / {paper[1]} / {paper[2]}, its primitives being pick, place "
              "and move)" if paper else "") + ("" if r.solved else f"\nfailure: {r.failure}"))
-    if args.out is not None and isinstance(world, PhysicsKitchen2D):
-        from hpn.replay_2d import save_movie_2d
+    if args.out is not None and isinstance(world, PhysicsWorld):
+        from hpn.replay.kitchen_2d import save_movie as save_movie_2d
 
         world.mark("goal reached: every goal fluent holds" if r.solved else f"stopped: {r.failure[:120]}")
         try:
@@ -283,7 +284,7 @@ def demo_2d(args: argparse.Namespace) -> int:
 def list_problems(args: argparse.Namespace) -> int:
     """Print the named problems and what they are."""
     if getattr(args, "domain", "kitchen_1d") == "kitchen_2d":
-        from hpn import problems_2d
+        from hpn.problems import kitchen_2d as problems_2d
 
         for name in problems_2d.NAMES:
             p2 = problems_2d.make(name)

@@ -26,11 +26,13 @@ from typing import Any
 
 from hypothesis import strategies as st
 
-from hpn import REJECT, Bindings, Domain, Fluent, Goal, Operator, Outcome, Pre, kitchen_domain
-from hpn.fluents.kitchen import CLEAR, SEP, Clean, ClearX, Cooked, In, ObjLoc, Overlaps
-from hpn.geometry import EPS, TOL, Interval, snap, swept_volume
+from hpn import REJECT, Bindings, Domain, Fluent, Goal, Operator, Outcome, Pre
+from hpn.fluents.kitchen import Clean, ClearX, Cooked, In, ObjLoc, Overlaps
+from hpn.geometry.line import Interval, swept_volume
+from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.operators.base import OperatorInstance
-from hpn.state import ObjectState, State
+from hpn.operators.kitchen_1d import domain as kitchen_domain
+from hpn.world.kitchen_1d.state import ObjectState, State
 
 COUNTER = Interval(0.0, 10.0)
 REGIONS = (Interval(0.0, 2.5, "warehouse"), Interval(4.0, 5.5, "sink"), Interval(6.0, 7.5, "stove"))

@@ -8,7 +8,10 @@ import sys
 
 import pytest
 
-from hpn import HPNConfig, KinematicKitchen, Outcome, Transfer, bench, problems
+from hpn import HPNConfig, Outcome, bench
+from hpn.world.commands import Transfer
+from hpn.problems import kitchen_1d as problems
+from hpn.world.kitchen_1d.kinematic import KinematicWorld
 
 
 @pytest.mark.parametrize(
@@ -95,7 +98,7 @@ class _Slippery:
     """A kinematic kitchen whose first grasp of every transfer slips (nothing moves)."""
 
     def __init__(self, state: object) -> None:
-        self.inner = KinematicKitchen(state)  # type: ignore[arg-type]
+        self.inner = KinematicWorld(state)  # type: ignore[arg-type]
         self.tries: dict[Transfer, int] = {}
         self.commands: list[object] = []
 
@@ -113,7 +116,7 @@ class _Slippery:
 
 def test_open_loop_replays_the_undisturbed_kinematic_run_and_retry_redoes_slipped_grasps() -> None:
     p = problems.make("wash", seed=0)
-    twin = KinematicKitchen(p.state)
+    twin = KinematicWorld(p.state)
     from hpn import hpn
 
     hpn(twin, p.goal, p.domain())
@@ -151,7 +154,7 @@ def test_no_passing_bound_is_a_lower_bound_hpn_nearly_meets(n: int, k: int, seed
 
 def _cook_variant(width: float, stove_length: float) -> problems.Problem:
     """cook(6, 3), seed 0, with every target ``width`` wide and a stove ``stove_length`` long."""
-    from hpn.state import ObjectState, State
+    from hpn.world.kitchen_1d.state import ObjectState, State
 
     p = problems.cook(6, 3, seed=0)
     s = p.state
@@ -188,7 +191,7 @@ def test_no_passing_bound_counts_only_targets_that_must_get_past_the_stove() -> 
     """A target already right of the stove need not move to get beyond it."""
     from dataclasses import replace as rep
 
-    from hpn.state import ObjectState, State
+    from hpn.world.kitchen_1d.state import ObjectState, State
 
     q = _cook_variant(0.4, 0.5)  # nothing fits beside the first: two extra moves
     s = q.state

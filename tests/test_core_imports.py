@@ -13,7 +13,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1] / "hpn"
 CORE = {"hpn.planner", "hpn.executive", "hpn.domain", "hpn.regression", "hpn.hierarchy", "hpn.memory",
         "hpn.fluents.base", "hpn.operators.base", "hpn.fluents.placement", "hpn.world.base", "hpn.world.commands",
-        "hpn.world.generic", "hpn.plan_tree", "hpn.errors", "hpn.checks", "hpn.geometry"}
+        "hpn.world.generic", "hpn.plan_tree", "hpn.errors", "hpn.checks", "hpn.geometry.line"}
 
 
 def _imports(module: str) -> set[str]:

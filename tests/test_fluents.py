@@ -6,13 +6,21 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hpn import ClearX, Fluent, Goal, In, Interval, Obj, ObjLoc, Overlaps
-from hpn.fluents.kitchen import CLEAR
-from hpn.fluents.ordering import OrderingChecker, _place
-from hpn.geometry import TOL, snap
-from hpn.state import ObjectState, State
+from hpn import ClearX, Fluent, Goal, In, Interval, ObjLoc, Overlaps
+from hpn.fluents.kitchen_1d import OrderingChecker, _place
+from hpn.numbers import CLEAR, TOL, snap
+from hpn.world.kitchen_1d.state import Obj, ObjectState, State
 from tests.strategies import (
-    COUNTER, KINDS, REGIONS, fluents_for, mentions, offset, related_pairs, states, subsets, witnesses,
+    COUNTER,
+    KINDS,
+    REGIONS,
+    fluents_for,
+    mentions,
+    offset,
+    related_pairs,
+    states,
+    subsets,
+    witnesses,
 )
 
 STOVE = Interval(3.0, 4.0, "stove")

@@ -31,13 +31,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import hpn.cli
-from hpn import problems
 from hpn.errors import InvalidConfig, InvalidInput, InvalidProblem, InvalidTrace
-from hpn.geometry import EPS, Interval, snap
-from hpn.state import Obj, ObjectState, State
-from hpn.world.kinematic import MAX_COORD, check_layout
-from hpn.world.kinematic import Faults, KinematicKitchen, Nudge
-from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen, Shove
+from hpn.geometry.line import Interval
+from hpn.numbers import EPS, snap
+from hpn.problems import kitchen_1d as problems
+from hpn.world.kitchen_1d.kinematic import MAX_COORD, Faults, KinematicWorld, Nudge, check_layout
+from hpn.world.kitchen_1d.physics import Disturbances, PhysicsConfig, PhysicsWorld, Shove
+from hpn.world.kitchen_1d.state import Obj, ObjectState, State
 from hpn.world.trace import BodyPose, Frame, load_frames, save_frames
 
 
@@ -227,7 +227,7 @@ def test_fuzz_layouts_in_a_world(counter: tuple[float, float], regions: list[tup
     rs = tuple(Interval(a, a + max(w, 0.0), names[i]) for i, (a, w) in enumerate(regions))
     os_ = tuple(ObjectState(f"o{i}", x, w) for i, (x, w) in enumerate(objects))
     state = State(c, rs, os_)
-    outcome("layouts", _layout_ok(c, rs, os_), lambda: KinematicKitchen(state), error=InvalidProblem,
+    outcome("layouts", _layout_ok(c, rs, os_), lambda: KinematicWorld(state), error=InvalidProblem,
             names=("counter", "region", "object"))
 
 
@@ -370,42 +370,42 @@ def test_fuzz_worlds(kind: str, data: st.DataObject) -> None:
     if kind == "ok":
         w = data.draw(st.floats(0.1, 1.0))
         cfg = PhysicsConfig(dt=data.draw(st.floats(1 / 400, 1 / 60)), frame_rate=0.0)
-        outcome("worlds", True, lambda: PhysicsKitchen(_kitchen(w), cfg,
+        outcome("worlds", True, lambda: PhysicsWorld(_kitchen(w), cfg,
                                                        Disturbances(shoves=(Shove(1, "b", 0.3),))))
-        outcome("worlds", True, lambda: KinematicKitchen(_kitchen(w), Faults(nudges=(Nudge(1, "a", -0.3),))))
+        outcome("worlds", True, lambda: KinematicWorld(_kitchen(w), Faults(nudges=(Nudge(1, "a", -0.3),))))
     elif kind == "ghost_shove":
         name = data.draw(GOOD_NAMES.filter(lambda n: n not in ("a", "b")))
-        outcome("worlds", False, lambda: PhysicsKitchen(_kitchen(), disturb=Disturbances(
+        outcome("worlds", False, lambda: PhysicsWorld(_kitchen(), disturb=Disturbances(
             shoves=(Shove(1, "a", 0.3), Shove(2, name, 0.3)))), error=InvalidConfig, names=(repr(name),))
     elif kind == "ghost_nudge":
         name = data.draw(GOOD_NAMES.filter(lambda n: n not in ("a", "b")))
-        outcome("worlds", False, lambda: KinematicKitchen(_kitchen(), Faults(nudges=(Nudge(3, name, 0.5),))),
+        outcome("worlds", False, lambda: KinematicWorld(_kitchen(), Faults(nudges=(Nudge(3, name, 0.5),))),
                 error=InvalidConfig, names=(repr(name),))
     elif kind == "narrow":
         w = data.draw(st.floats(1e-4, 0.0132))
-        outcome("worlds", False, lambda: PhysicsKitchen(_kitchen(w)), error=InvalidProblem, names=("'a'",))
+        outcome("worlds", False, lambda: PhysicsWorld(_kitchen(w)), error=InvalidProblem, names=("'a'",))
     elif kind == "long":
         length = data.draw(st.floats(2e4, MAX_COORD))
-        outcome("worlds", False, lambda: PhysicsKitchen(_kitchen(length=length)), error=InvalidConfig,
+        outcome("worlds", False, lambda: PhysicsWorld(_kitchen(length=length)), error=InvalidConfig,
                 names=("counter",))
     elif kind == "tunnel":
         cfg = PhysicsConfig(dt=0.05, carry_speed=data.draw(st.floats(5.0, 10.0)))
-        outcome("worlds", False, lambda: PhysicsKitchen(_kitchen(), cfg), error=InvalidConfig, names=("dt",))
+        outcome("worlds", False, lambda: PhysicsWorld(_kitchen(), cfg), error=InvalidConfig, names=("dt",))
     else:
         masses: Any = data.draw(st.sampled_from([{"a": 0.0}, {"a": -1.0}, {"a": math.inf}, {"a": "1"}, {"a": True},
                                             {"ghost": 1.0}, {3: 1.0}, [("a", 1.0)], {"a": 1e12}]))
-        outcome("worlds", False, lambda: PhysicsKitchen(_kitchen(), masses=masses), error=InvalidProblem,
+        outcome("worlds", False, lambda: PhysicsWorld(_kitchen(), masses=masses), error=InvalidProblem,
                 names=("mass",))
 
 
 def test_negative_friction_is_an_error_not_a_process_abort() -> None:
     """Chipmunk aborts the process on a negative friction; the config refuses it first."""
     code = textwrap.dedent("""
-        from hpn import problems
+        from hpn.problems import kitchen_1d as problems
         from hpn.errors import InvalidConfig
-        from hpn.world.physics import PhysicsConfig, PhysicsKitchen
+        from hpn.world.kitchen_1d.physics import PhysicsConfig, PhysicsWorld
         try:
-            PhysicsKitchen(problems.make("wash").state, PhysicsConfig(friction=-0.5))
+            PhysicsWorld(problems.make("wash").state, PhysicsConfig(friction=-0.5))
         except InvalidConfig as e:
             print("refused:", e)
     """)
@@ -662,7 +662,7 @@ def test_fuzz_cli(capsys: pytest.CaptureFixture[str], case: tuple[list[str], boo
 
 def test_cli_out_into_a_missing_folder_is_refused_before_simulating(capsys: pytest.CaptureFixture[str],
                                                                     tmp_path: Path) -> None:
-    with mock.patch.object(hpn.cli, "PhysicsKitchen", side_effect=AssertionError("simulated")):
+    with mock.patch.object(hpn.cli, "PhysicsWorld", side_effect=AssertionError("simulated")):
         rc = hpn.cli.main(["demo", "wash", "--out", str(tmp_path / "missing" / "x.gif")])
     err = capsys.readouterr().err
     tally = COUNTS.setdefault("cli", Tally())
@@ -683,7 +683,8 @@ T0, SINK = WASH.obj("t0"), WASH.region("sink")
 @st.composite
 def labelled_goals(draw: st.DrawFn) -> tuple[Any, bool]:
     """Goals as a user might pass them: right, coercible, or wrong in type, names or geometry."""
-    from hpn import Clean, ClearX, Cooked, Goal, In, Overlaps
+    from hpn import ClearX, Goal, In, Overlaps
+    from hpn.fluents.kitchen import Clean, Cooked
 
     # Mutually consistent, so that every goal built from them is well formed.
     good_fluents = [Clean(T0), In(T0, SINK), Cooked(T0), Overlaps(T0, WASH.region("warehouse"), False),

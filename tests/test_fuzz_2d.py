@@ -10,9 +10,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hpn.errors import InvalidInput
-from hpn.plane import Area, Box, sweep
-from hpn.world.kitchen_2d import Faults2D, FloorPlan, Kitchen2D, KinematicKitchen2D, Shove, Thing
-from hpn.world.physics_2d import Disturbances2D, Physics2DConfig, PhysicsKitchen2D, Push
+from hpn.geometry.plane import Area, Box, sweep
+from hpn.world.kitchen_2d.kinematic import Faults, KinematicWorld, Nudge
+from hpn.world.kitchen_2d.physics import Disturbances, PhysicsConfig, PhysicsWorld
+from hpn.world.kitchen_2d.physics import Shove as Push
+from hpn.world.kitchen_2d.state import FloorPlan, State, Thing
 
 BAD = st.sampled_from([math.nan, math.inf, -math.inf, "1", None, True, [1.0], -1.0, 0.0, 1e300])
 
@@ -76,16 +78,16 @@ def _plan() -> FloorPlan:
 ])
 def test_impossible_layouts_are_refused_naming_what(things: tuple, robot: tuple, msg: str) -> None:
     with pytest.raises(InvalidInput, match=msg):
-        KinematicKitchen2D(Kitchen2D(_plan(), things, robot))
+        KinematicWorld(State(_plan(), things, robot))
 
 
 def test_bad_states_and_plans_are_refused() -> None:
     plan = _plan()
-    for make in (lambda: Kitchen2D("plan", ()),  # type: ignore[arg-type]
-                 lambda: Kitchen2D(plan, ("a",)),  # type: ignore[arg-type]
-                 lambda: Kitchen2D(plan, (Thing("a", 1, 2, 0.4, 0.4), Thing("a", 3, 1, 0.4, 0.4))),
-                 lambda: Kitchen2D(plan, (Thing("a", 1, 2, 0.4, 0.4),), held="zz"),
-                 lambda: Kitchen2D(plan, (), robot=(math.nan, 0.0)),
+    for make in (lambda: State("plan", ()),  # type: ignore[arg-type]
+                 lambda: State(plan, ("a",)),  # type: ignore[arg-type]
+                 lambda: State(plan, (Thing("a", 1, 2, 0.4, 0.4), Thing("a", 3, 1, 0.4, 0.4))),
+                 lambda: State(plan, (Thing("a", 1, 2, 0.4, 0.4),), held="zz"),
+                 lambda: State(plan, (), robot=(math.nan, 0.0)),
                  lambda: FloorPlan("floor"),  # type: ignore[arg-type]
                  lambda: FloorPlan(plan.floor, (), (Area.rect(0, 0, 1, 1),)),  # unnamed region
                  lambda: FloorPlan(plan.floor, (), (Area.rect(0, 0, 1, 1, "t"), Area.rect(1, 1, 2, 2, "t")))):
@@ -97,22 +99,22 @@ def test_bad_states_and_plans_are_refused() -> None:
 @given(st.sampled_from(["dt", "density", "mu", "carry_speed", "drive_speed", "accel", "settle_speed",
                         "max_settle", "wash_seconds", "cook_seconds", "frame_rate", "start_tol"]), BAD)
 def test_bad_physics_configs_are_refused(field: str, bad: object) -> None:
-    _refused(lambda: Physics2DConfig(**{field: bad}))
+    _refused(lambda: PhysicsConfig(**{field: bad}))
 
 
 @settings(max_examples=120, deadline=None, derandomize=True)
 @given(st.sampled_from(["place_noise", "nudge_rate", "nudge_speed", "slip_rate", "seed"]), BAD)
 def test_bad_disturbances_are_refused(field: str, bad: object) -> None:
-    _refused(lambda: Disturbances2D(**{field: bad}))
+    _refused(lambda: Disturbances(**{field: bad}))
 
 
 def test_bad_pushes_shoves_and_worlds_are_refused() -> None:
-    s = Kitchen2D(_plan(), (Thing("a", 0.5, 0.5, 0.4, 0.4),), (0.5, 2.5))
+    s = State(_plan(), (Thing("a", 0.5, 0.5, 0.4, 0.4),), (0.5, 2.5))
     for make in (lambda: Push(0, "a", 1.0), lambda: Push(1, "", 1.0), lambda: Push(1, "a", 99.0),
-                 lambda: Shove(1, "a", math.nan), lambda: Faults2D(shoves=("x",)),  # type: ignore[arg-type]
-                 lambda: Faults2D(shove_rate=2.0),
-                 lambda: PhysicsKitchen2D(s, disturb=Disturbances2D(pushes=(Push(1, "zz", 1.0),))),
-                 lambda: KinematicKitchen2D(s, Faults2D(shoves=(Shove(1, "zz", 1.0),))),
-                 lambda: PhysicsKitchen2D(s, config="fast")):  # type: ignore[arg-type]
+                 lambda: Nudge(1, "a", math.nan), lambda: Faults(shoves=("x",)),  # type: ignore[arg-type]
+                 lambda: Faults(shove_rate=2.0),
+                 lambda: PhysicsWorld(s, disturb=Disturbances(pushes=(Push(1, "zz", 1.0),))),
+                 lambda: KinematicWorld(s, Faults(shoves=(Nudge(1, "zz", 1.0),))),
+                 lambda: PhysicsWorld(s, config="fast")):  # type: ignore[arg-type]
         with pytest.raises(InvalidInput):
             make()

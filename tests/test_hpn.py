@@ -3,33 +3,29 @@
 from __future__ import annotations
 
 import pytest
-
 from cases import FEASIBLE
+
 from hpn import (
-    Cooked,
-    Faults,
     Goal,
     HPNConfig,
     InconsistentGoal,
     InvalidProblem,
-    KinematicKitchen,
     Levels,
-    Nudge,
-    Obj,
     PlannerConfig,
     PlanningFailure,
     hpn,
     plan,
-    problems,
 )
-from hpn.geometry import swept_volume
-from hpn.state import ObjectState
+from hpn.fluents.kitchen import Cooked
+from hpn.geometry.line import swept_volume
+from hpn.problems import kitchen_1d as problems
 from hpn.world.commands import Transfer
-
+from hpn.world.kitchen_1d.kinematic import Faults, KinematicWorld, Nudge
+from hpn.world.kitchen_1d.state import Obj, ObjectState
 
 
 def run(p, config: HPNConfig = HPNConfig(), faults: Faults = Faults()):
-    world = KinematicKitchen(p.state, faults)
+    world = KinematicWorld(p.state, faults)
     r = hpn(world, p.goal, p.domain(), config)
     return r, world
 
@@ -49,7 +45,7 @@ def test_feasible_problems_are_solved(name: str, kw: dict) -> None:
 def test_plan_found_by_plan_executes_at_concrete_level() -> None:
     p = problems.make("wash", seed=0)
     flat = plan(p.state, p.goal, p.domain(), Levels(flat=True), PlannerConfig(max_expansions=20000))
-    world = KinematicKitchen(p.state)
+    world = KinematicWorld(p.state)
     for step in flat.steps:
         assert step.op.is_concrete
         assert step.pre_image.holds(world.observe())
@@ -116,7 +112,7 @@ def test_a_nudge_back_into_a_cleared_path_is_survived() -> None:
     path = swept_volume(first_t0.command.start, first_t0.command.target, p.state["t0"].width)
     assert path.overlap(pushed.x, pushed.hi) > 0.1, (path, pushed)
     # Blind replay of the undisturbed primitives with the same nudge collides.
-    blind = KinematicKitchen(p.state, Faults(nudges=(nudge,)))
+    blind = KinematicWorld(p.state, Faults(nudges=(nudge,)))
     outcomes = [blind.execute(e.command) for e in clean_world.trace]
     assert any(o.fault == "collision" for o in outcomes)
     # HPN notices before moving t0, clears the path again and reaches the goal.
@@ -139,18 +135,18 @@ def test_contradictory_goal_is_refused() -> None:
     t0 = p.obj("t0")
     goal = Goal.of(problems.In(t0, p.region("sink")), problems.In(t0, p.region("stove")))
     with pytest.raises(InconsistentGoal, match="contradicts"):
-        hpn(KinematicKitchen(p.state), goal, p.domain())
+        hpn(KinematicWorld(p.state), goal, p.domain())
 
 
 def test_unknown_object_or_region_is_refused() -> None:
     p = problems.make("wash")
     with pytest.raises(InvalidProblem, match="'ghost'"):
-        hpn(KinematicKitchen(p.state), Goal.of(Cooked(Obj("ghost", 0.5))), p.domain())
+        hpn(KinematicWorld(p.state), Goal.of(Cooked(Obj("ghost", 0.5))), p.domain())
     with pytest.raises(InvalidProblem, match="no region 'oven'"):
         p.region("oven")
     bogus = problems.Interval(0.0, 1.0, "oven")
     with pytest.raises(InvalidProblem, match="oven"):
-        hpn(KinematicKitchen(p.state), Goal.of(problems.In(p.obj("t0"), bogus)), p.domain())
+        hpn(KinematicWorld(p.state), Goal.of(problems.In(p.obj("t0"), bogus)), p.domain())
 
 
 def test_object_wider_than_the_stove_fails_quickly_naming_it() -> None:
@@ -160,7 +156,7 @@ def test_object_wider_than_the_stove_fails_quickly_naming_it() -> None:
     big = ObjectState("big", p.state.counter.hi - stove.length - 0.3, stove.length + 0.2, clean=True)
     state = p.state.with_object(big) if "big" in p.state else type(p.state)(
         p.state.counter, p.state.regions, (*p.state.objects, big))
-    world = KinematicKitchen(state)
+    world = KinematicWorld(state)
     # Refused before any work: the object can never lie on the stove.
     with pytest.raises(InconsistentGoal, match="Cooked\\(big\\) can never hold: big must be in the stove") as e:
         hpn(world, Goal.of(Cooked(big.obj)), problems.kitchen_domain(state))

@@ -8,7 +8,7 @@ import textwrap
 
 import hpn as H
 
-LAZY = ("Disturbances", "PhysicsConfig", "PhysicsKitchen", "Shove", "Faults", "KinematicKitchen", "Nudge")
+LAZY = ("Disturbances", "PhysicsConfig", "PhysicsWorld", "Shove", "Faults", "KinematicKitchen", "Nudge")
 
 
 def _python(code: str) -> subprocess.CompletedProcess[str]:
@@ -34,13 +34,13 @@ def test_lazy_names_load_on_first_use_and_are_listed() -> None:
         assert 'pymunk' not in sys.modules and 'numpy' not in sys.modules
         names = %r
         assert all(n in hpn.__all__ and n in dir(hpn) for n in (*names, 'problems'))
-        from hpn import PhysicsKitchen
+        from hpn.world.kitchen_1d.physics import PhysicsWorld
         assert 'pymunk' in sys.modules
-        import hpn.world.kinematic as kin
-        import hpn.world.physics as phys
+        import hpn.world.kitchen_1d.kinematic as kin
+        import hpn.world.kitchen_1d.physics as phys
         for n in names:
             assert getattr(hpn, n) is getattr(kin if n in ('Faults', 'KinematicKitchen', 'Nudge') else phys, n), n
-        assert hpn.problems.make('wash').name == 'wash'
+        assert hpn.problems.kitchen_1d.make('wash').name == 'wash'
     """ % (LAZY,))
     assert r.returncode == 0, r.stderr
 
@@ -87,6 +87,6 @@ def test_the_package_doctests_are_part_of_the_suite() -> None:
                        capture_output=True, text=True, cwd=root, timeout=300)
     ids = r.stdout.splitlines()
     for doctest in ("hpn/__init__.py::hpn", "hpn/planner.py::hpn.planner.plan",
-                    "hpn/world/physics.py::hpn.world.physics.PhysicsKitchen"):
+                    "hpn/world/physics.py::hpn.world.kitchen_1d.physics.PhysicsWorld"):
         assert doctest in ids, (doctest, r.stdout[-2000:], r.stderr[-2000:])
     assert not any("__main__" in i for i in ids)

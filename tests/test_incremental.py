@@ -18,14 +18,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import hpn.fluents.base as fb
-from hpn import Bindings, Fluent, Goal, Operator, Pre, fluent_class, plan, problems
+from hpn import Bindings, Fluent, Goal, Operator, Pre, fluent_class, plan
 from hpn.errors import InvalidConfig, InvalidDomain
 from hpn.fluents.base import GoalIndex
 from hpn.fluents.kitchen import Clean, ClearX, Cooked, In, ObjLoc, Overlaps
-from hpn.geometry import Interval, snap
+from hpn.geometry.line import Interval
+from hpn.numbers import snap
 from hpn.planner import Evaluations
+from hpn.problems import kitchen_1d as problems
 from hpn.regression import Rejected, pre_image
-from hpn.state import Obj
+from hpn.world.kitchen_1d.state import Obj
 from tests.strategies import REGIONS, Case, kitchen_cases
 
 OBJS = tuple(Obj(n, w) for n, w in (("a", 0.4), ("b", 0.5), ("c", 0.3), ("d", 0.6)))
@@ -180,7 +182,7 @@ def test_about_and_subjects_are_a_filter_of_the_goal(pool: list[Fluent], marks: 
 def test_the_kitchens_abstract_move_is_one_instance() -> None:
     """``Choose(level=1)``: at level 0 a move is "get o to loc" (no start, no route), one instance;
     at level 1 the start (and on the plane the route) candidates appear."""
-    from hpn import problems_2d
+    from hpn.problems import kitchen_2d as problems_2d
 
     line, plane = problems.make("wash", seed=0), problems_2d.make("wash", seed=0)
     a, b = line.obj("t0"), next(iter(plane.goal.fluents)).obj

@@ -5,24 +5,25 @@ from __future__ import annotations
 import pytest
 
 from hpn import HPNConfig, hpn
-from hpn import problems_2d
 from hpn.errors import InconsistentGoal, InvalidProblem
 from hpn.fluents.base import Goal
 from hpn.fluents.kitchen import Clean, Cooked
 from hpn.fluents.placement import ClearX, In, ObjLoc
-from hpn.generators.kitchen_2d import _sweep_hits_rect, roadmap
-from hpn.plane import PLANE, Area, Box, sweep
+from hpn.geometry.plane import PLANE, Area, Box, sweep
+from hpn.problems import kitchen_2d as problems_2d
 from hpn.world.commands import RunCook, RunWash
-from hpn.world.kitchen_2d import Carry, Faults2D, Kitchen2D, KinematicKitchen2D, Shove, Thing
+from hpn.world.kitchen_2d.kinematic import Faults, KinematicWorld, Nudge
+from hpn.world.kitchen_2d.roadmap import _sweep_hits_rect, roadmap
+from hpn.world.kitchen_2d.state import Carry, State, Thing
 
 
-def solve(p: problems_2d.Problem2D, faults: Faults2D | None = None, flat: bool = False):  # noqa: ANN201
-    w = KinematicKitchen2D(p.state, faults or Faults2D())
+def solve(p: problems_2d.Problem2D, faults: Faults | None = None, flat: bool = False):  # noqa: ANN201
+    w = KinematicWorld(p.state, faults or Faults())
     r = hpn(w, p.goal, p.domain(), HPNConfig(flat=flat))
     return r, w
 
 
-def check_solved(p: problems_2d.Problem2D, faults: Faults2D | None = None, flat: bool = False):  # noqa: ANN201
+def check_solved(p: problems_2d.Problem2D, faults: Faults | None = None, flat: bool = False):  # noqa: ANN201
     """Solve, execute in the kinematic 2-D world, and check the goal holds there at the end."""
     r, w = solve(p, faults, flat)
     assert r.solved, r.failure
@@ -73,14 +74,14 @@ def test_same_problem_same_trace() -> None:
 def test_shoved_boxes_are_replanned_for() -> None:
     """A box shoved after a step is seen where it is and the goal is still reached."""
     p = problems_2d.make("wash_all")
-    faults = Faults2D(shoves=(Shove(1, "d1", 0.4, -0.2), Shove(3, "d2", 0.5, 0.3)))
+    faults = Faults(shoves=(Nudge(1, "d1", 0.4, -0.2), Nudge(3, "d2", 0.5, 0.3)))
     r, w = check_solved(p, faults)
     assert any(e.disturbed for e in w.trace)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_random_shoves_with_monitoring(seed: int) -> None:
-    check_solved(problems_2d.make("cook", objects=6, cook=3, seed=seed), Faults2D(shove_rate=0.2, seed=seed))
+    check_solved(problems_2d.make("cook", objects=6, cook=3, seed=seed), Faults(shove_rate=0.2, seed=seed))
 
 
 def test_flat_planning_solves_swap() -> None:
@@ -90,7 +91,7 @@ def test_flat_planning_solves_swap() -> None:
 # ------------------------------------------------------------------ the world's semantics
 
 
-def _two_boxes() -> Kitchen2D:
+def _two_boxes() -> State:
     p = problems_2d.make("swap")
     return p.state
 
@@ -98,7 +99,7 @@ def _two_boxes() -> Kitchen2D:
 def test_carry_through_a_box_is_a_collision_naming_it() -> None:
     s = _two_boxes()
     a, b = s["a"], s["b"]
-    w = KinematicKitchen2D(s)
+    w = KinematicWorld(s)
     out = w.execute(Carry("b", (b.pose, (a.x - 0.6, a.y))))
     assert not out.ok and out.fault == "collision" and out.contacts == ("a",)
     assert w.observe() == s  # nothing moved
@@ -107,20 +108,20 @@ def test_carry_through_a_box_is_a_collision_naming_it() -> None:
 def test_carry_into_a_wall_is_refused() -> None:
     s = _two_boxes()
     a = s["a"]
-    out = KinematicKitchen2D(s).execute(Carry("a", (a.pose, (a.x, -1.0))))
+    out = KinematicWorld(s).execute(Carry("a", (a.pose, (a.x, -1.0))))
     assert not out.ok and "wall" in out.detail
 
 
 def test_carry_from_the_wrong_place_is_refused() -> None:
     s = _two_boxes()
     a = s["a"]
-    out = KinematicKitchen2D(s).execute(Carry("a", ((a.x + 0.3, a.y), (a.x + 0.3, a.y + 1.0))))
+    out = KinematicWorld(s).execute(Carry("a", ((a.x + 0.3, a.y), (a.x + 0.3, a.y + 1.0))))
     assert not out.ok and out.fault == "not at start"
 
 
 def test_wash_only_in_the_sink_and_cook_only_clean_on_the_stove() -> None:
     p = problems_2d.make("wash")
-    w = KinematicKitchen2D(p.state)
+    w = KinematicWorld(p.state)
     assert not w.execute(RunWash("a")).ok  # a is in the pantry
     assert w.observe()["e"].clean  # e is in the sink: running the sink washes it
     assert not w.execute(RunCook("a")).ok
@@ -128,7 +129,7 @@ def test_wash_only_in_the_sink_and_cook_only_clean_on_the_stove() -> None:
     stove = s.region("stove")
     cx, cy = (stove.bounds[0] + stove.bounds[2]) / 2, (stove.bounds[1] + stove.bounds[3]) / 2
     dirty = s.with_object(s["e"].at((cx, cy)))
-    w = KinematicKitchen2D(dirty)
+    w = KinematicWorld(dirty)
     out = w.execute(RunCook("e"))
     assert not out.ok and out.fault == "not clean" and not w.observe()["e"].cooked
 
@@ -136,13 +137,13 @@ def test_wash_only_in_the_sink_and_cook_only_clean_on_the_stove() -> None:
 def test_layouts_are_checked() -> None:
     s = _two_boxes()
     with pytest.raises(InvalidProblem, match="overlap"):
-        KinematicKitchen2D(s.with_object(s["b"].at(s["a"].pose)))
+        KinematicWorld(s.with_object(s["b"].at(s["a"].pose)))
     with pytest.raises(InvalidProblem, match="off the free floor"):
-        KinematicKitchen2D(s.with_object(s["a"].at((-1.0, 0.5))))
+        KinematicWorld(s.with_object(s["a"].at((-1.0, 0.5))))
     with pytest.raises(InvalidProblem, match="smaller than the robot"):
-        KinematicKitchen2D(Kitchen2D(s.plan, (Thing("tiny", 3.0, 1.0, 0.1, 0.1),), s.robot))
+        KinematicWorld(State(s.plan, (Thing("tiny", 3.0, 1.0, 0.1, 0.1),), s.robot))
     with pytest.raises(InvalidProblem, match="robot"):
-        KinematicKitchen2D(Kitchen2D(s.plan, s.objects, (3.5, 2.0)))  # in the island
+        KinematicWorld(State(s.plan, s.objects, (3.5, 2.0)))  # in the island
 
 
 # ------------------------------------------------------------------ goals refused up front
@@ -159,7 +160,7 @@ def test_goals_naming_unknown_things_or_impossible_placements_are_refused() -> N
         (Goal.of(ObjLoc(a, (3.5, 2.0))), InconsistentGoal, "off the free floor"),  # inside the island
     ]
     for goal, err, msg in cases:
-        w = KinematicKitchen2D(p.state)
+        w = KinematicWorld(p.state)
         with pytest.raises(err, match=msg):
             hpn(w, goal, p.domain())
         assert not w.trace  # refused before anything ran

@@ -7,29 +7,18 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from hpn import (
-    ClearX,
-    Clean,
-    Cooked,
-    Goal,
-    In,
-    InconsistentGoal,
-    Interval,
-    KinematicKitchen,
-    ObjLoc,
-    Overlaps,
-    hpn,
-    problems,
-)
-from hpn.state import ObjectState, State
-from hpn.world.kinematic import check_layout
+from hpn import ClearX, Goal, In, InconsistentGoal, Interval, ObjLoc, Overlaps, hpn
+from hpn.fluents.kitchen import Clean, Cooked
+from hpn.problems import kitchen_1d as problems
 from hpn.world.commands import RunCook, RunWash, Transfer
+from hpn.world.kitchen_1d.kinematic import KinematicWorld, check_layout
+from hpn.world.kitchen_1d.state import ObjectState, State
 
 
 def _worlds(state: State):  # type: ignore[no-untyped-def]
-    from hpn.world.physics import PhysicsConfig, PhysicsKitchen
+    from hpn.world.kitchen_1d.physics import PhysicsConfig, PhysicsWorld
 
-    return [KinematicKitchen(state), PhysicsKitchen(state, PhysicsConfig(frame_rate=0))]
+    return [KinematicWorld(state), PhysicsWorld(state, PhysicsConfig(frame_rate=0))]
 
 
 def _solve_in_both(state: State, goal: Goal) -> list[int]:
@@ -70,7 +59,7 @@ def test_zero_slack_packing_plans_no_overlap() -> None:
     s = p.state
     wh = Interval(0.0, sum(o.width for o in s.objects), "warehouse")
     tight = State(s.counter, tuple(wh if r.name == "warehouse" else r for r in s.regions), s.objects)
-    world = KinematicKitchen(tight)
+    world = KinematicWorld(tight)
     goal = Goal(frozenset(In(o.obj, wh) for o in tight.objects))
     assert hpn(world, goal, problems.kitchen_domain(tight)).solved
     order = world.observe().in_counter_order()
@@ -89,7 +78,7 @@ def test_an_exact_place_beside_washing_and_cooking() -> None:
     q = problems.make("cook", objects=4, cook=2, seed=0)
     t0, t1 = q.obj("t0"), q.obj("t1")
     goal = Goal.of(Cooked(t0), ObjLoc(t0, q.state["t0"].x), Cooked(t1), In(t1, q.region("warehouse")))
-    r = hpn(KinematicKitchen(q.state), goal, q.domain())
+    r = hpn(KinematicWorld(q.state), goal, q.domain())
     assert r.solved and r.tree.records[0].kind == "plan" and not any(x.kind == "fallback" for x in r.tree.records)
     _solve_in_both(q.state, goal)
 
@@ -108,7 +97,7 @@ def test_two_items_cooked_on_a_stove_at_the_counter_end() -> None:
 def test_work_that_can_never_be_done_is_refused_before_any_primitive() -> None:
     s = _stove_at_the_end()
     wide = State(s.counter, s.regions, (ObjectState("t0", 0.1, 0.5), ObjectState("t1", 0.8, 0.6)))
-    world = KinematicKitchen(wide)
+    world = KinematicWorld(wide)
     with pytest.raises(InconsistentGoal, match="Cooked\\(t0\\) can never hold: t0 must be in the stove") as e:
         hpn(world, Goal.of(Cooked(wide["t0"].obj), Cooked(wide["t1"].obj)), problems.kitchen_domain(wide))
     assert "no room is left for t1" in str(e.value) and "need 0.096 m more" in str(e.value)
@@ -131,7 +120,7 @@ def test_scarce_parking_is_solved_down_to_the_limit() -> None:
 def test_scarce_parking_past_the_limit_says_how_much_is_missing() -> None:
     state, goal = _short_counter(1.2)
     with pytest.raises(InconsistentGoal, match="no room is left for c0 .* need 0.023 m more"):
-        hpn(KinematicKitchen(state), goal, problems.kitchen_domain(state))
+        hpn(KinematicWorld(state), goal, problems.kitchen_domain(state))
 
 
 # --- random solvable layouts: a witness plan is executed first, the goal is what it achieved ---
@@ -161,7 +150,7 @@ def witnessed(draw: st.DrawFn) -> tuple[State, Goal]:
         objs.append(ObjectState(f"o{i}", round(x, 2), w))
         x += w
     start = State(COUNTER, REGIONS, tuple(objs))
-    world = KinematicKitchen(start)
+    world = KinematicWorld(start)
     for _ in range(draw(st.integers(1, 8))):
         s = world.observe()
         o = draw(st.sampled_from(s.objects))
@@ -204,7 +193,7 @@ def witnessed(draw: st.DrawFn) -> tuple[State, Goal]:
 @given(witnessed())
 def test_random_solvable_layouts_are_solved(case: tuple[State, Goal]) -> None:
     start, goal = case
-    world = KinematicKitchen(start)
+    world = KinematicWorld(start)
     r = hpn(world, goal, problems.kitchen_domain(start))
     assert r.solved, f"{goal} from {start.objects}: {r.failure}"
     assert goal.holds(world.observe())

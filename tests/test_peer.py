@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from hpn import bench, problems
-from hpn.peer import NotPosable, discretise, pddl_problem, solve
+from hpn import bench
+from hpn.bench.peer_kitchen_1d import NotPosable, discretise, pddl_problem, solve
+from hpn.problems import kitchen_1d as problems
 
 pytest.importorskip("up_fast_downward")
 

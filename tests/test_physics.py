@@ -3,23 +3,23 @@
 from __future__ import annotations
 
 import pytest
-
 from cases import FEASIBLE
-from hpn import hpn, problems
+
+from hpn import hpn
 from hpn.bench import run_one
 from hpn.errors import InvalidProblem
-from hpn.geometry import Interval
-from hpn.state import ObjectState, State
+from hpn.geometry.line import Interval
+from hpn.problems import kitchen_1d as problems
 from hpn.world.commands import RunCook, RunWash, Transfer
-from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen
+from hpn.world.kitchen_1d.physics import Disturbances, PhysicsConfig, PhysicsWorld
+from hpn.world.kitchen_1d.state import ObjectState, State
 from hpn.world.trace import load_frames, save_frames
-
 
 
 @pytest.mark.parametrize(("name", "kw"), FEASIBLE)
 def test_feasible_problems_are_solved_in_physics(name: str, kw: dict) -> None:
     p = problems.make(name, **kw)
-    world = PhysicsKitchen(p.state)
+    world = PhysicsWorld(p.state)
     r = hpn(world, p.goal, p.domain())
     assert r.solved, r.failure
     final = world.observe()
@@ -31,7 +31,7 @@ def test_feasible_problems_are_solved_in_physics(name: str, kw: dict) -> None:
 @pytest.mark.slow
 def test_cook_20_10_in_physics() -> None:
     p = problems.make("cook", objects=20, cook=10, seed=0)
-    world = PhysicsKitchen(p.state, PhysicsConfig(frame_rate=0))
+    world = PhysicsWorld(p.state, PhysicsConfig(frame_rate=0))
     r = hpn(world, p.goal, p.domain())
     assert r.solved, r.failure
     assert p.goal.holds(world.observe())
@@ -42,7 +42,7 @@ def test_same_seed_same_final_state_and_trace_bit_for_bit() -> None:
     p = problems.make("cook", objects=4, cook=2, seed=1)
     runs = []
     for _ in range(2):
-        w = PhysicsKitchen(p.state, disturb=Disturbances.default(5))
+        w = PhysicsWorld(p.state, disturb=Disturbances.default(5))
         hpn(w, p.goal, p.domain())
         runs.append(w)
     a, b = runs
@@ -54,7 +54,7 @@ def test_same_seed_same_final_state_and_trace_bit_for_bit() -> None:
 
 def test_perception_reads_bodies_not_commands() -> None:
     p = problems.make("wash", seed=0)
-    w = PhysicsKitchen(p.state, disturb=Disturbances(place_noise=0.01, seed=2))
+    w = PhysicsWorld(p.state, disturb=Disturbances(place_noise=0.01, seed=2))
     t0 = w.observe()["t0"]
     out = w.execute(Transfer("t0", t0.x, t0.x + 0.3))
     assert out.ok
@@ -69,7 +69,7 @@ def test_the_swept_volume_is_physical() -> None:
     s = p.state
     order = s.in_counter_order()
     a, b = order[0], order[1]
-    w = PhysicsKitchen(s)
+    w = PhysicsWorld(s)
     out = w.execute(Transfer(a.name, a.x, b.hi + 0.5))  # straight through b
     assert not out.ok and out.fault == "collision"
     assert b.name in out.contacts and b.name in out.detail
@@ -81,7 +81,7 @@ def test_wash_only_in_the_sink_cook_only_clean_on_the_stove() -> None:
     s = _state((ObjectState("a", 3.0, 0.4), ObjectState("b", 0.2, 0.4, clean=True),
                 ObjectState("c", 4.05, 0.4)))
     sink, stove = s.region("sink"), s.region("stove")
-    w = PhysicsKitchen(s)
+    w = PhysicsWorld(s)
 
     def at(name: str, lo: float) -> None:
         out = w.execute(Transfer(name, w.observe()[name].x, lo))
@@ -109,7 +109,7 @@ def test_wash_only_in_the_sink_cook_only_clean_on_the_stove() -> None:
 
 def test_a_grasp_that_slips_is_a_fault_and_moves_nothing() -> None:
     p = problems.make("wash", seed=0)
-    w = PhysicsKitchen(p.state, disturb=Disturbances(slip_rate=1.0))
+    w = PhysicsWorld(p.state, disturb=Disturbances(slip_rate=1.0))
     t0 = w.observe()["t0"]
     out = w.execute(Transfer("t0", t0.x, t0.x + 0.2))
     assert not out.ok and out.fault == "grasp slipped"
@@ -118,7 +118,7 @@ def test_a_grasp_that_slips_is_a_fault_and_moves_nothing() -> None:
 
 def test_transfer_of_an_object_not_where_expected_is_refused() -> None:
     p = problems.make("wash", seed=0)
-    w = PhysicsKitchen(p.state)
+    w = PhysicsWorld(p.state)
     t0 = w.observe()["t0"]
     out = w.execute(Transfer("t0", t0.x + 0.5, t0.x + 0.8))
     assert not out.ok and out.fault == "not where expected"
@@ -141,19 +141,19 @@ def _state(objects: tuple[ObjectState, ...], regions: tuple[Interval, ...] = ())
 )
 def test_bad_world_specifications_fail_at_construction(state: State, masses: dict | None, message: str) -> None:
     with pytest.raises(InvalidProblem, match=message):
-        PhysicsKitchen(state, masses=masses)
+        PhysicsWorld(state, masses=masses)
 
 
 def test_non_positive_sizes_are_refused() -> None:
     with pytest.raises(InvalidProblem, match="object 'a' has non-positive width"):
-        PhysicsKitchen(_state((ObjectState("a", 0.1, 0.0),)))
+        PhysicsWorld(_state((ObjectState("a", 0.1, 0.0),)))
     with pytest.raises(InvalidProblem, match="height must be positive"):
         PhysicsConfig(height=0.0)
 
 
 def test_frames_round_trip_without_the_simulator(tmp_path) -> None:  # type: ignore[no-untyped-def]
     p = problems.make("wash", seed=0)
-    w = PhysicsKitchen(p.state)
+    w = PhysicsWorld(p.state)
     r = hpn(w, p.goal, p.domain())
     assert r.solved and len(w.frames) > 10
     assert any(f.held for f in w.frames) and any("PickPlace" in f.label for f in w.frames)

@@ -8,15 +8,16 @@ import textwrap
 
 import pytest
 
-from hpn import HPNConfig, hpn, problems_2d
-from hpn.replay_2d import draw_frame_2d, load_frames_2d, save_frames_2d, save_movie_2d
+from hpn import HPNConfig, hpn
+from hpn.problems import kitchen_2d as problems_2d
+from hpn.replay.kitchen_2d import draw_frame, load_frames, save_frames, save_movie
 from hpn.world.commands import RunCook, RunWash
-from hpn.world.kitchen_2d import Carry
-from hpn.world.physics_2d import Disturbances2D, PhysicsKitchen2D, Push
+from hpn.world.kitchen_2d.physics import Disturbances, PhysicsWorld, Shove
+from hpn.world.kitchen_2d.state import Carry
 
 
-def run(p: problems_2d.Problem2D, disturb: Disturbances2D | None = None):  # noqa: ANN201
-    w = PhysicsKitchen2D(p.state, disturb=disturb or Disturbances2D())
+def run(p: problems_2d.Problem2D, disturb: Disturbances | None = None):  # noqa: ANN201
+    w = PhysicsWorld(p.state, disturb=disturb or Disturbances())
     r = hpn(w, p.goal, p.domain(), HPNConfig())
     return r, w
 
@@ -34,22 +35,22 @@ def test_plans_run_in_physics_and_reach_the_goal(name: str) -> None:
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_default_disturbances_are_recovered_from_by_monitoring(seed: int) -> None:
     p = problems_2d.make("cook", objects=8, cook=4, seed=seed)
-    r, w = run(p, Disturbances2D.default(seed))
+    r, w = run(p, Disturbances.default(seed))
     assert r.solved, r.failure
     assert p.goal.holds(w.observe())
 
 
 def test_a_scheduled_push_is_seen_and_replanned_for() -> None:
     p = problems_2d.make("wash_all")
-    r, w = run(p, Disturbances2D(pushes=(Push(2, "d0", 0.0, -0.8),)))
+    r, w = run(p, Disturbances(pushes=(Shove(2, "d0", 0.0, -0.8),)))
     assert r.solved and p.goal.holds(w.observe())
     assert any(e.disturbed for e in w.trace)
 
 
 def test_same_seed_same_trace_and_frames() -> None:
     p = problems_2d.make("wash")
-    _, w1 = run(p, Disturbances2D.default(4))
-    _, w2 = run(problems_2d.make("wash"), Disturbances2D.default(4))
+    _, w1 = run(p, Disturbances.default(4))
+    _, w2 = run(problems_2d.make("wash"), Disturbances.default(4))
     assert [(e.command, e.outcome, e.disturbed) for e in w1.trace] == [(e.command, e.outcome, e.disturbed)
                                                                         for e in w2.trace]
     assert w1.frames == w2.frames
@@ -58,14 +59,14 @@ def test_same_seed_same_trace_and_frames() -> None:
 def test_carrying_into_a_box_is_a_collision_naming_it() -> None:
     s = problems_2d.make("swap").state
     a, b = s["a"], s["b"]
-    w = PhysicsKitchen2D(s)
+    w = PhysicsWorld(s)
     out = w.execute(Carry("b", (b.pose, (a.x - 0.6, a.y))))
     assert not out.ok and out.fault == "collision" and "a" in out.contacts
 
 
 def test_wash_only_in_the_sink_cook_only_clean_on_the_stove() -> None:
     p = problems_2d.make("wash")
-    w = PhysicsKitchen2D(p.state)
+    w = PhysicsWorld(p.state)
     assert not w.execute(RunWash("a")).ok  # a is in the pantry
     assert w.observe()["e"].clean  # e is in the sink
     out = w.execute(RunCook("e"))
@@ -74,7 +75,7 @@ def test_wash_only_in_the_sink_cook_only_clean_on_the_stove() -> None:
 
 def test_perception_reads_bodies_not_commands() -> None:
     p = problems_2d.make("swap")
-    w = PhysicsKitchen2D(p.state, disturb=Disturbances2D(place_noise=0.0008, seed=1))
+    w = PhysicsWorld(p.state, disturb=Disturbances(place_noise=0.0008, seed=1))
     a = p.state["a"]
     w.execute(Carry("a", (a.pose, (a.x, a.y + 1.0))))
     seen = w.observe()["a"]
@@ -85,19 +86,19 @@ def test_frames_draw_save_and_load_without_pymunk(tmp_path) -> None:  # type: ig
     p = problems_2d.make("swap")
     _, w = run(p)
     mid = next(f for f in w.frames if f.sweep)  # a carry is running: its swept volume is in the frame
-    ax = draw_frame_2d(mid, p.state.plan)
+    ax = draw_frame(mid, p.state.plan)
     assert "step" in ax.get_title(loc="left")
     path = tmp_path / "frames.json"
-    save_frames_2d(path, w.frames, {"problem": "swap"})
+    save_frames(path, w.frames, {"problem": "swap"})
     r = subprocess.run([sys.executable, "-c", textwrap.dedent(f"""
         import sys
         sys.modules['pymunk'] = None
-        from hpn.replay_2d import load_frames_2d
-        frames, meta = load_frames_2d({str(path)!r})
+        from hpn.replay.kitchen_2d import load_frames
+        frames, meta = load_frames({str(path)!r})
         assert meta == {{'problem': 'swap'}} and len(frames) == {len(w.frames)}
     """)], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
-    frames, _ = load_frames_2d(path)
+    frames, _ = load_frames(path)
     assert frames == w.frames
 
 
@@ -105,14 +106,14 @@ def test_frames_draw_save_and_load_without_pymunk(tmp_path) -> None:  # type: ig
 def test_movies_are_written(suffix: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
     p = problems_2d.make("swap")
     _, w = run(p)
-    out = save_movie_2d(tmp_path / f"swap{suffix}", w.frames, p.state.plan, max_frames=8)
+    out = save_movie(tmp_path / f"swap{suffix}", w.frames, p.state.plan, max_frames=8)
     data = out.read_bytes()
     assert len(data) > 1000
     assert data[:3] == b"GIF" if suffix == ".gif" else data[4:8] == b"ftyp"
 
 
 def test_the_tree_beside_the_replay_jumps_to_each_calls_frames() -> None:
-    from hpn.replay_2d import frames_by_plan, html_replay_with_tree
+    from hpn.replay.kitchen_2d import frames_by_plan, html_replay_with_tree
 
     p = problems_2d.make("swap")
     r, w = run(p)

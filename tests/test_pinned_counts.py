@@ -17,7 +17,9 @@ from __future__ import annotations
 
 import pytest
 
-from hpn import KinematicKitchen, hpn, problems
+from hpn import hpn
+from hpn.problems import kitchen_1d as problems
+from hpn.world.kitchen_1d.kinematic import KinematicWorld
 
 #: (problem, parameters) -> (primitive steps, expansions, PLAN calls, longest plan).
 PINNED: dict[tuple[str, tuple[tuple[str, int], ...]], tuple[int, int, int, int]] = {
@@ -43,7 +45,7 @@ def _id(key: tuple) -> str:
 def test_pinned_counts_of_undisturbed_kinematic_runs(key: tuple, expected: tuple[int, int, int, int]) -> None:
     name, params = key
     p = problems.make(name, **dict(params))
-    world = KinematicKitchen(p.state)
+    world = KinematicWorld(p.state)
     r = hpn(world, p.goal, p.domain())
     assert r.solved, r.failure
     assert p.goal.holds(world.observe())
@@ -63,8 +65,8 @@ def test_counts_do_not_depend_on_string_hashing() -> None:
     import sys
     from pathlib import Path
 
-    code = ("from hpn import problems, hpn, KinematicKitchen\n"
-            "p = problems.make('pack', seed=0); r = hpn(KinematicKitchen(p.state), p.goal, p.domain())\n"
+    code = ("from hpn import problems, hpn, KinematicWorld\n"
+            "p = problems.make('pack', seed=0); r = hpn(KinematicWorld(p.state), p.goal, p.domain())\n"
             "print(r.expansions, r.primitive_steps, [x.steps for x in r.tree.records])")
     root = str(Path(__file__).resolve().parent.parent)
     outs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,

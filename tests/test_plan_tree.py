@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import re
 
-from hpn import KinematicKitchen, hpn, problems
+from hpn import hpn
+from hpn.problems import kitchen_1d as problems
+from hpn.world.kitchen_1d.kinematic import KinematicWorld
 
 
 def _big_tree():  # noqa: ANN202
     p = problems.make("cook", objects=20, cook=10)
-    r = hpn(KinematicKitchen(p.state), p.goal, p.domain())
+    r = hpn(KinematicWorld(p.state), p.goal, p.domain())
     assert r.solved and len(r.tree.records) > 100
     return r.tree
 
@@ -32,7 +34,7 @@ def test_a_tree_of_over_100_calls_is_drawn_legibly() -> None:
 
 def test_small_trees_keep_the_boxes_and_steps_drawing() -> None:
     p = problems.make("wash")
-    r = hpn(KinematicKitchen(p.state), p.goal, p.domain())
+    r = hpn(KinematicWorld(p.state), p.goal, p.domain())
     ax = r.tree.draw()
     assert any(t.get_rotation() == 90 for t in ax.texts)  # the step labels under each call
 

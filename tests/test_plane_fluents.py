@@ -20,11 +20,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hpn.fluents.base import Fluent
-from hpn.fluents.placement import CLEAR, PICKPLACE_REGRESSORS, SEP, ClearX, In, ObjLoc, Overlaps
-from hpn.geometry import EPS, TOL, snap
+from hpn.fluents.placement import PICKPLACE_REGRESSORS, ClearX, In, ObjLoc, Overlaps
+from hpn.geometry.plane import PLANE, Area, Box, sweep
+from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.operators.base import REJECT, Bindings
-from hpn.plane import PLANE, Area, Box, sweep
-from hpn.world.kitchen_2d import FloorPlan, Kitchen2D, Thing
+from hpn.world.kitchen_2d.state import FloorPlan, State, Thing
 
 PLAN = FloorPlan(Area.rect(0, 0, 4, 3, "floor"), (), (
     Area.rect(0.2, 0.2, 1.4, 1.0, "table"),
@@ -209,7 +209,7 @@ def _poses_for(f: Fluent, obj: Box) -> list[tuple[float, float]]:
     return out
 
 
-def witnesses(a: Box, b: Box, f: Fluent, g: Fluent, base: tuple[tuple[float, float], tuple[float, float]]) -> list[Kitchen2D]:
+def witnesses(a: Box, b: Box, f: Fluent, g: Fluent, base: tuple[tuple[float, float], tuple[float, float]]) -> list[State]:
     """Valid states (no two boxes overlapping by more than TOL) with the boxes at edge poses of f and g."""
     pa = [base[0], *_poses_for(f, a), *_poses_for(g, a)]
     pb = [base[1], *_poses_for(f, b), *_poses_for(g, b)]
@@ -218,7 +218,7 @@ def witnesses(a: Box, b: Box, f: Fluent, g: Fluent, base: tuple[tuple[float, flo
         ta, tb = Thing("a", qa[0], qa[1], a.w, a.h), Thing("b", qb[0], qb[1], b.w, b.h)
         if PLANE.footprints_overlap(ta.rect, tb.rect, TOL):
             continue
-        out.append(Kitchen2D(PLAN, (ta, tb), (0.5, 2.5)))
+        out.append(State(PLAN, (ta, tb), (0.5, 2.5)))
     return out
 
 
@@ -262,7 +262,7 @@ def test_regression_through_a_pick_and_place_is_sound(bx: tuple[Box, Box], qa: t
     ta, tb = Thing("a", *qa, a.w, a.h), Thing("b", *qb, b.w, b.h)
     if PLANE.footprints_overlap(ta.rect, tb.rect, TOL):
         return
-    before = Kitchen2D(PLAN, (ta, tb), (0.5, 2.5))
+    before = State(PLAN, (ta, tb), (0.5, 2.5))
     o = data.draw(st.sampled_from((a, b)))
     moved = (ta if o == a else tb).at(loc)
     other = tb if o == a else ta
@@ -290,11 +290,11 @@ def test_regression_through_a_pick_and_place_is_sound(bx: tuple[Box, Box], qa: t
 A, B = Box("a", 0.4, 0.4), Box("b", 0.4, 0.4)
 
 
-def _at(qa: tuple[float, float], qb: tuple[float, float] = (3.5, 2.5)) -> Kitchen2D:
-    return Kitchen2D(PLAN, (Thing("a", *qa, 0.4, 0.4), Thing("b", *qb, 0.4, 0.4)), (0.5, 2.5))
+def _at(qa: tuple[float, float], qb: tuple[float, float] = (3.5, 2.5)) -> State:
+    return State(PLAN, (Thing("a", *qa, 0.4, 0.4), Thing("b", *qb, 0.4, 0.4)), (0.5, 2.5))
 
 
-def _agree(f: Fluent, g: Fluent, s: Kitchen2D) -> None:
+def _agree(f: Fluent, g: Fluent, s: State) -> None:
     """In ``s`` both f and g hold: so f must not contradict g (and the example is a real one)."""
     assert f.holds(s) and g.holds(s), (f.holds(s), g.holds(s))
     assert not f.contradicts(g) and not g.contradicts(f), (f, g)

@@ -9,8 +9,11 @@ from pathlib import Path
 
 import pytest
 
-from hpn import Cooked, Goal, InconsistentGoal, InvalidProblem, KinematicKitchen, PhysicsKitchen, bench, cli, hpn
-from hpn.problem_file import load_problem, problem_from_dict
+from hpn import Goal, InconsistentGoal, InvalidProblem, bench, cli, hpn
+from hpn.fluents.kitchen import Cooked
+from hpn.problems.kitchen_1d_file import load_problem, problem_from_dict
+from hpn.world.kitchen_1d.kinematic import KinematicWorld
+from hpn.world.kitchen_1d.physics import PhysicsWorld
 
 ROOT = Path(__file__).resolve().parent.parent
 BREAKFAST = ROOT / "examples" / "kitchen_1d" / "breakfast.toml"
@@ -27,13 +30,14 @@ GOOD = {
 def test_the_example_file_is_solved_in_both_worlds(world: str) -> None:
     p = load_problem(BREAKFAST)
     assert p.name == "breakfast" and "Cook" not in [op.name for op in p.domain().operators]  # no stove
-    w = KinematicKitchen(p.state) if world == "kinematic" else PhysicsKitchen(p.state)
+    w = KinematicWorld(p.state) if world == "kinematic" else PhysicsWorld(p.state)
     r = hpn(w, p.goal, p.domain())
     assert r.solved and p.goal.holds(w.observe())
 
 
 def test_every_goal_key_becomes_its_fluent() -> None:
-    from hpn import Clean, ClearX, Cooked, In, ObjLoc, Overlaps
+    from hpn import ClearX, In, ObjLoc, Overlaps
+    from hpn.fluents.kitchen import Clean, Cooked
 
     data = {**GOOD, "regions": {**GOOD["regions"], "stove": [4.5, 5.2]},
             "goal": {"clean": ["cup"], "cooked": ["cup"], "in": {"cup": "warehouse"}, "at": {"plate": 5.4},
@@ -57,7 +61,7 @@ def test_a_counter_with_neither_sink_nor_stove_can_still_be_tidied() -> None:
             "objects": [{"name": "a", "x": 0.1, "width": 0.4}, {"name": "b", "x": 1.0, "width": 0.4}],
             "goal": {"in": {"a": "shelf", "b": "shelf"}}}
     p = problem_from_dict(data)
-    w = KinematicKitchen(p.state)
+    w = KinematicWorld(p.state)
     r = hpn(w, p.goal, p.domain())
     assert r.solved and p.goal.holds(w.observe())
     with pytest.raises(InconsistentGoal, match="^problem: goal.cooked: .* must be washed, and this kitchen has no "
@@ -69,7 +73,7 @@ def test_a_counter_with_neither_sink_nor_stove_can_still_be_tidied() -> None:
     # Posed in Python instead, hpn() refuses it the same way before anything runs.
     p = problem_from_dict({**data, "goal": {"in": {"a": "shelf"}}})
     with pytest.raises(InconsistentGoal, match="no region named 'sink'"):
-        hpn(KinematicKitchen(p.state), Goal.of(Cooked(p.state["a"].obj)), p.domain())
+        hpn(KinematicWorld(p.state), Goal.of(Cooked(p.state["a"].obj)), p.domain())
 
 
 def test_goals_that_can_never_hold_are_refused_at_load_naming_the_fields() -> None:
@@ -177,6 +181,6 @@ def test_the_documented_example_parses_and_is_solved(source: str, tmp_path: Path
     f = tmp_path / "example.toml"
     f.write_text(block)
     p = load_problem(f)
-    w = KinematicKitchen(p.state)
+    w = KinematicWorld(p.state)
     r = hpn(w, p.goal, p.domain())
     assert r.solved and p.goal.holds(w.observe())

@@ -29,16 +29,30 @@ import pytest
 from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
-from hpn import (Bindings, Domain, Goal, In, Interval, KinematicKitchen, ObjLoc, Operator, Overlaps,
-                 PlanningFailure, Pre, hpn, kitchen_domain, plan, regress)
+from hpn import (
+    Bindings,
+    Domain,
+    Goal,
+    In,
+    Interval,
+    ObjLoc,
+    Operator,
+    Overlaps,
+    PlanningFailure,
+    Pre,
+    hpn,
+    plan,
+    regress,
+)
 from hpn.errors import InvalidProblem
-from hpn.geometry import TOL
+from hpn.numbers import TOL
 from hpn.operators.base import OperatorInstance
+from hpn.operators.kitchen_1d import domain as kitchen_domain
 from hpn.regression import Rejected
-from hpn.state import ObjectState, State
 from hpn.world.commands import Transfer
-from tests.strategies import (COUNTER, REGIONS, AtLeast, Case, ThermoCase, Thermostat, kitchen_cases,
-                              thermo_cases)
+from hpn.world.kitchen_1d.kinematic import KinematicWorld
+from hpn.world.kitchen_1d.state import ObjectState, State
+from tests.strategies import COUNTER, REGIONS, AtLeast, Case, ThermoCase, Thermostat, kitchen_cases, thermo_cases
 
 
 def _pre_image(case: Case) -> Goal | Rejected:
@@ -60,7 +74,7 @@ def check_concrete(case: Case) -> str:
         assert abs(s[command.obj].x - command.start) <= TOL + 1e-9, (
             f"{inst}: pre-image {pre} held, but {command.obj} is at {s[command.obj].x:g}, "
             f"not at the transfer's start {command.start:g}")
-    world = KinematicKitchen(s)
+    world = KinematicWorld(s)
     outcome = world.execute(command)
     assert outcome.ok, f"{inst} refused from a state satisfying its pre-image {pre}: {outcome}"
     after = world.observe()
@@ -99,7 +113,7 @@ def check_abstract(case: Case) -> str:
     if path_blocked(case):
         # Known gap (reported; reproduced by test_known_gap_abstract_pickplace_keeps_what_clearing_moves).
         return "path blocked (known gap)"
-    world = KinematicKitchen(s)
+    world = KinematicWorld(s)
     try:
         r = hpn(world, Goal.of(inst.target), case.domain)
     except InvalidProblem:  # e.g. the target would need objects to pass each other
@@ -229,7 +243,7 @@ def test_known_gap_abstract_pickplace_keeps_what_clearing_moves() -> None:
     goal = Goal.of(ObjLoc(a, 6.425), In(b, s.region("stove")))
     pre = regress(goal, inst, d.checker(s))
     assert isinstance(pre, Goal) and pre.holds(s)
-    world = KinematicKitchen(s)
+    world = KinematicWorld(s)
     assert hpn(world, Goal.of(inst.target), d).solved
     assert In(b, s.region("stove")).holds(world.observe()), [e.command for e in world.trace]
 
@@ -261,7 +275,7 @@ def _check_concrete_strict(case: Case) -> None:
 
 
 def _runs_to_goal(case: Case) -> bool:
-    world = KinematicKitchen(case.state)
+    world = KinematicWorld(case.state)
     return world.execute(case.inst.primitive()).ok and case.goal.holds(world.observe())
 
 
@@ -273,12 +287,13 @@ def test_a_path_clear_by_clearx_is_no_collision_in_the_twin() -> None:
     inst = OperatorInstance(d.operator("PickPlace"), ObjLoc(a, 6.402), Bindings.of(obj=a, loc=6.402, l_start=3.2), 1)
     pre = regress(Goal.of(ObjLoc(a, 6.402)), inst, d.checker(s))
     assert isinstance(pre, Goal) and pre.holds(s)  # a would overlap b by 2 mm: within CLEAR
-    assert KinematicKitchen(s).execute(inst.primitive()).ok
+    assert KinematicWorld(s).execute(inst.primitive()).ok
 
 
 def test_clearx_regression_rule() -> None:
-    from hpn import REJECT, ClearX, Interval, Obj, ObjLoc
-    from hpn.operators.kitchen import regress_clearx_through_pickplace as rule
+    from hpn import REJECT, ClearX, Interval, ObjLoc
+    from hpn.operators.kitchen_1d import regress_clearx_through_pickplace as rule
+    from hpn.world.kitchen_1d.state import Obj
 
     a = Obj("a", 0.5)
     b = Bindings.of(obj=a, loc=3.0, l_start=1.0)

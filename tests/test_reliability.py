@@ -21,7 +21,6 @@ from hpn import (
     InvalidConfig,
     InvalidDomain,
     InvalidProblem,
-    KinematicKitchen,
     Operator,
     Outcome,
     PlannerConfig,
@@ -29,13 +28,14 @@ from hpn import (
     Pre,
     hpn,
     plan,
-    problems,
 )
+from hpn.problems import kitchen_1d as problems
 from hpn.world.commands import Transfer
+from hpn.world.kitchen_1d.kinematic import KinematicWorld
 from tests.strategies import AtLeast
 
 
-class Jammed(KinematicKitchen):
+class Jammed(KinematicWorld):
     """A kitchen whose gripper refuses every transfer."""
 
     def execute(self, command):  # type: ignore[no-untyped-def]
@@ -67,10 +67,10 @@ def test_a_world_that_keeps_refusing_ends_quickly_quoting_its_reason() -> None:
 
 
 def test_a_grasp_that_always_slips_ends_naming_the_slip() -> None:
-    from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen
+    from hpn.world.kitchen_1d.physics import Disturbances, PhysicsConfig, PhysicsWorld
 
     p = problems.make("wash", objects=2, seed=0)
-    world = PhysicsKitchen(p.state, PhysicsConfig(frame_rate=0), Disturbances(slip_rate=1.0))
+    world = PhysicsWorld(p.state, PhysicsConfig(frame_rate=0), Disturbances(slip_rate=1.0))
     r = hpn(world, p.goal, p.domain())
     assert not r.solved
     assert "grasp slipped" in r.failure
@@ -81,7 +81,7 @@ def test_a_grasp_that_always_slips_ends_naming_the_slip() -> None:
 def test_a_transient_failure_is_retried_in_place() -> None:
     p = problems.make("wash", seed=0)
 
-    class SlipsOnce(KinematicKitchen):
+    class SlipsOnce(KinematicWorld):
         def execute(self, command):  # type: ignore[no-untyped-def]
             if isinstance(command, Transfer) and not getattr(self, "slipped", False):
                 self.slipped = True
@@ -89,7 +89,7 @@ def test_a_transient_failure_is_retried_in_place() -> None:
                 return Outcome(False, "grasp slipped")
             return super().execute(command)
 
-    clean = hpn(KinematicKitchen(p.state), p.goal, p.domain())
+    clean = hpn(KinematicWorld(p.state), p.goal, p.domain())
     r = hpn(SlipsOnce(p.state), p.goal, p.domain())
     assert r.solved
     assert r.primitive_steps == clean.primitive_steps + 1  # the same transfer, once more
@@ -314,7 +314,7 @@ def test_goals_are_coerced_or_refused() -> None:
         with pytest.raises(InvalidProblem, match="goal"):
             plan(p.state, bad, p.domain())  # type: ignore[arg-type]
         with pytest.raises(InvalidProblem, match="goal"):
-            hpn(KinematicKitchen(p.state), bad, p.domain())  # type: ignore[arg-type]
+            hpn(KinematicWorld(p.state), bad, p.domain())  # type: ignore[arg-type]
 
 
 def test_plan_refuses_unknown_objects_and_wrong_widths() -> None:
@@ -351,10 +351,10 @@ def test_configs_are_validated(make, message: str) -> None:  # type: ignore[no-u
 
 # --- physics perception never hides a fault ---
 def test_a_box_in_the_wall_is_a_fault_not_a_success() -> None:
-    from hpn.world.physics import PhysicsConfig, PhysicsKitchen
+    from hpn.world.kitchen_1d.physics import PhysicsConfig, PhysicsWorld
 
     p = problems.make("wash", seed=0)
-    world = PhysicsKitchen(p.state, PhysicsConfig(frame_rate=0))
+    world = PhysicsWorld(p.state, PhysicsConfig(frame_rate=0))
     t0 = world._bodies["t0"]
     t0.position = (p.state.counter.lo + p.state["t0"].width / 2 - 0.02, t0.position.y)  # 2 cm into the wall
     assert world.observe().faults[0].startswith("t0 is pressed into an end wall by 20.0 mm")
@@ -365,30 +365,30 @@ def test_a_box_in_the_wall_is_a_fault_not_a_success() -> None:
 
 def test_a_violent_shove_into_the_wall_is_never_hidden() -> None:
     """At the largest shove speed the box sinks a few mm into the wall: read as against it, or a fault."""
-    from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen, Shove
+    from hpn.world.kitchen_1d.physics import Disturbances, PhysicsConfig, PhysicsWorld, Shove
 
     p = problems.make("wash", seed=0)
-    world = PhysicsKitchen(p.state, PhysicsConfig(frame_rate=0), Disturbances(shoves=(Shove(1, "t0", -10.0),)))
+    world = PhysicsWorld(p.state, PhysicsConfig(frame_rate=0), Disturbances(shoves=(Shove(1, "t0", -10.0),)))
     r = hpn(world, p.goal, p.domain())
     final = world.observe()
     assert r.solved == (not final.faults and p.goal.holds(final))
 
 
 def test_boxes_pressed_into_each_other_are_a_fault() -> None:
-    from hpn.world.physics import Disturbances, PhysicsConfig, PhysicsKitchen, Shove
+    from hpn.world.kitchen_1d.physics import Disturbances, PhysicsConfig, PhysicsWorld, Shove
 
     p = problems.make("wash", seed=0)
-    world = PhysicsKitchen(p.state, PhysicsConfig(frame_rate=0), Disturbances(shoves=(Shove(1, "c2", 10.0),)))
+    world = PhysicsWorld(p.state, PhysicsConfig(frame_rate=0), Disturbances(shoves=(Shove(1, "c2", 10.0),)))
     r = hpn(world, p.goal, p.domain())
     assert not r.solved and r.primitive_steps == 1
     assert "c2 and c0 are pressed into each other by" in r.failure
 
 
 def test_perception_reports_a_box_below_the_counter_top() -> None:
-    from hpn.world.physics import PhysicsConfig, PhysicsKitchen
+    from hpn.world.kitchen_1d.physics import PhysicsConfig, PhysicsWorld
 
     p = problems.make("wash", seed=0)
-    world = PhysicsKitchen(p.state, PhysicsConfig(frame_rate=0))
+    world = PhysicsWorld(p.state, PhysicsConfig(frame_rate=0))
     assert world.observe().faults == ()
     world._bodies["c1"].position = (-3.0, -0.5)  # as if it had fallen to the floor
     assert world.observe().faults[0].startswith("c1 left the counter (body at x=-3.")

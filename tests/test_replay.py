@@ -11,11 +11,12 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from PIL import Image  # noqa: E402
 
-from hpn import hpn, problems  # noqa: E402
-from hpn.geometry import Interval  # noqa: E402
-from hpn.replay import DPI, FIGSIZE, STATE_COLOURS, Scene, caption, draw_frame, render, save_movie  # noqa: E402
-from hpn.state import ObjectState, State  # noqa: E402
-from hpn.world.physics import PhysicsKitchen  # noqa: E402
+from hpn import hpn
+from hpn.geometry.line import Interval  # noqa: E402
+from hpn.problems import kitchen_1d as problems  # noqa: E402
+from hpn.replay.kitchen_1d import DPI, FIGSIZE, STATE_COLOURS, Scene, caption, draw_frame, render, save_movie  # noqa: E402
+from hpn.world.kitchen_1d.physics import PhysicsWorld  # noqa: E402
+from hpn.world.kitchen_1d.state import ObjectState, State  # noqa: E402
 from hpn.world.trace import BodyPose, Frame  # noqa: E402
 
 LAYOUT = State(Interval(0.0, 6.0), (Interval(0.0, 2.0, "warehouse"), Interval(3.0, 4.0, "sink"),
@@ -62,7 +63,7 @@ def test_the_caption_names_the_step_its_level_and_subgoal() -> None:
 
 def test_a_gif_of_a_real_episode_plays_it_whole(tmp_path) -> None:  # type: ignore[no-untyped-def]
     p = problems.make("wash", seed=0)
-    w = PhysicsKitchen(p.state)
+    w = PhysicsWorld(p.state)
     assert hpn(w, p.goal, p.domain()).solved
     path = save_movie(tmp_path / "wash.gif", w.frames, w.initial, max_frames=40)
     with Image.open(path) as im:
@@ -85,7 +86,7 @@ def test_the_library_leaves_the_matplotlib_backend_alone() -> None:
 
     code = (
         "import matplotlib; matplotlib.use('svg'); from hpn import problems, KinematicKitchen, hpn;"
-        "import hpn.replay as r; p = problems.make('wash', seed=0);"
+        "import hpn.replay.kitchen_1d as r; p = problems.make('wash', seed=0);"
         "res = hpn(KinematicKitchen(p.state), p.goal, p.domain()); res.tree.draw();"
         "print(matplotlib.get_backend())"
     )

@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from hpn import bench, sweep
+from hpn import bench
+from hpn.bench import sweep
 
 #: Row fields that measure time (they differ between runs); every other field must be identical.
 TIMING = {"plan_seconds", "sim_seconds", "real_time_factor"}

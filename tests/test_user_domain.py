@@ -9,8 +9,21 @@ from pathlib import Path
 
 import pytest
 
-from hpn import (REJECT, Domain, ExecutionFault, Fluent, FunctionWorld, Goal, InvalidDomain, Operator, Outcome, Pre,
-                 fluent_class, hpn, plan)
+from hpn import (
+    REJECT,
+    Domain,
+    ExecutionFault,
+    Fluent,
+    FunctionWorld,
+    Goal,
+    InvalidDomain,
+    Operator,
+    Outcome,
+    Pre,
+    fluent_class,
+    hpn,
+    plan,
+)
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples" / "dish_rack"))
 import dish_rack  # noqa: E402

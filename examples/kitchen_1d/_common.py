@@ -4,17 +4,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from hpn import Disturbances, PhysicsKitchen, hpn
+from hpn import hpn
 from hpn.executive import HPNResult
-from hpn.problems import Problem
-from hpn.replay import save_movie
+from hpn.problems.kitchen_1d import Problem
+from hpn.replay.kitchen_1d import save_movie
+from hpn.world.kitchen_1d.physics import Disturbances, PhysicsWorld
 
 
 def run_and_replay(p: Problem, out: Path, stem: str, disturb: Disturbances = Disturbances(),
-                   max_frames: int = 240) -> tuple[HPNResult, PhysicsKitchen]:
+                   max_frames: int = 240) -> tuple[HPNResult, PhysicsWorld]:
     """Solve ``p`` in the physics kitchen; write ``stem.gif`` and ``stem_tree.png`` into ``out``."""
     out.mkdir(parents=True, exist_ok=True)
-    world = PhysicsKitchen(p.state, disturb=disturb)
+    world = PhysicsWorld(p.state, disturb=disturb)
     result = hpn(world, p.goal, p.domain())
     print(result.tree.outline())
     print(f"{'solved' if result.solved else 'NOT solved'} in {result.primitive_steps} primitive steps, "

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from _common import run_and_replay
 
-from hpn import problems
+from hpn.problems import kitchen_1d as problems
 
 
 def main(out: str = "demo_out", max_frames: int = 240) -> bool:

@@ -15,13 +15,16 @@ from pathlib import Path
 
 from _common import run_and_replay
 
-from hpn import Disturbances, KinematicKitchen, Shove, hpn, problems
+from hpn import hpn
+from hpn.problems import kitchen_1d as problems
+from hpn.world.kitchen_1d.kinematic import KinematicWorld
+from hpn.world.kitchen_1d.physics import Disturbances, Shove
 
 
 def main(out: str = "demo_out", max_frames: int = 240) -> bool:
     p = problems.make("cook", objects=4, cook=1, seed=0)
     # Find, in an undisturbed rehearsal, the primitive after which t0 first sits on the stove.
-    rehearsal = KinematicKitchen(p.state)
+    rehearsal = KinematicWorld(p.state)
     hpn(rehearsal, p.goal, p.domain())
     stove = p.region("stove")
     k = next(e.step for e in rehearsal.trace if stove.contains(e.state["t0"].x, e.state["t0"].hi))

@@ -5,15 +5,16 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from hpn import hpn, problems_2d
-from hpn.replay_2d import save_movie_2d
-from hpn.world.physics_2d import Disturbances2D, PhysicsKitchen2D
+from hpn import hpn
+from hpn.problems import kitchen_2d as problems_2d
+from hpn.replay.kitchen_2d import save_movie
+from hpn.world.kitchen_2d.physics import Disturbances, PhysicsWorld
 
 
 def run(name: str, out: Path | None = None, *, disturb: bool = False, seed: int = 0, max_frames: int = 160) -> bool:
     """Solve the named 2-D problem in physics; write ``<name>.gif`` and ``<name>_tree.png`` into ``out``."""
     p = problems_2d.make(name, seed=seed)
-    world = PhysicsKitchen2D(p.state, disturb=Disturbances2D.default(seed) if disturb else Disturbances2D())
+    world = PhysicsWorld(p.state, disturb=Disturbances.default(seed) if disturb else Disturbances())
     r = hpn(world, p.goal, p.domain())
     print(r.tree.outline())
     paper = problems_2d.PAPER.get(name)
@@ -25,7 +26,7 @@ def run(name: str, out: Path | None = None, *, disturb: bool = False, seed: int 
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         world.mark("goal reached: every goal fluent holds" if r.solved else f"stopped: {(r.failure or '')[:120]}")
-        movie = save_movie_2d(out / f"{name}.gif", world.frames, p.state.plan, max_frames=max_frames)
+        movie = save_movie(out / f"{name}.gif", world.frames, p.state.plan, max_frames=max_frames)
         ax = r.tree.draw()
         ax.figure.savefig(out / f"{name}_tree.png", dpi=90, bbox_inches="tight")
         print(f"wrote {movie} and {out / f'{name}_tree.png'}")

@@ -12,9 +12,10 @@ import argparse
 import time
 from pathlib import Path
 
-from hpn import hpn, problems_2d
-from hpn.draw_2d import draw_kitchen_2d
-from hpn.world.kitchen_2d import KinematicKitchen2D
+from hpn import hpn
+from hpn.problems import kitchen_2d as problems_2d
+from hpn.replay.draw_kitchen_2d import draw_state
+from hpn.world.kitchen_2d.kinematic import KinematicWorld
 
 
 def main() -> None:
@@ -31,7 +32,7 @@ def main() -> None:
     print(f"{'problem':<15} {'solved':>6} {'plans':>5} {'longest':>7} {'prims':>5} {'plan s':>6}   paper (plans / longest / prims)")
     for name in a.names:
         p = problems_2d.make(name)
-        world = KinematicKitchen2D(p.state)
+        world = KinematicWorld(p.state)
         t = time.perf_counter()
         r = hpn(world, p.goal, p.domain())
         ok = r.solved and p.goal.holds(world.observe())
@@ -44,7 +45,7 @@ def main() -> None:
         if a.out is not None:
             a.out.mkdir(parents=True, exist_ok=True)
             for tag, s in (("start", p.state), ("end", world.observe())):
-                ax = draw_kitchen_2d(s, title=f"{name}: {tag}")
+                ax = draw_state(s, title=f"{name}: {tag}")
                 ax.figure.savefig(a.out / f"{name}_{tag}.png", dpi=80, bbox_inches="tight")
     if a.out is not None:
         print(f"wrote pictures to {a.out}/")

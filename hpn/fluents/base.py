@@ -19,7 +19,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar, TypeVar, dataclass_transform
 
 from hpn.errors import InconsistentGoal, InvalidDomain, InvalidProblem
-from hpn.geometry import snap
+from hpn.numbers import snap
 
 
 class Fluent:
@@ -142,7 +142,7 @@ def fluent_class(cls: type[F]) -> type[F]:
 
     Like ``@dataclass(frozen=True, slots=True)``, plus two things. Every
     finite ``float`` field is rounded to the canonical grid
-    (:func:`hpn.geometry.snap`, after the class's own ``__post_init__``), so
+    (:func:`hpn.numbers.snap`, after the class's own ``__post_init__``), so
     fluents computed two ways (``0.1 + 0.2`` and ``0.3``) are one fluent and
     the planner recognises a goal it has reached before. The hash is computed
     once: the planner hashes every fluent of every goal it builds. A plain
@@ -198,7 +198,7 @@ class Goal:
     two goals differ.
 
     >>> from hpn.fluents.kitchen import Clean
-    >>> from hpn.state import Obj
+    >>> from hpn.world.kitchen_1d.state import Obj
     >>> Goal.of(Clean(Obj("a", 0.5))) == Goal.of(Clean(Obj("a", 0.5)))
     True
     """

@@ -2,8 +2,8 @@
 
 The placement fluents (``ObjLoc``, ``In``, ``Overlaps``, ``ClearX``) are the
 shared ones of :mod:`hpn.fluents.placement`, here on the 1-D counter: their
-arguments carry their geometry (an :class:`~hpn.state.Obj` knows its width, an
-:class:`~hpn.geometry.Interval` its bounds), so ``entails`` and
+arguments carry their geometry (an :class:`~hpn.world.kitchen_1d.state.Obj` knows its width, an
+:class:`~hpn.geometry.line.Interval` its bounds), so ``entails`` and
 ``contradicts`` need no state. ``Clean`` and ``Cooked`` read an object's
 attributes and serve both kitchens (any state whose ``state[name]`` has
 ``clean`` and ``cooked``).
@@ -15,10 +15,9 @@ from typing import Any, ClassVar
 
 from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent, fluent_class
-from hpn.fluents.placement import CLEAR, PLACEMENTS, SEP, ClearX, In, ObjLoc, Overlaps
-from hpn.geometry import overlap_range
+from hpn.fluents.placement import PLACEMENTS, ClearX, In, ObjLoc, Overlaps
 
-__all__ = ["ObjLoc", "In", "Overlaps", "ClearX", "Clean", "Cooked", "overlap_range", "CLEAR", "SEP", "PLACEMENTS"]
+__all__ = ["ObjLoc", "In", "Overlaps", "ClearX", "Clean", "Cooked", "PLACEMENTS"]
 
 
 def _check(obj: object, who: str) -> None:

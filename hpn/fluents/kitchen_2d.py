@@ -1,7 +1,7 @@
 """The 2-D kitchen's fluents: the shared placement fluents, ``Clean`` and ``Cooked``, and the robot's.
 
 The placement fluents are :mod:`hpn.fluents.placement`'s, on the plane
-(:mod:`hpn.plane`); ``Clean`` and ``Cooked`` are the 1-D kitchen's. Two more
+(:mod:`hpn.geometry.plane`); ``Clean`` and ``Cooked`` are the 1-D kitchen's. Two more
 describe the robot: where its base is (``RobotAt``) and what it holds
 (``Holding``). In this kitchen a primitive carries a box from start to end, so
 between primitives the robot holds nothing; ``Holding`` is there for goals
@@ -16,8 +16,8 @@ from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent, fluent_class
 from hpn.fluents.kitchen import Clean, Cooked
 from hpn.fluents.placement import ClearX, In, ObjLoc, Overlaps
-from hpn.geometry import EPS, TOL
-from hpn.plane import PLANE, snap_pose
+from hpn.geometry.plane import PLANE, snap_pose
+from hpn.numbers import EPS, TOL
 
 __all__ = ["ObjLoc", "In", "Overlaps", "ClearX", "Clean", "Cooked", "RobotAt", "Holding"]
 

@@ -6,11 +6,11 @@ pick-and-place are shared by the 1-D kitchen (intervals along a counter), the
 writes. They never look at coordinates themselves: every geometric question
 goes to the :class:`Space` their arguments live in (``obj.space``,
 ``span.space``). A new geometry implements that small interface (see
-:class:`hpn.geometry.Line` and :class:`hpn.plane.Plane`) and gets the fluents,
+:class:`hpn.geometry.line.Line` and :class:`hpn.geometry.plane.Plane`) and gets the fluents,
 their ``entails`` / ``contradicts`` inference and the regression rules.
 
 Tolerances. ``holds`` is evaluated on an observed state, where a placed object
-may lie :data:`~hpn.geometry.TOL` off its pose; two objects may interpenetrate
+may lie :data:`~hpn.numbers.TOL` off its pose; two objects may interpenetrate
 by :data:`CLEAR` (contact error) and still count as not overlapping. The
 inference rules are written so that they stay sound under these tolerances:
 if ``f`` entails ``g`` then ``g`` holds wherever ``f`` does, and if they
@@ -28,18 +28,11 @@ from typing import Any, ClassVar, Protocol
 
 from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent, fluent_class
-from hpn.geometry import EPS, TOL
-from hpn.operators.base import REJECT, _Reject
+from hpn.numbers import CLEAR, EPS, SEP, TOL
+from hpn.operators.base import REJECT, Reject
 
-__all__ = ["Space", "ObjLoc", "In", "Overlaps", "ClearX", "PLACEMENTS", "SEP", "CLEAR",
-           "regress_clearx_through_pickplace", "regress_placement_through_pickplace", "PICKPLACE_REGRESSORS"]
+__all__ = ["Space", "ObjLoc", "In", "Overlaps", "ClearX", "PLACEMENTS", "regress_clearx_through_pickplace", "regress_placement_through_pickplace", "PICKPLACE_REGRESSORS"]
 
-#: Symbolic separation at which two placements can no longer be confused by ``holds``.
-SEP = 2 * TOL
-#: Overlap that placements tolerate: ``ClearX`` and ``¬Overlaps`` ignore it, and two objects
-#: overlapping by less do not contradict. Boxes resting side by side in a physical world
-#: touch, and after a shove their observed shapes overlap by contact error (seen: ~3 mm).
-CLEAR = 2 * SEP
 
 
 class Space(Protocol):
@@ -367,7 +360,7 @@ In.rivals = (In, Overlaps, ClearX)
 Overlaps.rivals = (Overlaps, ClearX)
 
 
-def regress_clearx_through_pickplace(b: Any, f: Fluent) -> Fluent | None | _Reject:
+def regress_clearx_through_pickplace(b: Any, f: Fluent) -> Fluent | None | Reject:
     """ClearX(r, X) with o not in X, through a pick-and-place of o (bindings ``obj``, ``loc``).
 
     If o at its new pose overlaps r the step makes the fluent false (REJECT);
@@ -383,7 +376,7 @@ def regress_clearx_through_pickplace(b: Any, f: Fluent) -> Fluent | None | _Reje
     return ClearX(f.span, f.excluded | {o.name})
 
 
-def regress_placement_through_pickplace(b: Any, f: Fluent) -> Fluent | None | _Reject:
+def regress_placement_through_pickplace(b: Any, f: Fluent) -> Fluent | None | Reject:
     """A placement fluent (``In``, ``Overlaps``, ``ObjLoc``) through a pick-and-place of o.
 
     About another object: unchanged. About o itself: the step puts o exactly

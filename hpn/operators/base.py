@@ -22,12 +22,12 @@ from hpn.errors import HPNError, InvalidDomain
 from hpn.fluents.base import Fluent, Goal, check_fluent_class, fluent_fields
 
 
-class _Reject:
+class Reject:
     """Sentinel a regression function returns when the goal fluent cannot survive the operator."""
 
-    _instance: _Reject | None = None
+    _instance: Reject | None = None
 
-    def __new__(cls) -> _Reject:
+    def __new__(cls) -> Reject:
         if cls._instance is None:
             cls._instance = super().__new__(cls)
         return cls._instance
@@ -37,7 +37,7 @@ class _Reject:
 
 
 #: Returned by a regression function: the operator makes the fluent false.
-REJECT = _Reject()
+REJECT = Reject()
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,7 +80,7 @@ class Bindings:
 #: A generator: (bindings so far, current state, goal being regressed) -> candidate values.
 GeneratorFn = Callable[[Bindings, Any, Goal], Iterable[Any]]
 #: A regression function: (bindings, goal fluent) -> the fluent before, None (achieved) or REJECT.
-RegressFn = Callable[[Bindings, Fluent], "Fluent | None | _Reject"]
+RegressFn = Callable[[Bindings, Fluent], "Fluent | None | Reject"]
 
 
 def _arity_ok(fn: Callable[..., Any], n: int) -> bool:

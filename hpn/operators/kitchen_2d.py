@@ -20,7 +20,7 @@ from hpn.domain import Domain
 from hpn.errors import InconsistentGoal, InvalidProblem
 from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen_2d import Clean, Cooked, Holding, RobotAt
-from hpn.fluents.placement import CLEAR, PICKPLACE_REGRESSORS, PLACEMENTS, ClearX, In, ObjLoc, pickplace_touches
+from hpn.fluents.placement import PICKPLACE_REGRESSORS, PLACEMENTS, ClearX, In, ObjLoc, pickplace_touches
 from hpn.generators.kitchen_2d import (
     generate_overlapping_poses,
     generate_park_poses,
@@ -28,16 +28,16 @@ from hpn.generators.kitchen_2d import (
     generate_routes,
     generate_start_poses,
 )
-from hpn.geometry import EPS
-from hpn.operators.base import REJECT, Bindings, Choose, Operator, Pre, _Reject
-from hpn.operators.shared import kitchen_operators
-from hpn.plane import PLANE, Area, Box, sweep
-from hpn.world.kitchen_2d import ROBOT_RADIUS, Carry, Drive, FloorPlan, Kitchen2D
+from hpn.geometry.plane import PLANE, Area, Box, sweep
+from hpn.numbers import CLEAR, EPS
+from hpn.operators.base import REJECT, Bindings, Choose, Operator, Pre, Reject
+from hpn.operators.kitchen import kitchen_operators
+from hpn.world.kitchen_2d.state import ROBOT_RADIUS, Carry, Drive, FloorPlan, State
 
-__all__ = ["kitchen_2d_domain", "validate_kitchen_2d_goal"]
+__all__ = ["domain", "validate_kitchen_2d_goal"]
 
 
-def _offenders(b: Bindings, state: Kitchen2D, goal: Goal) -> Iterable[tuple[Box, ...]]:
+def _offenders(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Box, ...]]:
     """Choose P for Clear(r, X): the boxes in r now and not in X; second, also those the goal's
     unfinished washing or cooking will put there (a flat plan has no later refinement to see them)."""
     p = ClearX(b.span, b.excluded).offenders(state)
@@ -60,7 +60,7 @@ def _meets(a: Area, r: Area) -> bool:
 
 
 
-def regress_robot_through_pickplace(b: Bindings, f: Fluent) -> Fluent | None | _Reject:
+def regress_robot_through_pickplace(b: Bindings, f: Fluent) -> Fluent | None | Reject:
     """RobotAt(p) through a carry of o to ``loc``: the base ends under o, at ``loc``."""
     assert isinstance(f, RobotAt)
     return None if PLANE.pose_gap(f.pose, b.loc) <= EPS else REJECT
@@ -70,16 +70,16 @@ def regress_robot_through_pickplace(b: Bindings, f: Fluent) -> Fluent | None | _
 MOVES = (*PLACEMENTS, RobotAt)
 
 
-def kitchen_2d_domain(state: Kitchen2D) -> Domain:
+def domain(state: State) -> Domain:
     """Build the 2-D kitchen domain for the floor plan of ``state``.
 
     >>> from hpn import problems_2d
-    >>> d = kitchen_2d_domain(problems_2d.make("wash").state)
+    >>> d = domain(problems_2d.make("wash").state)
     >>> " ".join(op.name for op in d.operators)
     'PickPlace In Clear Park Overlap Wash Cook Drive'
     """
-    if not isinstance(state, Kitchen2D):
-        raise InvalidProblem(f"kitchen_2d_domain needs a Kitchen2D state, got {type(state).__name__}")
+    if not isinstance(state, State):
+        raise InvalidProblem(f"domain needs a State state, got {type(state).__name__}")
     sink = state.region("sink") if "sink" in state.region_names else None
     stove = state.region("stove") if "stove" in state.region_names else None
 
@@ -115,7 +115,7 @@ def kitchen_2d_domain(state: Kitchen2D) -> Domain:
     )
 
 
-def validate_kitchen_2d_goal(goal: Goal, state: Kitchen2D) -> None:
+def validate_kitchen_2d_goal(goal: Goal, state: State) -> None:
     """Refuse goals naming unknown objects or regions, wrong sizes, or placements that cannot fit.
 
     Raises :class:`~hpn.errors.InvalidProblem` for names and sizes, and
@@ -124,7 +124,7 @@ def validate_kitchen_2d_goal(goal: Goal, state: Kitchen2D) -> None:
     floor, washing (cooking) in a kitchen without a sink (stove) or with one
     too small for the object.
     """
-    from hpn.generators.kitchen_2d import roadmap
+    from hpn.world.kitchen_2d.roadmap import roadmap
 
     regions = set(state.plan.regions)
     for f in goal:
@@ -174,14 +174,15 @@ def validate_kitchen_2d_goal(goal: Goal, state: Kitchen2D) -> None:
 
 
 
-def _reachable_inside(state: Kitchen2D, obj: Box, region: Area) -> bool:
+def _reachable_inside(state: State, obj: Box, region: Area) -> bool:
     """Whether some place puts ``obj`` inside ``region`` with its centre on the free floor."""
     return _reachable_in_plan(state.plan, obj, region)
 
 
 @lru_cache(maxsize=4096)
 def _reachable_in_plan(plan: FloorPlan, obj: Box, region: Area) -> bool:
-    from hpn.generators.kitchen_2d import _exact_placements, _grid, roadmap
+    from hpn.generators.kitchen_2d import _exact_placements, _grid
+    from hpn.world.kitchen_2d.roadmap import roadmap
 
     rect = _exact_placements(obj, region, 0.0)
     if rect is None:

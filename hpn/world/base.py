@@ -1,8 +1,6 @@
 """The World protocol the HPN executive talks to.
 
-Part of the core: it imports no domain module. (The 1-D kitchen's layout
-check, ``check_layout``, lives in :mod:`hpn.world.kinematic`; it is still
-importable from here for older code.)
+Part of the core: it imports no kitchen module.
 """
 
 from __future__ import annotations
@@ -10,7 +8,6 @@ from __future__ import annotations
 from typing import Any, Protocol, TypeVar
 
 from hpn.world.commands import Outcome
-
 
 S = TypeVar("S", covariant=True)
 
@@ -21,7 +18,7 @@ class World(Protocol[S]):
     The state may be of any type: HPN hands it, unopened, to the domain's
     fluents, generators, preconditions and checker, so the world and the
     domain only have to agree with each other. The kitchens observe a
-    :class:`~hpn.state.State`; :class:`~hpn.world.generic.FunctionWorld` takes
+    :class:`~hpn.world.kitchen_1d.state.State`; :class:`~hpn.world.generic.FunctionWorld` takes
     a dict or a dataclass. Commands are whatever the domain's operators'
     ``primitive`` functions return (the kitchens' :class:`Transfer`,
     :class:`RunWash`, :class:`RunCook`).
@@ -42,11 +39,3 @@ class World(Protocol[S]):
         """Run one primitive command to completion and report what happened."""
         ...
 
-
-def __getattr__(name: str) -> Any:
-    """``check_layout`` and ``MAX_COORD`` moved to the 1-D kitchen's world (:mod:`hpn.world.kinematic`)."""
-    if name in ("check_layout", "MAX_COORD"):
-        from hpn.world import kinematic
-
-        return getattr(kinematic, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,6 +1,6 @@
 """Replays of the 2-D kitchen from above: frames drawn with matplotlib, GIF, MP4 and inline HTML.
 
-Frames (:class:`~hpn.world.physics_2d.Frame2D`) are plain data: they load and
+Frames (:class:`~hpn.world.kitchen_2d.state.Frame`) are plain data: they load and
 draw without pymunk. Each picture shows the floor plan with its regions, the
 boxes coloured dirty / clean / cooked (the held one outlined in red), the robot
 base, the running carry's swept volume shaded and its route drawn, and a
@@ -23,13 +23,13 @@ from typing import Any
 
 import numpy as np
 
-from hpn.draw_2d import REGION_COLOURS, STATE_COLOURS
 from hpn.errors import InvalidTrace
-from hpn.world.trace import save_frames
-from hpn.world.kitchen_2d import ROBOT_RADIUS, Body2D, FloorPlan, Frame2D
+from hpn.replay.draw_kitchen_2d import REGION_COLOURS, STATE_COLOURS
+from hpn.world.kitchen_2d.state import ROBOT_RADIUS, Body, FloorPlan, Frame
+from hpn.world import trace
 
-__all__ = ["draw_frame_2d", "render_2d", "save_movie_2d", "html_animation_2d", "save_frames_2d",
-           "load_frames_2d", "ffmpeg_exe", "frames_by_plan", "html_replay_with_tree"]
+__all__ = ["draw_frame", "render", "save_movie", "html_animation", "save_frames",
+           "load_frames", "ffmpeg_exe", "frames_by_plan", "html_replay_with_tree"]
 
 DPI = 80
 
@@ -50,7 +50,7 @@ def _poly(ax: Any, coords: Sequence[Sequence[float]], **kw: Any) -> None:
     ax.add_patch(Polygon(list(coords), closed=True, **kw))
 
 
-def caption(frame: Frame2D, width: int = 88) -> str:
+def caption(frame: Frame, width: int = 88) -> str:
     """The frame's caption: the time, the primitive's number, and what runs (the plan step with its
     level, plan and subgoal, as the executive announces it), wrapped to at most three lines."""
     import textwrap
@@ -60,7 +60,7 @@ def caption(frame: Frame2D, width: int = 88) -> str:
     return "\n".join(lines[:3]) + (" ..." if len(lines) > 3 else "")
 
 
-def draw_frame_2d(frame: Frame2D, plan: FloorPlan, ax: Any = None) -> Any:
+def draw_frame(frame: Frame, plan: FloorPlan, ax: Any = None) -> Any:
     """Draw one frame on ``ax`` (a new figure if None) and return the axes."""
     if ax is None:
         ax = _figure(plan).add_subplot(1, 1, 1)
@@ -88,7 +88,7 @@ def _draw_static(ax: Any, plan: FloorPlan) -> None:
     ax.set_yticks([])
 
 
-def _draw_dynamic(ax: Any, frame: Frame2D, *, caption_as_text: bool = False) -> list[Any]:
+def _draw_dynamic(ax: Any, frame: Frame, *, caption_as_text: bool = False) -> list[Any]:
     """What moves: the sweep, the route, the boxes, the robot, the caption; returns the artists."""
     from matplotlib.patches import Circle, Polygon, Rectangle
 
@@ -114,9 +114,9 @@ def _draw_dynamic(ax: Any, frame: Frame2D, *, caption_as_text: bool = False) -> 
     return out
 
 
-def render_2d(frame: Frame2D, plan: FloorPlan) -> np.ndarray:
+def render(frame: Frame, plan: FloorPlan) -> np.ndarray:
     """The frame as an RGB array."""
-    ax = draw_frame_2d(frame, plan)
+    ax = draw_frame(frame, plan)
     return _pixels(ax.figure)
 
 
@@ -125,14 +125,14 @@ def _pixels(fig: Any) -> np.ndarray:
     return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
 
 
-def _pick(frames: Sequence[Frame2D], max_frames: int) -> list[Frame2D]:
+def _pick(frames: Sequence[Frame], max_frames: int) -> list[Frame]:
     if len(frames) <= max_frames:
         return list(frames)
     idx = np.unique(np.linspace(0, len(frames) - 1, max_frames).round().astype(int))
     return [frames[i] for i in idx]
 
 
-def _all_pixels(frames: Sequence[Frame2D], plan: FloorPlan) -> list[np.ndarray]:
+def _all_pixels(frames: Sequence[Frame], plan: FloorPlan) -> list[np.ndarray]:
     """Every frame's pixels: the floor plan rendered once, what moves drawn over a copy of it."""
     ax = _figure(plan).add_subplot(1, 1, 1)
     _draw_static(ax, plan)
@@ -161,7 +161,7 @@ def ffmpeg_exe() -> str | None:
         return shutil.which("ffmpeg")
 
 
-def save_movie_2d(path: str | Path, frames: Sequence[Frame2D], plan: FloorPlan, *, fps: float = 10.0,
+def save_movie(path: str | Path, frames: Sequence[Frame], plan: FloorPlan, *, fps: float = 10.0,
                   max_frames: int = 240) -> Path:
     """Write a GIF (Pillow) or an MP4 (ffmpeg), chosen by the suffix; long runs are evenly subsampled."""
     from PIL import Image
@@ -198,25 +198,25 @@ def save_movie_2d(path: str | Path, frames: Sequence[Frame2D], plan: FloorPlan, 
     return path
 
 
-def html_animation_2d(frames: Sequence[Frame2D], plan: FloorPlan, *, fps: float = 10.0,
+def html_animation(frames: Sequence[Frame], plan: FloorPlan, *, fps: float = 10.0,
                       max_frames: int = 120) -> str:
     """An inline animation for notebooks (``IPython.display.HTML(...)``): an animated GIF as a data URI."""
     import tempfile
 
     with tempfile.TemporaryDirectory() as d:
-        gif = save_movie_2d(Path(d) / "replay.gif", frames, plan, fps=fps, max_frames=max_frames)
+        gif = save_movie(Path(d) / "replay.gif", frames, plan, fps=fps, max_frames=max_frames)
         data = base64.b64encode(gif.read_bytes()).decode("ascii")
     return f'<img src="data:image/gif;base64,{data}" alt="replay of the run"/>'
 
 
-def save_frames_2d(path: str | Path, frames: Sequence[Frame2D], meta: dict | None = None) -> None:
+def save_frames(path: str | Path, frames: Sequence[Frame], meta: dict | None = None) -> None:
     """Write frames (and JSON metadata) as JSON, as :func:`hpn.world.trace.save_frames` does for the 1-D
     kitchen (the same writer: it refuses non-finite numbers with InvalidTrace)."""
-    save_frames(path, list(frames), meta)  # type: ignore[arg-type]
+    trace.save_frames(path, list(frames), meta)  # type: ignore[arg-type]
 
 
-def load_frames_2d(path: str | Path) -> tuple[list[Frame2D], dict]:
-    """Read frames written by :func:`save_frames_2d` (InvalidTrace naming the first bad field)."""
+def load_frames(path: str | Path) -> tuple[list[Frame], dict]:
+    """Read frames written by :func:`save_frames` (InvalidTrace naming the first bad field)."""
     try:
         doc = json.loads(Path(path).read_text())
     except (OSError, ValueError) as e:
@@ -227,8 +227,8 @@ def load_frames_2d(path: str | Path) -> tuple[list[Frame2D], dict]:
     for i, f in enumerate(doc["frames"]):
         where = f"{path}: frames[{i}]"
         try:
-            bodies = tuple(Body2D(**b) for b in f["bodies"])
-            frame = Frame2D(float(f["t"]), int(f["step"]), str(f["label"]), bodies, tuple(f["robot"]),
+            bodies = tuple(Body(**b) for b in f["bodies"])
+            frame = Frame(float(f["t"]), int(f["step"]), str(f["label"]), bodies, tuple(f["robot"]),
                             f["held"], tuple(tuple(p) for p in f.get("path", ())),
                             tuple(tuple(p) for p in f.get("sweep", ())))
         except (KeyError, TypeError, ValueError) as e:
@@ -241,7 +241,7 @@ def load_frames_2d(path: str | Path) -> tuple[list[Frame2D], dict]:
 
 
 
-def frames_by_plan(frames: Sequence[Frame2D], tree: Any) -> dict[int, tuple[int, int]]:
+def frames_by_plan(frames: Sequence[Frame], tree: Any) -> dict[int, tuple[int, int]]:
     """For each PLAN call of ``tree``, the first and last index of the frames its primitives (and
     those of the calls under it) produced, read from the frames' captions ("[plan N, step ...").
 
@@ -275,7 +275,7 @@ def frames_by_plan(frames: Sequence[Frame2D], tree: Any) -> dict[int, tuple[int,
     return out
 
 
-def html_replay_with_tree(frames: Sequence[Frame2D], plan: FloorPlan, tree: Any, *, max_frames: int = 60) -> str:
+def html_replay_with_tree(frames: Sequence[Frame], plan: FloorPlan, tree: Any, *, max_frames: int = 60) -> str:
     """The replay (a slider over frames) beside the collapsible plan tree; each PLAN call's link jumps
     the replay to the first frame its primitives produced. For notebooks: ``IPython.display.HTML``."""
     import uuid

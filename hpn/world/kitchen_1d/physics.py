@@ -17,7 +17,7 @@ Primitives are controllers stepping the simulation at a fixed time step:
 * ``RunWash`` / ``RunCook``: run the sink / heat the stove for a while; only
   objects lying in the sink get clean, only clean objects on the stove cook.
 
-``observe()`` reads the :class:`~hpn.state.State` from the bodies (intervals
+``observe()`` reads the :class:`~hpn.world.kitchen_1d.state.State` from the bodies (intervals
 from actual positions), never from commanded targets. Disturbances are
 seeded and off by default. This module is the only one that imports pymunk.
 """
@@ -35,12 +35,10 @@ import pymunk
 
 from hpn.checks import check_int, check_real
 from hpn.errors import InvalidConfig, InvalidProblem
-from hpn.fluents.kitchen import CLEAR
-from hpn.geometry import TOL, is_real
-from hpn.state import ObjectState, State
-from hpn.world.kinematic import check_layout
+from hpn.numbers import CLEAR, TOL, is_real
 from hpn.world.commands import Command, Outcome, RunCook, RunWash, Transfer
-from hpn.world.kinematic import TraceEntry
+from hpn.world.kitchen_1d.kinematic import TraceEntry, check_layout
+from hpn.world.kitchen_1d.state import ObjectState, State
 from hpn.world.trace import BodyPose, Frame
 
 _OBJECT = 1  # collision type of the boxes
@@ -221,11 +219,11 @@ class Disturbances:
 
 
 @dataclass
-class PhysicsKitchen:
+class PhysicsWorld:
     """The simulated kitchen, implementing the :class:`~hpn.world.base.World` protocol.
 
     >>> from hpn import problems
-    >>> w = PhysicsKitchen(problems.make("wash", seed=0).state)
+    >>> w = PhysicsWorld(problems.make("wash", seed=0).state)
     >>> abs(w.observe()["t0"].x - problems.make("wash", seed=0).state["t0"].x) < 1e-3
     True
     """
@@ -254,12 +252,12 @@ class PhysicsKitchen:
         """Refuse, before building anything, a world the simulator cannot run (or not in bounded time)."""
         check_layout(self.initial)
         if not isinstance(self.config, PhysicsConfig):
-            raise InvalidConfig(f"PhysicsKitchen config must be a PhysicsConfig, got {self.config!r}")
+            raise InvalidConfig(f"PhysicsWorld config must be a PhysicsConfig, got {self.config!r}")
         if not isinstance(self.disturb, Disturbances):
-            raise InvalidConfig(f"PhysicsKitchen disturb must be a Disturbances, got {self.disturb!r}")
+            raise InvalidConfig(f"PhysicsWorld disturb must be a Disturbances, got {self.disturb!r}")
         for what, value in (("trace", self.trace), ("frames", self.frames)):
             if not isinstance(value, list):
-                raise InvalidConfig(f"PhysicsKitchen {what} must be a list, got {value!r}")
+                raise InvalidConfig(f"PhysicsWorld {what} must be a list, got {value!r}")
         if self.masses is not None and not isinstance(self.masses, Mapping):
             raise InvalidProblem(f"masses must be a mapping from object names to masses, got {self.masses!r}")
         for name, m in dict(self.masses or {}).items():

@@ -1,7 +1,7 @@
 """Draw a 2-D kitchen state from above with matplotlib (on a plain Figure: no backend is switched).
 
 >>> from hpn import problems_2d
->>> ax = draw_kitchen_2d(problems_2d.make("swap").state)
+>>> ax = draw_state(problems_2d.make("swap").state)
 >>> ax.get_title()
 ''
 """
@@ -11,10 +11,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from hpn.plane import Area
-from hpn.world.kitchen_2d import ROBOT_RADIUS, Kitchen2D
+from hpn.geometry.plane import Area
+from hpn.world.kitchen_2d.state import ROBOT_RADIUS, State
 
-__all__ = ["draw_kitchen_2d", "REGION_COLOURS", "STATE_COLOURS"]
+__all__ = ["draw_state", "REGION_COLOURS", "STATE_COLOURS"]
 
 #: Fill colours of the regions by name (others: light grey).
 REGION_COLOURS = {"pantry": "#d9c7a7", "sink": "#a9cce3", "stove": "#f5b7b1", "table": "#d5dbdb",
@@ -30,7 +30,7 @@ def _patch(area: Area, **kw: Any) -> list[Any]:
     return [MplPolygon(list(g.exterior.coords), closed=True, **kw) for g in geoms]
 
 
-def draw_kitchen_2d(state: Kitchen2D, ax: Any = None, *, sweeps: Sequence[Area] = (),
+def draw_state(state: State, ax: Any = None, *, sweeps: Sequence[Area] = (),
                     path: Sequence[tuple[float, float]] = (), title: str = "") -> Any:
     """Draw ``state`` on ``ax`` (a new Agg figure if None) and return the axes.
 

@@ -19,9 +19,10 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from hpn.fluents.base import Fluent, Goal
-from hpn.fluents.kitchen import CLEAR, PLACEMENTS, SEP, ClearX, In, ObjLoc, Overlaps
-from hpn.geometry import EPS, Interval
-from hpn.state import State
+from hpn.fluents.kitchen import PLACEMENTS, ClearX, In, ObjLoc, Overlaps
+from hpn.geometry.line import Interval
+from hpn.numbers import CLEAR, EPS, SEP
+from hpn.world.kitchen_1d.state import State
 
 Pieces = tuple[tuple[float, float], ...]
 

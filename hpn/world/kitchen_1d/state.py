@@ -8,14 +8,15 @@ the kinematic twin's table), never from commanded targets.
 from __future__ import annotations
 
 import bisect
-from dataclasses import dataclass, field, replace
 from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar, TypeVar
 
 T = TypeVar("T")
 
 from hpn.errors import InvalidProblem
-from hpn.geometry import EPS, LINE, Interval, is_real, number_error, snap
+from hpn.geometry.line import LINE, Interval
+from hpn.numbers import EPS, is_real, number_error, snap
 
 
 def _check_name(kind: str, name: Any) -> None:
@@ -30,7 +31,7 @@ class Obj:
     name: str
     width: float
     _hash: int = field(init=False, repr=False, compare=False, default=0)
-    #: The geometry the object lives in: the counter (:data:`hpn.geometry.LINE`).
+    #: The geometry the object lives in: the counter (:data:`hpn.geometry.line.LINE`).
     space: ClassVar[Any] = LINE
 
     def __post_init__(self) -> None:

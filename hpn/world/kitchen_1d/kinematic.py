@@ -15,11 +15,10 @@ import numpy as np
 
 from hpn.checks import check_int, check_real
 from hpn.errors import InvalidConfig, InvalidProblem
-from hpn.fluents.kitchen import CLEAR
-from hpn.geometry import EPS, TOL, snap, swept_volume
-from hpn.state import ObjectState, State
+from hpn.geometry.line import swept_volume
+from hpn.numbers import CLEAR, EPS, TOL, snap
 from hpn.world.commands import Command, Outcome, RunCook, RunWash, Transfer
-
+from hpn.world.kitchen_1d.state import ObjectState, State
 
 #: Every coordinate of a layout lies within ±MAX_COORD (m): beyond, a float's resolution
 #: approaches the 1e-9 slack of symbolic inference.
@@ -106,11 +105,11 @@ class TraceEntry:
 
 
 @dataclass
-class KinematicKitchen:
+class KinematicWorld:
     """An idealised kitchen world implementing the :class:`~hpn.world.base.World` protocol.
 
     >>> from hpn import problems
-    >>> w = KinematicKitchen(problems.make("wash", seed=0).state)
+    >>> w = KinematicWorld(problems.make("wash", seed=0).state)
     >>> w.observe().held is None
     True
     """
@@ -122,9 +121,9 @@ class KinematicKitchen:
     def __post_init__(self) -> None:
         check_layout(self.initial)
         if not isinstance(self.faults, Faults):
-            raise InvalidConfig(f"KinematicKitchen faults must be a Faults, got {self.faults!r}")
+            raise InvalidConfig(f"KinematicWorld faults must be a Faults, got {self.faults!r}")
         if not isinstance(self.trace, list):
-            raise InvalidConfig(f"KinematicKitchen trace must be a list, got {self.trace!r}")
+            raise InvalidConfig(f"KinematicWorld trace must be a list, got {self.trace!r}")
         for i, n in enumerate(self.faults.nudges):
             if n.obj not in self.initial:
                 raise InvalidConfig(f"Faults.nudges[{i}] nudges {n.obj!r}, which is not in the kitchen "

@@ -28,10 +28,11 @@ from hpn.domain import Domain
 from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen import Clean, Cooked, In, ObjLoc
-from hpn.geometry import Interval, snap
-from hpn.operators.kitchen import kitchen_domain
-from hpn.state import ObjectState, State
-from hpn.world.kinematic import check_layout
+from hpn.geometry.line import Interval
+from hpn.numbers import snap
+from hpn.operators.kitchen_1d import domain as kitchen_domain
+from hpn.world.kitchen_1d.kinematic import check_layout
+from hpn.world.kitchen_1d.state import ObjectState, State
 
 
 @dataclass(frozen=True)
@@ -49,7 +50,7 @@ class Problem:
         return kitchen_domain(self.state)
 
     def obj(self, name: str):  # noqa: ANN201 - Obj
-        """Return the :class:`~hpn.state.Obj` called ``name`` (InvalidProblem if unknown)."""
+        """Return the :class:`~hpn.world.kitchen_1d.state.Obj` called ``name`` (InvalidProblem if unknown)."""
         if name not in self.state:
             raise InvalidProblem(f"problem {self.name!r} has no object {name!r} (has {', '.join(self.state.names)})")
         return self.state[name].obj

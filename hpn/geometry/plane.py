@@ -1,14 +1,14 @@
 """Planar geometry for the shared placement fluents: boxes on a floor plan, shapely areas.
 
 The plane is the second :class:`~hpn.fluents.placement.Space` (the first is
-the counter, :class:`hpn.geometry.Line`). Objects are axis-aligned boxes
+the counter, :class:`hpn.geometry.line.Line`). Objects are axis-aligned boxes
 (:class:`Box`, no rotation) whose pose is their centre ``(x, y)``; regions and
 swept volumes are :class:`Area` values wrapping a shapely 2.x polygon, hashed
 by their snapped coordinates so that one area computed twice is one fluent
 argument.
 
 Overlap is measured as penetration depth (a length, like on the line, so
-:data:`~hpn.fluents.placement.CLEAR` means the same in both): a box overlaps an
+:data:`~hpn.numbers.CLEAR` means the same in both): a box overlaps an
 area by more than ``t`` when the area meets the box shrunk by ``t`` on every
 side; two boxes overlap by more than ``t`` when their intersection is wider
 and taller than ``t``. Moving a box by ``d`` in each coordinate changes either
@@ -32,7 +32,7 @@ from shapely.geometry import box as _shapely_box
 from shapely.geometry.base import BaseGeometry
 
 from hpn.errors import InvalidProblem
-from hpn.geometry import EPS, SNAP_DIGITS, TOL, is_real, number_error, snap
+from hpn.numbers import EPS, SNAP_DIGITS, TOL, is_real, number_error, snap
 
 __all__ = ["Box", "Area", "Plane", "PLANE", "Placements", "sweep"]
 

@@ -37,7 +37,6 @@ Run it with ``hpn demo --problem-file breakfast.toml`` or
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import tomllib
@@ -47,11 +46,10 @@ from typing import Any
 from hpn.errors import InconsistentGoal, InvalidProblem
 from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen import Clean, ClearX, Cooked, In, ObjLoc, Overlaps
-from hpn.geometry import Interval
-from hpn import problems
-from hpn.problems import Problem
-from hpn.state import ObjectState, State
-from hpn.world.kinematic import check_layout
+from hpn.geometry.line import Interval
+from hpn.problems.kitchen_1d import Problem
+from hpn.world.kitchen_1d.kinematic import check_layout
+from hpn.world.kitchen_1d.state import ObjectState, State
 
 TOP_KEYS = {"name", "description", "counter", "regions", "objects", "goal"}
 OBJECT_KEYS = {"name", "x", "width", "clean", "cooked"}
@@ -59,7 +57,7 @@ GOAL_KEYS = {"clean", "cooked", "in", "at", "clear", "out_of"}
 
 
 def load_problem(path: str | Path) -> Problem:
-    """Read a problem file (``.toml`` or ``.json``) and return the :class:`~hpn.problems.Problem`."""
+    """Read a problem file (``.toml`` or ``.json``) and return the :class:`~hpn.problems.kitchen_1d.Problem`."""
     path = Path(path)
     if path.suffix.lower() not in (".toml", ".json"):
         raise InvalidProblem(f"{path}: a problem file ends in .toml or .json")
@@ -121,8 +119,8 @@ def _field(f: Fluent) -> str:
 
 def _check_goal(goal: Goal, state: State, where: str) -> None:
     """Refuse, at load time and naming the field, a goal this kitchen can never satisfy."""
-    from hpn.fluents.ordering import OrderingChecker
-    from hpn.operators.kitchen import validate_kitchen_goal
+    from hpn.fluents.kitchen_1d import OrderingChecker
+    from hpn.operators.kitchen_1d import validate_kitchen_goal
 
     pair = goal.contradiction()
     if pair is not None:
@@ -224,44 +222,3 @@ class _Context:
         if hi <= lo:
             self.fail(field, "expected lo < hi", value)
         return Interval(lo, hi)
-
-
-def add_problem_arguments(ap: argparse.ArgumentParser) -> None:
-    """The three ways ``hpn demo`` and ``hpn bench`` are told the problem (checked by :func:`settle_problem`)."""
-    names = ", ".join(problems.names())
-    ap.add_argument("problem_arg", nargs="?", default=None, metavar="PROBLEM",
-                    help=f"a named problem ({names}; in the 2-D kitchen also clean_house, clean_and_tidy, "
-                         "mirror, pass; default cook); same as --problem")
-    ap.add_argument("--problem", default=None, metavar="NAME",
-                    help=f"a named problem: {names}; in the 2-D kitchen also clean_house, clean_and_tidy, mirror, "
-                         "pass (default cook)")
-    ap.add_argument("--problem-file", default=None, metavar="FILE",
-                    help="pose your own problem: a TOML or JSON file with the layout and the goal "
-                         "(see hpn.problem_file)")
-
-
-def settle_problem(args: argparse.Namespace) -> str | None:
-    """Set ``args.problem`` from the positional or ``--problem`` (default cook); return what is wrong, or None.
-
-    With ``--problem-file`` no name, ``--objects`` or ``--cook`` may be given
-    (the file poses the whole problem) and ``args.problem`` stays None.
-    """
-    if args.problem_arg is not None and args.problem is not None and args.problem_arg != args.problem:
-        return f"the problem is given twice: {args.problem_arg!r} and --problem {args.problem}"
-    name = args.problem if args.problem is not None else args.problem_arg
-    if args.problem_file is not None:
-        if name is not None or args.objects or args.cook is not None:
-            return "--problem-file poses the whole problem: give no problem name, --objects or --cook"
-        args.problem = None
-        return None
-    args.problem = name if name is not None else "cook"
-    if getattr(args, "domain", "kitchen_1d") == "kitchen_2d":
-        from hpn import problems_2d
-
-        if args.problem not in problems_2d.NAMES:
-            return f"unknown 2-D problem {args.problem!r}; choose from {', '.join(problems_2d.NAMES)}"
-        return None
-    if args.problem not in problems.names():
-        return (f"unknown problem {args.problem!r}; choose from {', '.join(problems.names())} "
-                "(or pose your own with --problem-file)")
-    return None

@@ -31,7 +31,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 from PIL import Image
 
-from hpn.state import State
+from hpn.world.kitchen_1d.state import State
 from hpn.world.trace import Frame
 
 #: Fill colours of boxes by state, and of regions by name.

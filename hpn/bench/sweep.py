@@ -72,7 +72,7 @@ def run_episode(ep: Episode) -> Row:
     try:
         custom = None
         if ep.problem_file is not None:
-            from hpn.problem_file import load_problem
+            from hpn.problems.kitchen_1d_file import load_problem
 
             custom = load_problem(ep.problem_file)
         if ep.mode == PEER:
@@ -87,13 +87,14 @@ def run_episode(ep: Episode) -> Row:
         return crashed(ep, f"{type(e).__name__}: {e}")
 
 
-#: The mode of an episode solved by the classical peer (:mod:`hpn.peer`) instead of HPN.
+#: The mode of an episode solved by the classical peer (:mod:`hpn.bench.peer_kitchen_1d`) instead of HPN.
 PEER = "fast-downward"
 
 
 def _peer_row(ep: Episode, custom: Any) -> Row:
     """Solve the episode's problem with Fast Downward on the discretised kitchen (same budget as HPN)."""
-    from hpn import peer, problems
+    from hpn.bench import peer_kitchen_1d as peer
+    from hpn.problems import kitchen_1d as problems
 
     p = custom if custom is not None else problems.make(ep.problem, objects=ep.objects, cook=ep.cook, seed=ep.seed)
     r = peer.solve(p.state, p.goal, ep.budget)
@@ -168,7 +169,8 @@ def rounds(episodes: Sequence[Episode], workers: int = 1, scheduler: Any = None,
 
 def _on_dask(episodes: Sequence[Episode], scheduler: Any) -> Iterator[tuple[int, Row]]:
     try:
-        from distributed import Client, as_completed as dask_completed
+        from distributed import Client
+        from distributed import as_completed as dask_completed
     except ImportError:
         raise InvalidConfig("--scheduler needs Dask: pip install -e '.[cluster]'") from None
     own = not isinstance(scheduler, Client)

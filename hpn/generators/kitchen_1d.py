@@ -14,11 +14,12 @@ import bisect
 from collections.abc import Iterable
 
 from hpn.fluents.base import Goal
-from hpn.fluents.kitchen import CLEAR, PLACEMENTS, ClearX, Clean, Cooked, In, ObjLoc, Overlaps
-from hpn.fluents.ordering import OrderingChecker
-from hpn.geometry import EPS, TOL, Interval, snap, swept_volume
+from hpn.fluents.kitchen import PLACEMENTS, Clean, ClearX, Cooked, In, ObjLoc, Overlaps
+from hpn.fluents.kitchen_1d import OrderingChecker
+from hpn.geometry.line import Interval
+from hpn.numbers import CLEAR, EPS, TOL, snap
 from hpn.operators.base import Bindings
-from hpn.state import Layout, Obj, State
+from hpn.world.kitchen_1d.state import Layout, Obj, State
 
 Pieces = list[tuple[float, float]]
 
@@ -32,7 +33,7 @@ PARK_GAP = 4e-3
 
 
 def layout(state: State) -> Layout:
-    """The :class:`~hpn.state.Layout` of ``state`` (memoised on the state)."""
+    """The :class:`~hpn.world.kitchen_1d.state.Layout` of ``state`` (memoised on the state)."""
     return state.layout()
 
 

@@ -17,9 +17,9 @@ is a reported collision naming it (the carry stops there and the box is set
 down). Washing and cooking act only on boxes in the sink / on the stove, as in
 the kinematic world.
 
-Perception (:meth:`PhysicsKitchen2D.observe`) reads the bodies, never the
+Perception (:meth:`PhysicsWorld.observe`) reads the bodies, never the
 commanded targets; what it cannot map onto the model (a box turned, off the
-floor, pressed into another) is a ``Kitchen2D.faults`` entry.
+floor, pressed into another) is a ``State.faults`` entry.
 """
 
 from __future__ import annotations
@@ -34,23 +34,22 @@ import pymunk
 
 from hpn.checks import check_int, check_real
 from hpn.errors import InvalidConfig
-from hpn.fluents.placement import CLEAR
-from hpn.geometry import EPS, TOL, snap
-from hpn.plane import PLANE, sweep
+from hpn.geometry.plane import PLANE, sweep
+from hpn.numbers import CLEAR, EPS, TOL, snap
 from hpn.world.commands import Outcome, RunCook, RunWash
-from hpn.world.kitchen_2d import (
+from hpn.world.kitchen_2d.kinematic import TraceEntry
+from hpn.world.kitchen_2d.state import (
     ROBOT_RADIUS,
-    Body2D,
     Carry,
     Drive,
-    Frame2D,
-    Kitchen2D,
+    Frame,
+    State,
     Thing,
-    TraceEntry2D,
-    check_layout_2d,
+    check_layout,
 )
+from hpn.world.kitchen_2d.state import Body as Body
 
-__all__ = ["Physics2DConfig", "Push", "Disturbances2D", "PhysicsKitchen2D", "Frame2D", "Body2D"]
+__all__ = ["PhysicsConfig", "Shove", "Disturbances", "PhysicsWorld", "Frame", "Body"]
 
 _WALL, _BOX, _ROBOT = 0b001, 0b010, 0b100
 #: A box displaced more than this while touching the carried one was pushed: a collision.
@@ -62,7 +61,7 @@ _MAX_PUSH_SPEED = 5.0
 
 
 @dataclass(frozen=True, slots=True)
-class Physics2DConfig:
+class PhysicsConfig:
     """Simulation and controller parameters (m, s, kg).
 
     ``dt`` the physics step; ``density`` mass per square metre of box; ``mu``
@@ -94,11 +93,11 @@ class Physics2DConfig:
                              ("settle_speed", 1e-6, 1.0), ("max_settle", 0.01, 60.0),
                              ("wash_seconds", 0.0, 60.0), ("cook_seconds", 0.0, 60.0),
                              ("frame_rate", 0.0, 240.0), ("start_tol", 0.0, 1.0)):
-            check_real(f"Physics2DConfig.{name}", getattr(self, name), lo=lo, hi=hi)
+            check_real(f"PhysicsConfig.{name}", getattr(self, name), lo=lo, hi=hi)
 
 
 @dataclass(frozen=True, slots=True)
-class Push:
+class Shove:
     """After primitive number ``after_step`` (1-based), give ``obj`` the velocity ``(vx, vy)`` (m/s)."""
 
     after_step: int
@@ -107,15 +106,15 @@ class Push:
     vy: float = 0.0
 
     def __post_init__(self) -> None:
-        check_int("Push.after_step", self.after_step, 1)
+        check_int("Shove.after_step", self.after_step, 1)
         if not isinstance(self.obj, str) or not self.obj:
-            raise InvalidConfig(f"Push.obj must be a non-empty object name, got {self.obj!r}")
-        check_real("Push.vx", self.vx, lo=-_MAX_PUSH_SPEED, hi=_MAX_PUSH_SPEED)
-        check_real("Push.vy", self.vy, lo=-_MAX_PUSH_SPEED, hi=_MAX_PUSH_SPEED)
+            raise InvalidConfig(f"Shove.obj must be a non-empty object name, got {self.obj!r}")
+        check_real("Shove.vx", self.vx, lo=-_MAX_PUSH_SPEED, hi=_MAX_PUSH_SPEED)
+        check_real("Shove.vy", self.vy, lo=-_MAX_PUSH_SPEED, hi=_MAX_PUSH_SPEED)
 
 
 @dataclass(frozen=True, slots=True)
-class Disturbances2D:
+class Disturbances:
     """Seeded disturbances (all off by default), the 1-D kitchen's vocabulary.
 
     ``place_noise`` the standard deviation (m, per coordinate) of each
@@ -125,7 +124,7 @@ class Disturbances2D:
     moves); ``pushes`` scheduled shoves; ``seed`` the random stream's seed.
     """
 
-    pushes: tuple[Push, ...] = ()
+    pushes: tuple[Shove, ...] = ()
     place_noise: float = 0.0
     nudge_rate: float = 0.0
     nudge_speed: float = 0.5
@@ -133,47 +132,47 @@ class Disturbances2D:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        if not isinstance(self.pushes, (tuple, list)) or not all(isinstance(p, Push) for p in self.pushes):
-            raise InvalidConfig(f"Disturbances2D.pushes must be a tuple of Push, got {self.pushes!r}")
+        if not isinstance(self.pushes, (tuple, list)) or not all(isinstance(p, Shove) for p in self.pushes):
+            raise InvalidConfig(f"Disturbances.pushes must be a tuple of Shove, got {self.pushes!r}")
         object.__setattr__(self, "pushes", tuple(self.pushes))
-        check_real("Disturbances2D.place_noise", self.place_noise, lo=0.0, hi=0.1)
-        check_real("Disturbances2D.nudge_rate", self.nudge_rate, lo=0.0, hi=1.0)
-        check_real("Disturbances2D.nudge_speed", self.nudge_speed, lo=0.0, hi=_MAX_PUSH_SPEED)
-        check_real("Disturbances2D.slip_rate", self.slip_rate, lo=0.0, hi=1.0)
-        check_int("Disturbances2D.seed", self.seed, 0)
+        check_real("Disturbances.place_noise", self.place_noise, lo=0.0, hi=0.1)
+        check_real("Disturbances.nudge_rate", self.nudge_rate, lo=0.0, hi=1.0)
+        check_real("Disturbances.nudge_speed", self.nudge_speed, lo=0.0, hi=_MAX_PUSH_SPEED)
+        check_real("Disturbances.slip_rate", self.slip_rate, lo=0.0, hi=1.0)
+        check_int("Disturbances.seed", self.seed, 0)
 
     @classmethod
-    def default(cls, seed: int = 0) -> Disturbances2D:
+    def default(cls, seed: int = 0) -> Disturbances:
         """The documented default profile: 0.5 mm placement noise (the planner's tolerance is 1 mm), a
         shove after 15% of primitives (0.6 m/s, random direction), 5% grasp slips."""
         return cls(place_noise=0.0005, nudge_rate=0.15, nudge_speed=0.6, slip_rate=0.05, seed=seed)
 
 
 @dataclass
-class PhysicsKitchen2D:
+class PhysicsWorld:
     """The simulated 2-D kitchen, implementing the :class:`~hpn.world.base.World` protocol.
 
     >>> from hpn import problems_2d
-    >>> w = PhysicsKitchen2D(problems_2d.make("swap").state)
+    >>> w = PhysicsWorld(problems_2d.make("swap").state)
     >>> abs(w.observe()["a"].x - problems_2d.make("swap").state["a"].x) < 1e-3
     True
     """
 
-    initial: Kitchen2D
-    config: Physics2DConfig = field(default_factory=Physics2DConfig)
-    disturb: Disturbances2D = field(default_factory=Disturbances2D)
-    trace: list[TraceEntry2D] = field(default_factory=list)
-    frames: list[Frame2D] = field(default_factory=list)
+    initial: State
+    config: PhysicsConfig = field(default_factory=PhysicsConfig)
+    disturb: Disturbances = field(default_factory=Disturbances)
+    trace: list[TraceEntry] = field(default_factory=list)
+    frames: list[Frame] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        check_layout_2d(self.initial)
-        if not isinstance(self.config, Physics2DConfig):
-            raise InvalidConfig(f"PhysicsKitchen2D config must be a Physics2DConfig, got {self.config!r}")
-        if not isinstance(self.disturb, Disturbances2D):
-            raise InvalidConfig(f"PhysicsKitchen2D disturb must be a Disturbances2D, got {self.disturb!r}")
+        check_layout(self.initial)
+        if not isinstance(self.config, PhysicsConfig):
+            raise InvalidConfig(f"PhysicsWorld config must be a PhysicsConfig, got {self.config!r}")
+        if not isinstance(self.disturb, Disturbances):
+            raise InvalidConfig(f"PhysicsWorld disturb must be a Disturbances, got {self.disturb!r}")
         for i, p in enumerate(self.disturb.pushes):
             if p.obj not in self.initial:
-                raise InvalidConfig(f"Disturbances2D.pushes[{i}] pushes {p.obj!r}, which is not in the kitchen")
+                raise InvalidConfig(f"Disturbances.pushes[{i}] pushes {p.obj!r}, which is not in the kitchen")
         self._rng = random.Random(self.disturb.seed)
         self._attrs = {o.name: (o.clean, o.cooked) for o in self.initial.objects}
         self._sizes = {o.name: (o.w, o.h) for o in self.initial.objects}
@@ -237,7 +236,7 @@ class PhysicsKitchen2D:
         self._frame(force=True)
 
     # ------------------------------------------------------------------ protocol
-    def observe(self) -> Kitchen2D:
+    def observe(self) -> State:
         """Read the state from the bodies (actual poses, never commanded ones); what does not fit the
         model is reported in ``faults``."""
         things, faults = [], []
@@ -264,7 +263,7 @@ class PhysicsKitchen2D:
                 if PLANE.footprints_overlap(a.rect, b.rect, CLEAR + TOL):
                     faults.append(f"{a.name} and {b.name} are pressed into each other")
         rx, ry = float(self._robot.position.x), float(self._robot.position.y)
-        return Kitchen2D(self.initial.plan, tuple(things), (rx, ry), self._held, tuple(faults))
+        return State(self.initial.plan, tuple(things), (rx, ry), self._held, tuple(faults))
 
     def annotate(self, label: str) -> None:
         """Say what is running (the executive calls this before each primitive); shown in frames."""
@@ -296,7 +295,7 @@ class PhysicsKitchen2D:
         else:
             raise TypeError(f"unknown command {command!r}")
         disturbed = self._disturb()
-        self.trace.append(TraceEntry2D(self._steps, command, outcome, self.observe(), disturbed))
+        self.trace.append(TraceEntry(self._steps, command, outcome, self.observe(), disturbed))
         self._label = ""
         self.wall_seconds += time.perf_counter() - t0
         return outcome
@@ -304,7 +303,7 @@ class PhysicsKitchen2D:
     # ------------------------------------------------------------------ primitives
     def _base_route(self, goal: tuple[float, float]) -> list[tuple[float, float]]:
         """A route for the empty base (it passes under boxes; only walls count)."""
-        from hpn.generators.kitchen_2d import roadmap
+        from hpn.world.kitchen_2d.roadmap import roadmap
 
         start = (snap(float(self._robot.position.x)), snap(float(self._robot.position.y)))
         goal = (snap(goal[0]), snap(goal[1]))
@@ -492,10 +491,10 @@ class PhysicsKitchen2D:
         if rate <= 0 or (not force and self._t + 1e-12 < self._next_frame):
             return
         self._next_frame = self._t + 1.0 / rate
-        bodies = tuple(Body2D(n, float(b.position.x), float(b.position.y), *self._sizes[n], float(b.angle),
+        bodies = tuple(Body(n, float(b.position.x), float(b.position.y), *self._sizes[n], float(b.angle),
                               *self._attrs[n]) for n, b in self._bodies.items())
         rp = self._robot.position
-        self.frames.append(Frame2D(self._t, self._steps, self._label, bodies, (float(rp.x), float(rp.y)),
+        self.frames.append(Frame(self._t, self._steps, self._label, bodies, (float(rp.x), float(rp.y)),
                                    self._held, self._path, self._sweep))
 
 

@@ -8,13 +8,13 @@ run instead (also as each run finishes).
     python -m hpn.bench --problem cook --objects 4 6 8 --cook half --mode both --seeds 0-2
     python -m hpn.bench --domain kitchen_2d --problem clean_and_tidy
 
-``--domain kitchen_2d`` runs the 2-D kitchen (:mod:`hpn.problems_2d`), in its
+``--domain kitchen_2d`` runs the 2-D kitchen (:mod:`hpn.problems.kitchen_2d`), in its
 kinematic world or (``--world physics``) the top-down pymunk one, and prints
 its rows beside the ICRA 2011 paper's figures where the paper has them.
 
 Sweeps run their episodes in local worker processes (``--workers N``, default
 every core), or on an existing Dask cluster (``--scheduler ADDRESS``, see
-:mod:`hpn.sweep`). Rows come out in the sweep's order whatever runs them;
+:mod:`hpn.bench.sweep`). Rows come out in the sweep's order whatever runs them;
 ``--out FILE.jsonl`` writes them as they become available and ``--resume
 FILE.jsonl`` skips the episodes already there. Use ``--workers 1`` when the
 planning seconds matter: runs sharing a core slow each other down.
@@ -49,20 +49,21 @@ import sys
 import threading
 import time
 from collections.abc import Sequence
-from typing import Any
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 from tqdm import tqdm
 
-from hpn import problems
+from hpn.arguments import add_problem_arguments, settle_problem
 from hpn.errors import HPNError, InvalidConfig, InvalidInput
 from hpn.executive import HPNConfig, HPNResult, hpn
-from hpn.fluents.kitchen import CLEAR
+from hpn.numbers import CLEAR
 from hpn.planner import PlannerConfig
-from hpn.problem_file import add_problem_arguments, load_problem, settle_problem
+from hpn.problems import kitchen_1d as problems
+from hpn.problems.kitchen_1d_file import load_problem
 from hpn.world.base import World
-from hpn.world.kinematic import Faults, KinematicKitchen
+from hpn.world.kitchen_1d.kinematic import Faults, KinematicWorld
 
 
 @dataclass(frozen=True)
@@ -162,9 +163,9 @@ DOMAINS = ("kitchen_1d", "kitchen_2d")
 
 
 def make_problem(domain: str, name: str, objects: int | None, cook: int | None, seed: int) -> Any:
-    """Build the named problem of ``domain`` (a 1-D :class:`~hpn.problems.Problem` or a 2-D one)."""
+    """Build the named problem of ``domain`` (a 1-D :class:`~hpn.problems.kitchen_1d.Problem` or a 2-D one)."""
     if domain == "kitchen_2d":
-        from hpn import problems_2d
+        from hpn.problems import kitchen_2d as problems_2d
 
         return problems_2d.make(name, objects=objects, cook=cook, seed=seed)
     return problems.make(name, objects=objects, cook=cook, seed=seed)
@@ -172,21 +173,24 @@ def make_problem(domain: str, name: str, objects: int | None, cook: int | None, 
 
 def make_world(state: Any, world: str, disturb: bool, seed: int) -> World:
     """The world a benchmark run acts in: the kinematic twin or the pymunk kitchen."""
-    from hpn.world.kitchen_2d import Faults2D, Kitchen2D, KinematicKitchen2D
+    from hpn.world.kitchen_2d.kinematic import Faults as Faults2D
+    from hpn.world.kitchen_2d.kinematic import KinematicWorld
+    from hpn.world.kitchen_2d.state import State
 
-    if isinstance(state, Kitchen2D):
+    if isinstance(state, State):
         if world == "kinematic":
-            return KinematicKitchen2D(state, Faults2D(shove_rate=0.15, shove_scale=0.2, seed=seed) if disturb
+            return KinematicWorld(state, Faults2D(shove_rate=0.15, shove_scale=0.2, seed=seed) if disturb
                                       else Faults2D())
-        from hpn.world.physics_2d import Disturbances2D, PhysicsKitchen2D
+        from hpn.world.kitchen_2d.physics import Disturbances as Disturbances2D
+        from hpn.world.kitchen_2d.physics import PhysicsWorld
 
-        return PhysicsKitchen2D(state, disturb=Disturbances2D.default(seed) if disturb else Disturbances2D())
+        return PhysicsWorld(state, disturb=Disturbances2D.default(seed) if disturb else Disturbances2D())
     if world == "kinematic":
         faults = Faults(nudge_rate=0.15, nudge_scale=0.3, seed=seed) if disturb else Faults()
-        return KinematicKitchen(state, faults)
-    from hpn.world.physics import Disturbances, PhysicsKitchen
+        return KinematicWorld(state, faults)
+    from hpn.world.kitchen_1d.physics import Disturbances, PhysicsWorld
 
-    return PhysicsKitchen(state, disturb=Disturbances.default(seed) if disturb else Disturbances())
+    return PhysicsWorld(state, disturb=Disturbances.default(seed) if disturb else Disturbances())
 
 
 def run_one(name: str, objects: int | None, cook: int | None, seed: int, mode: str,
@@ -444,7 +448,7 @@ def _main(argv: Sequence[str] | None) -> int:
     except InvalidInput as e:
         print(f"python -m hpn.bench: error: {e}", file=sys.stderr)
         return 2
-    from hpn import sweep
+    from hpn.bench import sweep
 
     episodes = [sweep.Episode(a.problem, n, k, seed, mode, a.budget, a.flat_nodes, a.world, a.disturb, a.open_loop,
                               a.retry_grasp, a.repeat, a.problem_file, a.domain) for n, k, seed, mode in jobs]
@@ -600,7 +604,7 @@ def paper_table(rows: Sequence[Row]) -> str:
     one box per primitive (drive under it, lift, carry, set down), and wash and
     cook are primitives in both. Its layouts are not published: ours differ.
     """
-    from hpn.problems_2d import PAPER
+    from hpn.problems.kitchen_2d import PAPER
 
     groups: dict[tuple[str, str], list[int]] = {}
     for r in rows:

@@ -11,10 +11,10 @@ box sweeps a volume (the box translated along the path) that must be clear
 of every other box. The held box rides centred on the base, which is smaller
 than any box, so the robot-plus-load footprint is the box.
 
-:class:`Kitchen2D` is plain, immutable data (loadable without shapely's
+:class:`State` is plain, immutable data (loadable without shapely's
 prepared caches or pymunk): a physics simulator can produce it from bodies.
 
-:class:`KinematicKitchen2D` is the exact, fast twin: a :class:`Carry` whose
+:class:`KinematicWorld` is the exact, fast twin: a :class:`Carry` whose
 swept volume overlaps another box (beyond the contact tolerance) or a wall
 is refused as a collision naming what it hit; washing cleans only boxes in the
 sink, cooking cooks only clean boxes on the stove (same semantics as the 1-D
@@ -27,17 +27,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any, TypeVar
 
-import numpy as np
 import shapely
 
-from hpn.checks import check_int, check_real
-from hpn.errors import InvalidConfig, InvalidProblem
-from hpn.fluents.placement import CLEAR
-from hpn.geometry import EPS, TOL, is_real, number_error, snap
-from hpn.plane import PLANE, Area, Box, Pose, Rect, snap_pose, sweep
-from hpn.world.commands import Outcome, RunCook, RunWash
+from hpn.errors import InvalidProblem
+from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect, snap_pose
+from hpn.numbers import EPS, TOL, is_real, number_error, snap
 
-__all__ = ["Thing", "FloorPlan", "Kitchen2D", "Carry", "Drive", "Shove", "Frame2D", "Body2D", "Faults2D", "KinematicKitchen2D", "check_layout_2d"]
+__all__ = ["Thing", "FloorPlan", "State", "Carry", "Drive", "Shove", "Frame", "Body", "Faults", "KinematicWorld", "check_layout"]
 
 T = TypeVar("T")
 
@@ -81,7 +77,7 @@ class Thing:
 
     @property
     def obj(self) -> Box:
-        """The :class:`~hpn.plane.Box` naming this object in fluents."""
+        """The :class:`~hpn.geometry.plane.Box` naming this object in fluents."""
         return Box(self.name, self.w, self.h)
 
     def at(self, pose: Pose) -> Thing:
@@ -135,7 +131,7 @@ def _free(plan: FloorPlan) -> Any:
 
 
 @dataclass(frozen=True, slots=True)
-class Kitchen2D:
+class State:
     """A snapshot of the 2-D kitchen: floor plan, boxes, the robot's pose and what it holds.
 
     Objects are kept sorted by name so that equal states are equal tuples.
@@ -189,21 +185,21 @@ class Kitchen2D:
     def region(self, name: str) -> Area:
         return self._regions[name]
 
-    def memo(self, key: str, make: Callable[[Kitchen2D], T]) -> T:
+    def memo(self, key: str, make: Callable[[State], T]) -> T:
         """Return ``make(self)``, computed once per state (states are immutable)."""
         v = self._memo.get(key)
         if v is None:
             v = self._memo[key] = make(self)
         return v  # type: ignore[return-value]
 
-    def with_object(self, obj: Thing) -> Kitchen2D:
+    def with_object(self, obj: Thing) -> State:
         return replace(self, objects=tuple(obj if o.name == obj.name else o for o in self.objects))
 
 
-def check_layout_2d(state: Kitchen2D) -> None:
+def check_layout(state: State) -> None:
     """Raise :class:`InvalidProblem` naming the object or region if the layout is impossible."""
-    if not isinstance(state, Kitchen2D):
-        raise InvalidProblem(f"a 2-D kitchen needs a Kitchen2D state, got {type(state).__name__}")
+    if not isinstance(state, State):
+        raise InvalidProblem(f"a 2-D kitchen needs a State state, got {type(state).__name__}")
     free = state.plan.free()
     for r in state.plan.regions:
         if not state.plan.floor.covers_geom(r.geom):
@@ -246,53 +242,7 @@ class Drive:
 
 
 @dataclass(frozen=True, slots=True)
-class Shove:
-    """After primitive number ``after_step`` (1-based), push ``obj`` by ``(dx, dy)`` (stopping at contact)."""
-
-    after_step: int
-    obj: str
-    dx: float
-    dy: float = 0.0
-
-    def __post_init__(self) -> None:
-        check_int("Shove.after_step", self.after_step, 1)
-        if not isinstance(self.obj, str) or not self.obj:
-            raise InvalidConfig(f"Shove.obj must be a non-empty object name, got {self.obj!r}")
-        check_real("Shove.dx", self.dx, lo=-float("inf"))
-        check_real("Shove.dy", self.dy, lo=-float("inf"))
-
-
-@dataclass(frozen=True, slots=True)
-class Faults2D:
-    """Disturbances: scheduled shoves, plus random ones with probability ``shove_rate`` per step."""
-
-    shoves: tuple[Shove, ...] = ()
-    shove_rate: float = 0.0
-    shove_scale: float = 0.2
-    seed: int = 0
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.shoves, (tuple, list)) or not all(isinstance(s, Shove) for s in self.shoves):
-            raise InvalidConfig(f"Faults2D.shoves must be a tuple of Shove, got {self.shoves!r}")
-        object.__setattr__(self, "shoves", tuple(self.shoves))
-        check_real("Faults2D.shove_rate", self.shove_rate, lo=0.0, hi=1.0)
-        check_real("Faults2D.shove_scale", self.shove_scale, lo=0.0, hi=1e3)
-        check_int("Faults2D.seed", self.seed, 0)
-
-
-@dataclass(frozen=True, slots=True)
-class TraceEntry2D:
-    """One executed command, its outcome, and the state observed after it."""
-
-    step: int
-    command: Any
-    outcome: Outcome
-    state: Kitchen2D
-    disturbed: tuple[str, ...] = ()
-
-
-@dataclass(frozen=True, slots=True)
-class Body2D:
+class Body:
     """One box in one frame: centre, size, angle, attributes."""
 
     name: str
@@ -306,7 +256,7 @@ class Body2D:
 
 
 @dataclass(frozen=True, slots=True)
-class Frame2D:
+class Frame:
     """The 2-D kitchen at simulated time ``t``: plain data (drawn without pymunk).
 
     ``step`` is the primitive running (1-based, 0 before the first), ``label``
@@ -318,139 +268,8 @@ class Frame2D:
     t: float
     step: int
     label: str
-    bodies: tuple[Body2D, ...]
+    bodies: tuple[Body, ...]
     robot: tuple[float, float]
     held: str | None
     path: tuple[tuple[float, float], ...] = ()
     sweep: tuple[tuple[float, float], ...] = ()
-
-
-def collisions(state: Kitchen2D, name: str, path: tuple[Pose, ...]) -> tuple[str, ...]:
-    """The boxes (other than ``name``) that carrying ``name`` along ``path`` would hit."""
-    o = state[name]
-    vol = sweep(o.w, o.h, path)
-    return tuple(n for n in PLANE.offenders(state, vol, CLEAR + EPS) if n != name)
-
-
-@dataclass
-class KinematicKitchen2D:
-    """An idealised 2-D kitchen implementing the :class:`~hpn.world.base.World` protocol.
-
-    >>> from hpn import problems_2d
-    >>> w = KinematicKitchen2D(problems_2d.make("swap").state)
-    >>> w.observe().held is None
-    True
-    """
-
-    initial: Kitchen2D
-    faults: Faults2D = field(default_factory=Faults2D)
-    trace: list[TraceEntry2D] = field(default_factory=list)
-
-    def __post_init__(self) -> None:
-        check_layout_2d(self.initial)
-        if not isinstance(self.faults, Faults2D):
-            raise InvalidConfig(f"KinematicKitchen2D faults must be a Faults2D, got {self.faults!r}")
-        for i, s in enumerate(self.faults.shoves):
-            if s.obj not in self.initial:
-                raise InvalidConfig(f"Faults2D.shoves[{i}] shoves {s.obj!r}, which is not in the kitchen")
-        self._state = self.initial
-        self._rng = np.random.default_rng(self.faults.seed)
-        self._steps = 0
-
-    def observe(self) -> Kitchen2D:
-        return self._state
-
-    def execute(self, command: Any) -> Outcome:
-        self._steps += 1
-        outcome = self._run(command)
-        disturbed = self._disturb()
-        self.trace.append(TraceEntry2D(self._steps, command, outcome, self._state, disturbed))
-        return outcome
-
-    def _run(self, command: Any) -> Outcome:
-        s = self._state
-        if isinstance(command, Carry):
-            if command.obj not in s:
-                return Outcome(False, "unknown object", command.obj)
-            o = s[command.obj]
-            path = command.path
-            if len(path) < 2 or PLANE.pose_gap(path[0], o.pose) > TOL + EPS:
-                return Outcome(False, "not at start", f"{o.name} is at ({o.x:g}, {o.y:g}), not at the path's start")
-            vol = sweep(o.w, o.h, path)
-            x0, y0, x1, y1 = vol.bounds
-            # The same contact tolerance as ClearX, against walls too.
-            if not s.plan.free().covers(vol.geom.buffer(-CLEAR, join_style="mitre")):
-                return Outcome(False, "collision", f"{o.name} would hit a wall or fixed furniture")
-            hit = collisions(s, o.name, path)
-            if hit:
-                return Outcome(False, "collision", f"{o.name} would hit {', '.join(hit)}", hit)
-            end = snap_pose(path[-1])
-            self._state = replace(s.with_object(o.at(end)), robot=end)
-            return Outcome(True)
-        if isinstance(command, Drive):
-            target = snap_pose(command.target, "Drive target")
-            import shapely as _sh
-
-            if not s.plan.free().covers(_sh.Point(target).buffer(ROBOT_RADIUS - EPS)):
-                return Outcome(False, "off the floor", f"the base cannot stand at {target}")
-            self._state = replace(s, robot=target)
-            return Outcome(True)
-        if isinstance(command, (RunWash, RunCook)):
-            where = "sink" if isinstance(command, RunWash) else "stove"
-            if where not in s.region_names:
-                return Outcome(False, f"no {where}", f"this kitchen has no region named {where!r}")
-            region = s.region(where)
-            inside = [o for o in s.objects if PLANE.inside(region, o.rect, TOL + EPS)]
-            new = s
-            for o in inside:
-                if isinstance(command, RunWash):
-                    new = new.with_object(replace(o, clean=True))
-                elif o.clean:
-                    new = new.with_object(replace(o, cooked=True))
-            self._state = new
-            subject = s[command.obj] if command.obj in s else None
-            if subject is None or subject not in inside:
-                return Outcome(False, f"not in {where}", f"{command.obj} is not in the {where}")
-            if isinstance(command, RunCook) and not subject.clean:
-                return Outcome(False, "not clean", f"{command.obj} is not clean; only clean objects cook")
-            return Outcome(True)
-        raise TypeError(f"unknown command {command!r}")
-
-    def _disturb(self) -> tuple[str, ...]:
-        moved = []
-        for sh in self.faults.shoves:
-            if sh.after_step == self._steps and sh.obj in self._state:
-                self._push(sh.obj, sh.dx, sh.dy)
-                moved.append(sh.obj)
-        if self.faults.shove_rate > 0 and self._state.objects and self._rng.random() < self.faults.shove_rate:
-            names = self._state.names
-            name = names[int(self._rng.integers(len(names)))]
-            dx, dy = (float(v) for v in self._rng.normal(0.0, self.faults.shove_scale, size=2))
-            self._push(name, dx, dy)
-            moved.append(name)
-        return tuple(moved)
-
-    def _push(self, name: str, dx: float, dy: float) -> None:
-        """Slide a box by ``(dx, dy)``, stopping short of the first box or wall in the way."""
-        s = self._state
-        o = s[name]
-        lo, hi = 0.0, 1.0
-        if self._free_at(s, o, 1.0, dx, dy):
-            lo = 1.0
-        else:
-            for _ in range(20):  # bisect the largest fraction that stays free
-                mid = (lo + hi) / 2
-                if self._free_at(s, o, mid, dx, dy):
-                    lo = mid
-                else:
-                    hi = mid
-        if lo > 0:
-            self._state = s.with_object(o.at((snap(o.x + lo * dx), snap(o.y + lo * dy))))
-
-    @staticmethod
-    def _free_at(s: Kitchen2D, o: Thing, frac: float, dx: float, dy: float) -> bool:
-        path = (o.pose, (o.x + frac * dx, o.y + frac * dy))
-        vol = sweep(o.w, o.h, path)
-        if not s.plan.free().covers(vol.geom.buffer(-TOL, join_style="mitre")):
-            return False
-        return not any(n != o.name for n in PLANE.offenders(s, vol, EPS))

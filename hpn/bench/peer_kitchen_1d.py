@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 from hpn.fluents.base import Goal
 from hpn.fluents.kitchen import Clean, Cooked, In
-from hpn.state import State
+from hpn.world.kitchen_1d.state import State
 
 
 @dataclass(frozen=True)
@@ -76,7 +76,16 @@ def discretise(state: State) -> Slots:
 def pddl_problem(state: State, goal: Goal):  # noqa: ANN201 - a unified_planning Problem
     """The discretised problem as a unified-planning ``Problem`` (raises NotPosable)."""
     from unified_planning.shortcuts import (
-        BoolType, Fluent, Forall, Implies, InstantaneousAction, Object, Or, Problem, UserType, Variable,
+        BoolType,
+        Fluent,
+        Forall,
+        Implies,
+        InstantaneousAction,
+        Object,
+        Or,
+        Problem,
+        UserType,
+        Variable,
     )
 
     slots = discretise(state)

@@ -4,7 +4,7 @@ The kitchen: a pantry of shelves along the left wall (storage), a counter
 along the top wall with the sink and the stove in it, a table at the bottom
 right, a fixed island in the middle (an obstacle), and open floor between
 them. The robot is a low base that carries one box at a time (see
-:mod:`hpn.world.kitchen_2d`). The kitchen grows to the right with the number
+:mod:`hpn.world.kitchen_2d.state`). The kitchen grows to the right with the number
 of objects.
 
 The ICRA 2011 problems are defined from the paper's descriptions; the paper
@@ -47,13 +47,13 @@ from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen import Clean, Cooked
 from hpn.fluents.placement import ClearX, In, ObjLoc
-from hpn.geometry import snap
-from hpn.operators.kitchen_2d import kitchen_2d_domain
-from hpn.plane import Area, Box
-from hpn.problems import _count, _seed
-from hpn.world.kitchen_2d import FloorPlan, Kitchen2D, Thing, check_layout_2d
+from hpn.geometry.plane import Area, Box
+from hpn.numbers import snap
+from hpn.operators.kitchen_2d import domain as kitchen_2d_domain
+from hpn.problems.kitchen_1d import _count, _seed
+from hpn.world.kitchen_2d.state import FloorPlan, State, Thing, check_layout
 
-__all__ = ["Problem2D", "make", "NAMES", "PAPER", "kitchen_plan"]
+__all__ = ["Problem", "make", "NAMES", "PAPER", "kitchen_plan"]
 
 #: The ICRA 2011 paper's figures per problem: (plans, longest plan, primitive steps). Its
 #: primitives are separate pick, place and move actions; ours carry a box in one primitive.
@@ -67,11 +67,11 @@ PAPER: dict[str, tuple[int, int, int]] = {
 
 
 @dataclass(frozen=True)
-class Problem2D:
+class Problem:
     """A 2-D kitchen problem: a name, the initial state and the goal."""
 
     name: str
-    state: Kitchen2D
+    state: State
     goal: Goal
     description: str = ""
     params: tuple[tuple[str, int], ...] = ()
@@ -81,7 +81,7 @@ class Problem2D:
         return kitchen_2d_domain(self.state)
 
     def obj(self, name: str) -> Box:
-        """Return the :class:`~hpn.plane.Box` called ``name`` (InvalidProblem if unknown)."""
+        """Return the :class:`~hpn.geometry.plane.Box` called ``name`` (InvalidProblem if unknown)."""
         if name not in self.state:
             raise InvalidProblem(f"problem {self.name!r} has no object {name!r} (has {', '.join(self.state.names)})")
         return self.state[name].obj
@@ -117,10 +117,10 @@ def _sizes(rng: np.random.Generator, n: int) -> list[tuple[float, float]]:
     return [(snap(float(a)), snap(float(b))) for a, b in rng.uniform(0.34, 0.48, size=(n, 2)).round(2)]
 
 
-def _state(plan: FloorPlan, things: list[Thing], robot: tuple[float, float] | None = None) -> Kitchen2D:
+def _state(plan: FloorPlan, things: list[Thing], robot: tuple[float, float] | None = None) -> State:
     x0, y0, x1, y1 = plan.floor.bounds
-    s = Kitchen2D(plan, tuple(things), robot or (snap((x0 + x1) / 2), 0.9))
-    check_layout_2d(s)
+    s = State(plan, tuple(things), robot or (snap((x0 + x1) / 2), 0.9))
+    check_layout(s)
     return s
 
 
@@ -143,16 +143,16 @@ def _in_region(plan: FloorPlan, name: str, k: int, i: int) -> tuple[float, float
     return (snap((x0 + x1) / 2), snap(y0 + (y1 - y0) * (i + 0.5) / k))
 
 
-def _swap(seed: int) -> Problem2D:
+def _swap(seed: int) -> Problem:
     plan = kitchen_plan()
     p1, p2 = _in_region(plan, "table", 2, 0), _in_region(plan, "table", 2, 1)
     things = [Thing("a", *p1, 0.4, 0.4), Thing("b", *p2, 0.4, 0.4)]
     s = _state(plan, things)
     a, b = s["a"].obj, s["b"].obj
-    return Problem2D("swap", s, Goal.of(ObjLoc(a, p2), ObjLoc(b, p1)), "a and b exchange places on the table")
+    return Problem("swap", s, Goal.of(ObjLoc(a, p2), ObjLoc(b, p1)), "a and b exchange places on the table")
 
 
-def _wash(seed: int) -> Problem2D:
+def _wash(seed: int) -> Problem:
     rng = np.random.default_rng(seed)
     plan = kitchen_plan()
     x0, y0, x1, y1 = next(r for r in plan.regions if r.name == "pantry").bounds
@@ -169,11 +169,11 @@ def _wash(seed: int) -> Problem2D:
     ]
     s = _state(plan, things)
     a = s["a"].obj
-    return Problem2D("wash", s, Goal.of(Clean(a), In(a, s.region("pantry"))),
+    return Problem("wash", s, Goal.of(Clean(a), In(a, s.region("pantry"))),
                      "a must end clean in the pantry; it is boxed in by b, c and d, and e is in the sink")
 
 
-def _wash_all(seed: int, n: int = 3) -> Problem2D:
+def _wash_all(seed: int, n: int = 3) -> Problem:
     rng = np.random.default_rng(seed)
     plan = kitchen_plan()
     slots = _pantry_slots(plan, n)
@@ -183,7 +183,7 @@ def _wash_all(seed: int, n: int = 3) -> Problem2D:
     goal: list[Fluent] = []
     for t in things:
         goal += [Clean(s[t.name].obj), In(s[t.name].obj, pantry)]
-    return Problem2D("wash_all", s, Goal.of(*goal), f"all {n} boxes in the pantry washed and put back",
+    return Problem("wash_all", s, Goal.of(*goal), f"all {n} boxes in the pantry washed and put back",
                      (("objects", n),))
 
 
@@ -199,16 +199,16 @@ def _scattered(plan: FloorPlan, rng: np.random.Generator, n: int) -> list[Thing]
     return [Thing(f"d{i}", *spots[i], *wh) for i, wh in enumerate(_sizes(rng, n))]
 
 
-def _clean_house(seed: int, n: int = 5) -> Problem2D:
+def _clean_house(seed: int, n: int = 5) -> Problem:
     rng = np.random.default_rng(seed)
     plan = kitchen_plan()
     s = _state(plan, _scattered(plan, rng, n))
     goal = Goal.of(*(Clean(o.obj) for o in s.objects))
-    return Problem2D("clean_house", s, goal, f"all {n} dishes scattered around the kitchen washed",
+    return Problem("clean_house", s, goal, f"all {n} dishes scattered around the kitchen washed",
                      (("objects", n),))
 
 
-def _clean_and_tidy(seed: int, n: int = 6) -> Problem2D:
+def _clean_and_tidy(seed: int, n: int = 6) -> Problem:
     rng = np.random.default_rng(seed)
     plan = kitchen_plan()
     things = _scattered(plan, rng, n)
@@ -218,11 +218,11 @@ def _clean_and_tidy(seed: int, n: int = 6) -> Problem2D:
     for t in s.objects:
         goal += [Clean(t.obj), In(t.obj, pantry)]
     goal.append(ClearX(s.region("table")))
-    return Problem2D("clean_and_tidy", s, Goal.of(*goal),
+    return Problem("clean_and_tidy", s, Goal.of(*goal),
                      f"all {n} dishes washed and put away in the pantry, the table left clear", (("objects", n),))
 
 
-def _cook(seed: int, n: int = 8, k: int | None = None) -> Problem2D:
+def _cook(seed: int, n: int = 8, k: int | None = None) -> Problem:
     k = max(1, n // 2) if k is None else k
     rng = np.random.default_rng(seed)
     cols = max(2, -(-k // 6))
@@ -253,11 +253,11 @@ def _cook(seed: int, n: int = 8, k: int | None = None) -> Problem2D:
     for i in range(k):
         o = s[f"t{i}"].obj
         goal += [Cooked(o), In(o, pantry)]
-    return Problem2D("cook", s, Goal.of(*goal), f"cook {k} of {n} boxes and put them back in the pantry",
+    return Problem("cook", s, Goal.of(*goal), f"cook {k} of {n} boxes and put them back in the pantry",
                      (("objects", n), ("cook", k)))
 
 
-def _mirror(seed: int, n: int = 4) -> Problem2D:
+def _mirror(seed: int, n: int = 4) -> Problem:
     width = max(7.0, 3.2 + 0.55 * n + 2.0)
     plan = kitchen_plan(width=snap(width))
     x0, y0, x1, y1 = plan.floor.bounds
@@ -266,10 +266,10 @@ def _mirror(seed: int, n: int = 4) -> Problem2D:
     things = [Thing(f"m{i}", *row[i], 0.4, 0.4) for i in range(n)]
     s = _state(plan, things)
     goal = Goal.of(*(ObjLoc(s[f"m{i}"].obj, row[n - 1 - i]) for i in range(n) if i != n - 1 - i))
-    return Problem2D("mirror", s, goal, f"{n} boxes in a row end in reverse order", (("objects", n),))
+    return Problem("mirror", s, goal, f"{n} boxes in a row end in reverse order", (("objects", n),))
 
 
-def _pass(seed: int) -> Problem2D:
+def _pass(seed: int) -> Problem:
     plan = kitchen_plan()
     cx0, cy0, cx1, cy1 = next(r for r in plan.regions if r.name == "counter").bounds
     y = snap((cy0 + cy1) / 2)
@@ -278,11 +278,11 @@ def _pass(seed: int) -> Problem2D:
     b = s["b"].obj
     a = s["a"].obj
     # a (behind b, away from the stove) must be cooked and come back; b must stay where it is.
-    return Problem2D("pass", s, Goal.of(Cooked(a), ObjLoc(a, pa), ObjLoc(b, pb)),
+    return Problem("pass", s, Goal.of(Cooked(a), ObjLoc(a, pa), ObjLoc(b, pb)),
                      "a must pass b to reach the stove, be cooked and come back")
 
 
-_MAKERS: dict[str, Callable[..., Problem2D]] = {
+_MAKERS: dict[str, Callable[..., Problem]] = {
     "swap": _swap, "wash": _wash, "wash_all": _wash_all, "clean_house": _clean_house,
     "clean_and_tidy": _clean_and_tidy, "cook": _cook, "mirror": _mirror, "pass": _pass,
 }
@@ -292,7 +292,7 @@ NAMES: tuple[str, ...] = tuple(_MAKERS)
 SIZED = ("wash_all", "clean_house", "clean_and_tidy", "cook", "mirror")
 
 
-def make(name: str, *, objects: int | None = None, cook: int | None = None, seed: int = 0) -> Problem2D:
+def make(name: str, *, objects: int | None = None, cook: int | None = None, seed: int = 0) -> Problem:
     """Build the named 2-D problem (sizes where the problem takes them; seeded clutter sizes).
 
     >>> p = make("cook", objects=6, cook=2)

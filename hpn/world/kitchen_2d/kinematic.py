@@ -1,0 +1,197 @@
+"""The 2-D kitchen's kinematic world: the exact, fast twin of the physics world.
+
+:class:`KinematicWorld` refuses a :class:`Carry` whose swept volume overlaps another box
+(beyond the contact tolerance) or a wall as a collision naming what it hit; washing cleans only
+boxes in the sink, cooking cooks only clean boxes on the stove (same semantics as the 1-D kitchen).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from hpn.checks import check_int, check_real
+from hpn.errors import InvalidConfig
+from hpn.geometry.plane import PLANE, Pose, snap_pose, sweep
+from hpn.numbers import CLEAR, EPS, TOL, snap
+from hpn.world.commands import Outcome, RunCook, RunWash
+from hpn.world.kitchen_2d.state import ROBOT_RADIUS, Carry, Drive, State, Thing, check_layout
+
+
+@dataclass(frozen=True, slots=True)
+class Nudge:
+    """After primitive number ``after_step`` (1-based), push ``obj`` by ``(dx, dy)`` (stopping at contact)."""
+
+    after_step: int
+    obj: str
+    dx: float
+    dy: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_int("Nudge.after_step", self.after_step, 1)
+        if not isinstance(self.obj, str) or not self.obj:
+            raise InvalidConfig(f"Nudge.obj must be a non-empty object name, got {self.obj!r}")
+        check_real("Nudge.dx", self.dx, lo=-float("inf"))
+        check_real("Nudge.dy", self.dy, lo=-float("inf"))
+
+
+@dataclass(frozen=True, slots=True)
+class Faults:
+    """Disturbances: scheduled shoves, plus random ones with probability ``shove_rate`` per step."""
+
+    shoves: tuple[Nudge, ...] = ()
+    shove_rate: float = 0.0
+    shove_scale: float = 0.2
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.shoves, (tuple, list)) or not all(isinstance(s, Nudge) for s in self.shoves):
+            raise InvalidConfig(f"Faults.shoves must be a tuple of Nudge, got {self.shoves!r}")
+        object.__setattr__(self, "shoves", tuple(self.shoves))
+        check_real("Faults.shove_rate", self.shove_rate, lo=0.0, hi=1.0)
+        check_real("Faults.shove_scale", self.shove_scale, lo=0.0, hi=1e3)
+        check_int("Faults.seed", self.seed, 0)
+
+
+@dataclass(frozen=True, slots=True)
+class TraceEntry:
+    """One executed command, its outcome, and the state observed after it."""
+
+    step: int
+    command: Any
+    outcome: Outcome
+    state: State
+    disturbed: tuple[str, ...] = ()
+
+
+def collisions(state: State, name: str, path: tuple[Pose, ...]) -> tuple[str, ...]:
+    """The boxes (other than ``name``) that carrying ``name`` along ``path`` would hit."""
+    o = state[name]
+    vol = sweep(o.w, o.h, path)
+    return tuple(n for n in PLANE.offenders(state, vol, CLEAR + EPS) if n != name)
+
+
+@dataclass
+class KinematicWorld:
+    """An idealised 2-D kitchen implementing the :class:`~hpn.world.base.World` protocol.
+
+    >>> from hpn import problems_2d
+    >>> w = KinematicWorld(problems_2d.make("swap").state)
+    >>> w.observe().held is None
+    True
+    """
+
+    initial: State
+    faults: Faults = field(default_factory=Faults)
+    trace: list[TraceEntry] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        check_layout(self.initial)
+        if not isinstance(self.faults, Faults):
+            raise InvalidConfig(f"KinematicWorld faults must be a Faults, got {self.faults!r}")
+        for i, s in enumerate(self.faults.shoves):
+            if s.obj not in self.initial:
+                raise InvalidConfig(f"Faults.shoves[{i}] shoves {s.obj!r}, which is not in the kitchen")
+        self._state = self.initial
+        self._rng = np.random.default_rng(self.faults.seed)
+        self._steps = 0
+
+    def observe(self) -> State:
+        return self._state
+
+    def execute(self, command: Any) -> Outcome:
+        self._steps += 1
+        outcome = self._run(command)
+        disturbed = self._disturb()
+        self.trace.append(TraceEntry(self._steps, command, outcome, self._state, disturbed))
+        return outcome
+
+    def _run(self, command: Any) -> Outcome:
+        s = self._state
+        if isinstance(command, Carry):
+            if command.obj not in s:
+                return Outcome(False, "unknown object", command.obj)
+            o = s[command.obj]
+            path = command.path
+            if len(path) < 2 or PLANE.pose_gap(path[0], o.pose) > TOL + EPS:
+                return Outcome(False, "not at start", f"{o.name} is at ({o.x:g}, {o.y:g}), not at the path's start")
+            vol = sweep(o.w, o.h, path)
+            x0, y0, x1, y1 = vol.bounds
+            # The same contact tolerance as ClearX, against walls too.
+            if not s.plan.free().covers(vol.geom.buffer(-CLEAR, join_style="mitre")):
+                return Outcome(False, "collision", f"{o.name} would hit a wall or fixed furniture")
+            hit = collisions(s, o.name, path)
+            if hit:
+                return Outcome(False, "collision", f"{o.name} would hit {', '.join(hit)}", hit)
+            end = snap_pose(path[-1])
+            self._state = replace(s.with_object(o.at(end)), robot=end)
+            return Outcome(True)
+        if isinstance(command, Drive):
+            target = snap_pose(command.target, "Drive target")
+            import shapely as _sh
+
+            if not s.plan.free().covers(_sh.Point(target).buffer(ROBOT_RADIUS - EPS)):
+                return Outcome(False, "off the floor", f"the base cannot stand at {target}")
+            self._state = replace(s, robot=target)
+            return Outcome(True)
+        if isinstance(command, (RunWash, RunCook)):
+            where = "sink" if isinstance(command, RunWash) else "stove"
+            if where not in s.region_names:
+                return Outcome(False, f"no {where}", f"this kitchen has no region named {where!r}")
+            region = s.region(where)
+            inside = [o for o in s.objects if PLANE.inside(region, o.rect, TOL + EPS)]
+            new = s
+            for o in inside:
+                if isinstance(command, RunWash):
+                    new = new.with_object(replace(o, clean=True))
+                elif o.clean:
+                    new = new.with_object(replace(o, cooked=True))
+            self._state = new
+            subject = s[command.obj] if command.obj in s else None
+            if subject is None or subject not in inside:
+                return Outcome(False, f"not in {where}", f"{command.obj} is not in the {where}")
+            if isinstance(command, RunCook) and not subject.clean:
+                return Outcome(False, "not clean", f"{command.obj} is not clean; only clean objects cook")
+            return Outcome(True)
+        raise TypeError(f"unknown command {command!r}")
+
+    def _disturb(self) -> tuple[str, ...]:
+        moved = []
+        for sh in self.faults.shoves:
+            if sh.after_step == self._steps and sh.obj in self._state:
+                self._push(sh.obj, sh.dx, sh.dy)
+                moved.append(sh.obj)
+        if self.faults.shove_rate > 0 and self._state.objects and self._rng.random() < self.faults.shove_rate:
+            names = self._state.names
+            name = names[int(self._rng.integers(len(names)))]
+            dx, dy = (float(v) for v in self._rng.normal(0.0, self.faults.shove_scale, size=2))
+            self._push(name, dx, dy)
+            moved.append(name)
+        return tuple(moved)
+
+    def _push(self, name: str, dx: float, dy: float) -> None:
+        """Slide a box by ``(dx, dy)``, stopping short of the first box or wall in the way."""
+        s = self._state
+        o = s[name]
+        lo, hi = 0.0, 1.0
+        if self._free_at(s, o, 1.0, dx, dy):
+            lo = 1.0
+        else:
+            for _ in range(20):  # bisect the largest fraction that stays free
+                mid = (lo + hi) / 2
+                if self._free_at(s, o, mid, dx, dy):
+                    lo = mid
+                else:
+                    hi = mid
+        if lo > 0:
+            self._state = s.with_object(o.at((snap(o.x + lo * dx), snap(o.y + lo * dy))))
+
+    @staticmethod
+    def _free_at(s: State, o: Thing, frac: float, dx: float, dy: float) -> bool:
+        path = (o.pose, (o.x + frac * dx, o.y + frac * dy))
+        vol = sweep(o.w, o.h, path)
+        if not s.plan.free().covers(vol.geom.buffer(-TOL, join_style="mitre")):
+            return False
+        return not any(n != o.name for n in PLANE.offenders(s, vol, EPS))
