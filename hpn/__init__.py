@@ -48,7 +48,6 @@ from hpn.world.generic import FunctionWorld
 from hpn.world.trace import BodyPose, Frame, load_frames, save_frames
 
 __all__ = [
-    "REJECT",
     "Bindings",
     "BodyPose",
     "Choose",
@@ -85,6 +84,7 @@ __all__ = [
     "PlannerConfig",
     "PlanningFailure",
     "Pre",
+    "REJECT",
     "Reject",
     "Rejected",
     "Space",

@@ -161,9 +161,11 @@ def hpn(world: World, goal: Goal | Fluent, domain: Domain, config: HPNConfig = H
     returned as an unsolved result whose ``failure`` says why, quoting the
     world's last refusal, and ``unachieved`` which fluents.
 
-    >>> from hpn import problems, KinematicKitchen, hpn
+    >>> from hpn.problems import kitchen_1d as problems
+    >>> from hpn.world.kitchen_1d.kinematic import KinematicWorld
+    >>> from hpn import hpn
     >>> p = problems.make("wash", seed=0)
-    >>> r = hpn(KinematicKitchen(p.state), p.goal, p.domain())
+    >>> r = hpn(KinematicWorld(p.state), p.goal, p.domain())
     >>> r.solved, p.goal.holds(r.state)
     (True, True)
     """

@@ -136,7 +136,8 @@ def plan(
     evaluated on ``state``) and :class:`~hpn.errors.InconsistentGoal` for a
     goal that can never hold.
 
-    >>> from hpn import problems, plan
+    >>> from hpn.problems import kitchen_1d as problems
+    >>> from hpn import plan
     >>> p = problems.make("wash", seed=0)
     >>> len(plan(p.state, p.goal, p.domain()).steps) > 0
     True

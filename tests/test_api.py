@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import pytest
 
 import hpn as H
+from hpn.problems import kitchen_1d as problems
 from hpn import REJECT, Choose, Domain, Fluent, Goal, InvalidDomain, Operator, Pre, bench
 from hpn.cli import main as cli_main
 
@@ -186,7 +187,7 @@ def test_demo_reports_a_refused_problem(capsys: pytest.CaptureFixture[str]) -> N
 def test_cli_lists_problems_and_refuses_bad_output_names(capsys: pytest.CaptureFixture[str]) -> None:
     assert cli_main(["problems"]) == 0
     out = capsys.readouterr().out
-    assert all(name in out for name in H.problems.names())
+    assert all(name in out for name in problems.names())
     assert cli_main(["demo", "wash", "--out", "movie.avi"]) == 2
     assert "use a .gif or .mp4" in capsys.readouterr().err
 

@@ -722,9 +722,9 @@ def test_fuzz_goals(case: tuple[Any, bool]) -> None:
 @given(st.sampled_from(["In", "Overlaps", "ClearX", "Clean", "Cooked", "ObjLoc"]),
        st.sampled_from([None, "t0", 3, ("t0",), 1.5]), st.sampled_from([None, "sink", (1, 2), 3, "ab"]))
 def test_fuzz_fluent_arguments(kind: str, obj: Any, span: Any) -> None:
-    import hpn
+    from hpn.fluents import kitchen
 
-    cls = getattr(hpn, kind)
+    cls = getattr(kitchen, kind)
     args = {"In": (obj, span), "Overlaps": (obj, span), "ClearX": (span, obj), "Clean": (obj,), "Cooked": (obj,),
             "ObjLoc": (obj, span)}[kind]
     outcome("goals", False, lambda: cls(*args), error=InvalidProblem)

@@ -8,7 +8,7 @@ import textwrap
 
 import hpn as H
 
-LAZY = ("Disturbances", "PhysicsConfig", "PhysicsWorld", "Shove", "Faults", "KinematicKitchen", "Nudge")
+
 
 
 def _python(code: str) -> subprocess.CompletedProcess[str]:
@@ -27,21 +27,19 @@ def test_import_hpn_loads_neither_pymunk_nor_networkx_nor_matplotlib() -> None:
     assert r.returncode == 0, r.stderr
 
 
-def test_lazy_names_load_on_first_use_and_are_listed() -> None:
+def test_all_lists_every_public_name_sorted_and_each_kitchen_loads_on_use() -> None:
+    """``hpn.__all__`` is the core's public names, sorted; nothing public is left out of it."""
+    public = {n for n, v in vars(H).items() if not n.startswith("_") and not isinstance(v, type(sys))}
+    assert set(H.__all__) == public, (sorted(public - set(H.__all__)), sorted(set(H.__all__) - public))
+    assert list(H.__all__) == sorted(H.__all__)
     r = _python("""
         import sys
         import hpn
-        assert 'pymunk' not in sys.modules and 'numpy' not in sys.modules
-        names = %r
-        assert all(n in hpn.__all__ and n in dir(hpn) for n in (*names, 'problems'))
         from hpn.world.kitchen_1d.physics import PhysicsWorld
         assert 'pymunk' in sys.modules
-        import hpn.world.kitchen_1d.kinematic as kin
-        import hpn.world.kitchen_1d.physics as phys
-        for n in names:
-            assert getattr(hpn, n) is getattr(kin if n in ('Faults', 'KinematicKitchen', 'Nudge') else phys, n), n
-        assert hpn.problems.kitchen_1d.make('wash').name == 'wash'
-    """ % (LAZY,))
+        from hpn.problems import kitchen_1d
+        assert kitchen_1d.make('wash').name == 'wash'
+    """)
     assert r.returncode == 0, r.stderr
 
 
@@ -72,8 +70,11 @@ def test_unknown_attribute_is_an_attribute_error() -> None:
 
 def test_plan_tree_graph_still_builds() -> None:
     """networkx is imported inside ``to_networkx``: the graph must still come out."""
-    r = H.hpn(H.KinematicKitchen(H.problems.make("wash", seed=0).state), H.problems.make("wash", seed=0).goal,
-              H.problems.make("wash", seed=0).domain())
+    from hpn.problems import kitchen_1d
+    from hpn.world.kitchen_1d.kinematic import KinematicWorld
+
+    p = kitchen_1d.make("wash", seed=0)
+    r = H.hpn(KinematicWorld(p.state), p.goal, p.domain())
     g = r.tree.to_networkx()
     assert g.number_of_nodes() == len(r.tree) + sum(len(x.steps) for x in r.tree.records)
 
@@ -87,6 +88,6 @@ def test_the_package_doctests_are_part_of_the_suite() -> None:
                        capture_output=True, text=True, cwd=root, timeout=300)
     ids = r.stdout.splitlines()
     for doctest in ("hpn/__init__.py::hpn", "hpn/planner.py::hpn.planner.plan",
-                    "hpn/world/physics.py::hpn.world.kitchen_1d.physics.PhysicsWorld"):
+                    "hpn/world/kitchen_1d/physics.py::hpn.world.kitchen_1d.physics.PhysicsWorld"):
         assert doctest in ids, (doctest, r.stdout[-2000:], r.stderr[-2000:])
     assert not any("__main__" in i for i in ids)

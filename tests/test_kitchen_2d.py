@@ -169,7 +169,7 @@ def test_goals_naming_unknown_things_or_impossible_placements_are_refused() -> N
 def test_a_region_too_small_for_the_object_is_refused() -> None:
     p = problems_2d.make("wash")
     a = p.obj("a")
-    r, w = solve(problems_2d.Problem2D("x", p.state, Goal.of(In(a, p.region("sink")), Cooked(a))))
+    r, w = solve(problems_2d.Problem("x", p.state, Goal.of(In(a, p.region("sink")), Cooked(a))))
     assert r.solved  # fits: sanity
     big = Box("a", p.state["a"].w, p.state["a"].h)
     assert In(big, Area.rect(0, 0, 0.2, 0.2, "x"))._range() is None

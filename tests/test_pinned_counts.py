@@ -65,7 +65,8 @@ def test_counts_do_not_depend_on_string_hashing() -> None:
     import sys
     from pathlib import Path
 
-    code = ("from hpn import problems, hpn, KinematicWorld\n"
+    code = ("from hpn import hpn\nfrom hpn.problems import kitchen_1d as problems\n"
+            "from hpn.world.kitchen_1d.kinematic import KinematicWorld\n"
             "p = problems.make('pack', seed=0); r = hpn(KinematicWorld(p.state), p.goal, p.domain())\n"
             "print(r.expansions, r.primitive_steps, [x.steps for x in r.tree.records])")
     root = str(Path(__file__).resolve().parent.parent)

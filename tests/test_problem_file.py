@@ -166,7 +166,7 @@ def test_hpn_command_runs_a_problem_file() -> None:
     assert out.returncode == 0 and "solved" in out.stdout
 
 
-@pytest.mark.parametrize("source", ["docs/guide/problem_files.md", "hpn/problem_file.py"])
+@pytest.mark.parametrize("source", ["docs/guide/problem_files.md", "hpn/problems/kitchen_1d_file.py"])
 def test_the_documented_example_parses_and_is_solved(source: str, tmp_path: Path) -> None:
     text = (ROOT / source).read_text(encoding="utf-8")
     if source.endswith(".md"):

@@ -31,6 +31,8 @@ from hpn import (
 )
 from hpn.problems import kitchen_1d as problems
 from hpn.world.commands import Transfer
+from hpn.world.kitchen_1d.state import Obj
+from hpn.fluents.kitchen import Cooked
 from hpn.world.kitchen_1d.kinematic import KinematicWorld
 from tests.strategies import AtLeast
 
@@ -320,9 +322,9 @@ def test_goals_are_coerced_or_refused() -> None:
 def test_plan_refuses_unknown_objects_and_wrong_widths() -> None:
     p = problems.make("wash", seed=0)
     with pytest.raises(InvalidProblem, match="'ghost'"):
-        plan(p.state, H.Cooked(H.Obj("ghost", 0.5)), p.domain())
+        plan(p.state, Cooked(Obj("ghost", 0.5)), p.domain())
     with pytest.raises(InvalidProblem, match="t0 has width"):
-        plan(p.state, H.Cooked(H.Obj("t0", p.obj("t0").width + 0.1)), p.domain())
+        plan(p.state, Cooked(Obj("t0", p.obj("t0").width + 0.1)), p.domain())
 
     @dataclass(frozen=True, slots=True)
     class Broken(Fluent):

@@ -85,9 +85,10 @@ def test_the_library_leaves_the_matplotlib_backend_alone() -> None:
     import sys
 
     code = (
-        "import matplotlib; matplotlib.use('svg'); from hpn import problems, KinematicKitchen, hpn;"
+        "import matplotlib; matplotlib.use('svg'); from hpn import hpn; from hpn.problems import kitchen_1d as problems; "
+        "from hpn.world.kitchen_1d.kinematic import KinematicWorld;"
         "import hpn.replay.kitchen_1d as r; p = problems.make('wash', seed=0);"
-        "res = hpn(KinematicKitchen(p.state), p.goal, p.domain()); res.tree.draw();"
+        "res = hpn(KinematicWorld(p.state), p.goal, p.domain()); res.tree.draw();"
         "print(matplotlib.get_backend())"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,

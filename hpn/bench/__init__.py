@@ -173,18 +173,17 @@ def make_problem(domain: str, name: str, objects: int | None, cook: int | None, 
 
 def make_world(state: Any, world: str, disturb: bool, seed: int) -> World:
     """The world a benchmark run acts in: the kinematic twin or the pymunk kitchen."""
-    from hpn.world.kitchen_2d.kinematic import Faults as Faults2D
-    from hpn.world.kitchen_2d.kinematic import KinematicWorld
-    from hpn.world.kitchen_2d.state import State
+    from hpn.world.kitchen_2d import kinematic as kinematic_2d
+    from hpn.world.kitchen_2d.state import State as State2D
 
-    if isinstance(state, State):
+    if isinstance(state, State2D):
         if world == "kinematic":
-            return KinematicWorld(state, Faults2D(shove_rate=0.15, shove_scale=0.2, seed=seed) if disturb
-                                      else Faults2D())
-        from hpn.world.kitchen_2d.physics import Disturbances as Disturbances2D
-        from hpn.world.kitchen_2d.physics import PhysicsWorld
+            return kinematic_2d.KinematicWorld(state, kinematic_2d.Faults(shove_rate=0.15, shove_scale=0.2, seed=seed)
+                                               if disturb else kinematic_2d.Faults())
+        from hpn.world.kitchen_2d import physics as physics_2d
 
-        return PhysicsWorld(state, disturb=Disturbances2D.default(seed) if disturb else Disturbances2D())
+        return physics_2d.PhysicsWorld(state, disturb=physics_2d.Disturbances.default(seed) if disturb
+                                       else physics_2d.Disturbances())
     if world == "kinematic":
         faults = Faults(nudge_rate=0.15, nudge_scale=0.3, seed=seed) if disturb else Faults()
         return KinematicWorld(state, faults)

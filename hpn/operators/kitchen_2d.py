@@ -73,13 +73,13 @@ MOVES = (*PLACEMENTS, RobotAt)
 def domain(state: State) -> Domain:
     """Build the 2-D kitchen domain for the floor plan of ``state``.
 
-    >>> from hpn import problems_2d
+    >>> from hpn.problems import kitchen_2d as problems_2d
     >>> d = domain(problems_2d.make("wash").state)
     >>> " ".join(op.name for op in d.operators)
     'PickPlace In Clear Park Overlap Wash Cook Drive'
     """
     if not isinstance(state, State):
-        raise InvalidProblem(f"domain needs a State state, got {type(state).__name__}")
+        raise InvalidProblem(f"the 2-D kitchen's domain needs a hpn.world.kitchen_2d.state.State, got {type(state).__name__}")
     sink = state.region("sink") if "sink" in state.region_names else None
     stove = state.region("stove") if "stove" in state.region_names else None
 

@@ -28,7 +28,7 @@ MAX_COORD = 1e6
 def check_layout(state: State) -> None:
     """Raise :class:`InvalidProblem` naming the object or region if the layout is impossible."""
     if not isinstance(state, State):
-        raise InvalidProblem(f"a world needs a State as its layout, got {type(state).__name__}")
+        raise InvalidProblem(f"a 1-D kitchen world needs a hpn.world.kitchen_1d.state.State as its layout, got {type(state).__name__}")
     c = state.counter
     if c.length <= 0:
         raise InvalidProblem(f"counter [{c.lo:g}, {c.hi:g}] has no length")
@@ -108,7 +108,7 @@ class TraceEntry:
 class KinematicWorld:
     """An idealised kitchen world implementing the :class:`~hpn.world.base.World` protocol.
 
-    >>> from hpn import problems
+    >>> from hpn.problems import kitchen_1d as problems
     >>> w = KinematicWorld(problems.make("wash", seed=0).state)
     >>> w.observe().held is None
     True

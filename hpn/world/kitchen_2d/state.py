@@ -199,7 +199,7 @@ class State:
 def check_layout(state: State) -> None:
     """Raise :class:`InvalidProblem` naming the object or region if the layout is impossible."""
     if not isinstance(state, State):
-        raise InvalidProblem(f"a 2-D kitchen needs a State state, got {type(state).__name__}")
+        raise InvalidProblem(f"a 2-D kitchen needs a hpn.world.kitchen_2d.state.State, got {type(state).__name__}")
     free = state.plan.free()
     for r in state.plan.regions:
         if not state.plan.floor.covers_geom(r.geom):
