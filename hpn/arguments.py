@@ -1,21 +1,26 @@
-"""Command-line arguments shared by ``hpn demo`` and ``python -m hpn.bench``: which problem to run."""
+"""Command-line arguments shared by ``hpn demo`` and ``python -m hpn.bench``: which kitchen, which problem."""
 
 from __future__ import annotations
 
 import argparse
 
-from hpn.problems import kitchen_1d as problems
+from hpn import kitchens
+
+
+def add_kitchen_argument(ap: argparse.ArgumentParser, help_text: str | None = None) -> None:
+    """``--domain KITCHEN``: one of :data:`hpn.kitchens.KITCHENS` (default ``kitchen_1d``)."""
+    ap.add_argument("--domain", default="kitchen_1d", choices=tuple(kitchens.KITCHENS), metavar="KITCHEN",
+                    help=help_text or "the kitchen: " + "; ".join(f"{k.name}: {k.summary}"
+                                                                  for k in kitchens.KITCHENS.values())
+                    + " (default kitchen_1d)")
 
 
 def add_problem_arguments(ap: argparse.ArgumentParser) -> None:
     """The three ways ``hpn demo`` and ``hpn bench`` are told the problem (checked by :func:`settle_problem`)."""
-    names = ", ".join(problems.names())
+    names = "; ".join(f"{k.name}: {', '.join(k.problem_names())}" for k in kitchens.KITCHENS.values())
     ap.add_argument("problem_arg", nargs="?", default=None, metavar="PROBLEM",
-                    help=f"a named problem ({names}; in the 2-D kitchen also clean_house, clean_and_tidy, "
-                         "mirror, pass; default cook); same as --problem")
-    ap.add_argument("--problem", default=None, metavar="NAME",
-                    help=f"a named problem: {names}; in the 2-D kitchen also clean_house, clean_and_tidy, mirror, "
-                         "pass (default cook)")
+                    help=f"a named problem ({names}; default cook); same as --problem")
+    ap.add_argument("--problem", default=None, metavar="NAME", help=f"a named problem ({names}; default cook)")
     ap.add_argument("--problem-file", default=None, metavar="FILE",
                     help="pose your own problem: a TOML or JSON file with the layout and the goal "
                          "(see hpn.problems.kitchen_1d_file)")
@@ -30,19 +35,17 @@ def settle_problem(args: argparse.Namespace) -> str | None:
     if args.problem_arg is not None and args.problem is not None and args.problem_arg != args.problem:
         return f"the problem is given twice: {args.problem_arg!r} and --problem {args.problem}"
     name = args.problem if args.problem is not None else args.problem_arg
+    kitchen = kitchens.get(getattr(args, "domain", "kitchen_1d"))
     if args.problem_file is not None:
         if name is not None or args.objects or args.cook is not None:
             return "--problem-file poses the whole problem: give no problem name, --objects or --cook"
+        if kitchen.problem_file is None:
+            return f"--problem-file poses {', '.join(k.name for k in kitchens.KITCHENS.values() if k.problem_file)} " \
+                   f"problems only; the {kitchen.name} kitchen takes a problem name"
         args.problem = None
         return None
-    args.problem = name if name is not None else "cook"
-    if getattr(args, "domain", "kitchen_1d") == "kitchen_2d":
-        from hpn.problems import kitchen_2d as problems_2d
-
-        if args.problem not in problems_2d.NAMES:
-            return f"unknown 2-D problem {args.problem!r}; choose from {', '.join(problems_2d.NAMES)}"
-        return None
-    if args.problem not in problems.names():
-        return (f"unknown problem {args.problem!r}; choose from {', '.join(problems.names())} "
-                "(or pose your own with --problem-file)")
+    args.problem = name if name is not None else kitchen.demo[0]
+    if args.problem not in kitchen.problem_names():
+        return (f"unknown {kitchen.name} problem {args.problem!r}; choose from {', '.join(kitchen.problem_names())}"
+                + (" (or pose your own with --problem-file)" if kitchen.problem_file else ""))
     return None

@@ -18,16 +18,16 @@ import os
 import sys
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import NoReturn
 
-from hpn.arguments import add_problem_arguments, settle_problem
+from hpn import kitchens
+from hpn.arguments import add_kitchen_argument, add_problem_arguments, settle_problem
 from hpn.errors import HPNError, InvalidInput
-from hpn.executive import hpn
-from hpn.problems import kitchen_1d as problems
-from hpn.problems.kitchen_1d_file import load_problem
-from hpn.world.kitchen_1d.kinematic import Faults, KinematicWorld, Nudge
-from hpn.world.kitchen_1d.physics import Disturbances, PhysicsWorld
+from hpn.problems import MAX_OBJECTS
+from hpn.run import report, run, save_replay
+from hpn.world.kitchen_1d.kinematic import Nudge
 
 #: Exit status of a run refused for bad input (a flag, a problem, a world): nothing was simulated.
 EXIT_BAD_INPUT = 2
@@ -98,8 +98,6 @@ def _check_flags(args: argparse.Namespace) -> str | None:
     if args.world == "kinematic":
         if args.out is not None:
             return "--out needs the physics world (the kinematic twin records no frames)"
-        if args.disturb:
-            return "--disturb is for the physics world; use --nudge in the kinematic world"
     elif args.nudge:
         return "--nudge is for the kinematic world; use --disturb in physics"
     if args.out is not None:
@@ -114,189 +112,72 @@ def _check_flags(args: argparse.Namespace) -> str | None:
     return None
 
 
-def _print_run(r: Any, trace: Any) -> None:
-    """The plan tree's outline and the primitives executed, with refusals and disturbances."""
-    print("\nplan tree (each PLAN call, indented under the step it refines):")
-    print(r.tree.outline())
-    print("\nprimitives executed:")
-    for t in trace:
-        note = "" if t.outcome.ok else f"  <- {t.outcome.fault}: {t.outcome.detail}"
-        moved = f"  [disturbed: {', '.join(t.disturbed)}]" if t.disturbed else ""
-        print(f"  {t.step:3d}. {t.command}{note}{moved}")
-
-
-def _print_goal(goal: Any, final: Any) -> None:
-    """Each goal fluent, checked on the final observed state."""
-    print("\ngoal fluents on the final observed state:")
-    for f in goal:
-        print(f"  {'ok  ' if f.holds(final) else 'FAIL'} {f}")
-
-
 def demo(args: argparse.Namespace) -> int:
     """Solve a named problem (or one from a problem file) with HPN, print what happened, optionally write a movie."""
     bad = settle_problem(args)
     if bad is not None:
         return _refuse(bad)
-    if args.domain == "kitchen_2d":
-        return demo_2d(args)
-    params: dict[str, int] = {"seed": args.seed}
+    kitchen = kitchens.get(args.domain)
+    params: dict[str, int] = {}
     if args.objects is not None:
         params["objects"] = args.objects
     if args.cook is not None:
         params["cook"] = args.cook
-    elif args.problem == "cook" and args.objects is None and args.problem_file is None:
-        params.update(objects=6, cook=3)
+    elif args.problem == kitchen.demo[0] and args.objects is None and args.problem_file is None:
+        params.update(kitchen.demo[1])
     t0 = time.perf_counter()
     # Everything the flags say is checked before anything is planned or simulated.
     bad = _check_flags(args)
+    if bad is None and args.nudge and kitchen.name != "kitchen_1d":
+        bad = "--nudge is for the 1-D kinematic world; use --disturb in the other kitchens"
     if bad is not None:
         return _refuse(bad)
     try:
         if args.problem_file is not None:
-            p = load_problem(args.problem_file)
+            p = kitchens.load_problem(args.problem_file)
         else:
-            p = problems.make(args.problem, **params)
+            p = kitchen.make_problem(args.problem, seed=args.seed, **params)
     except InvalidInput as e:
         if args.problem_file is not None:
             return _refuse(str(e))
         flags = " ".join(f"--{k} {v}" for k, v in params.items())
-        return _refuse(f"{args.problem} {flags}: {e}")
+        return _refuse(f"{args.problem} {flags}: {e}" if flags else f"{args.problem}: {e}")
     for n in args.nudge:
         if n.obj not in p.state:
             return _refuse(f"--nudge {n.after_step}:{n.obj}:{n.dx:g}: problem {p.name!r} has no object {n.obj!r} "
                            f"(objects: {', '.join(p.state.names)})")
-    world: KinematicWorld | PhysicsWorld
+    faults = kitchen.disturbances("kinematic", args.seed, args.disturb) if args.world == "kinematic" else None
+    if args.nudge:
+        faults = replace(faults, nudges=tuple(args.nudge))
     try:
-        if args.world == "kinematic":
-            world = KinematicWorld(p.state, Faults(nudges=tuple(args.nudge)))
-        else:
-            world = PhysicsWorld(p.state, disturb=Disturbances.default(args.seed) if args.disturb else Disturbances())
+        r = run(p, world=args.world, disturb=args.disturb, seed=args.seed, faults=faults)
     except InvalidInput as e:
         return _refuse(str(e))
-    try:
-        r = hpn(world, p.goal, p.domain())
     except HPNError as e:
         print(f"{type(e).__name__}: {e}", file=sys.stderr)
         return 2
-    print(f"problem: {p.name}({', '.join(f'{k}={v}' for k, v in p.params)})  {p.description}")
-    print(f"goal:    {p.goal}")
-    if not args.quiet:
-        _print_run(r, world.trace)
-    final = world.observe()
-    print("\nfinal state:")
-    width = max(4, *(len(o.name) for o in final.objects))
-    places = max(9, *(len(r.name) for r in final.regions)) if final.regions else 9
-    for o in final.in_counter_order():
-        where = next((rg.name for rg in final.regions if rg.contains(o.x, o.hi)), "counter")
-        flags = ", ".join(x for x, on in (("clean", o.clean), ("cooked", o.cooked)) if on)
-        print(f"  {o.name:>{width}} [{o.x:7.3f}, {o.hi:7.3f}]  {where:<{places}} {flags}")
-    _print_goal(p.goal, final)
-    if isinstance(world, PhysicsWorld):
-        print(f"\nsimulated {world.sim_seconds:.1f} s in {world.wall_seconds:.2f} s "
-              f"({world.sim_seconds / max(world.wall_seconds, 1e-9):.0f}x real time), {len(world.frames)} frames")
-    print(f"\n{'solved' if r.solved else 'NOT solved'}: {r.plan_calls} PLAN calls, longest plan {r.longest_plan}, "
-          f"{r.primitive_steps} primitive steps, {r.expansions} nodes expanded, {r.plan_seconds:.2f} s planning"
-          + ("" if r.solved else f"\nfailure: {r.failure}"))
-    if args.out is not None and isinstance(world, PhysicsWorld):
-        from hpn.replay.kitchen_1d import save_movie
-
-        world.mark("goal reached: every goal fluent holds" if r.solved else f"stopped: {r.failure[:120]}")
+    report(r, outline=not args.quiet)
+    if args.out is not None:
         try:
-            path = save_movie(args.out, world.frames, world.initial)
-        except (RuntimeError, OSError, ValueError) as e:  # e.g. MP4 without ffmpeg, a full disk
+            path = save_replay(r, args.out, max_frames=160 if kitchen.name == "kitchen_2d" else 240)
+        except (HPNError, RuntimeError, OSError, ValueError) as e:  # e.g. MP4 without ffmpeg, a full disk
             print(f"could not write {args.out}: {e}", file=sys.stderr)
             return 2
-        print(f"wrote {path} ({len(world.frames)} frames recorded) in {time.perf_counter() - t0:.1f} s in all")
-    return 0 if r.solved else 1
-
-
-def demo_2d(args: argparse.Namespace) -> int:
-    """``hpn demo NAME --domain kitchen_2d``: the 2-D kitchen, in its pymunk world (or the kinematic one)."""
-    from hpn.problems import kitchen_2d as problems_2d
-    from hpn.world.kitchen_2d.kinematic import Faults as Faults2D
-    from hpn.world.kitchen_2d.kinematic import KinematicWorld
-    from hpn.world.kitchen_2d.physics import Disturbances as Disturbances2D
-    from hpn.world.kitchen_2d.physics import PhysicsWorld
-
-    if args.problem_file is not None:
-        return _refuse("--problem-file poses 1-D problems only; the 2-D kitchen takes a problem name")
-    if args.nudge:
-        return _refuse("--nudge is for the 1-D kinematic world; use --disturb in the 2-D kitchen")
-    if args.out is not None and args.world == "kinematic":
-        return _refuse("--out needs the physics world (the kinematic twin records no frames)")
-    bad = _check_flags(argparse.Namespace(**{**vars(args), "world": "physics", "disturb": False}))
-    if bad is not None:
-        return _refuse(bad)
-    t0 = time.perf_counter()
-    params: dict[str, int] = {"seed": args.seed}
-    if args.objects is not None:
-        params["objects"] = args.objects
-    if args.cook is not None:
-        params["cook"] = args.cook
-    elif args.problem == "cook" and args.objects is None:
-        params.update(objects=8, cook=4)
-    try:
-        p = problems_2d.make(args.problem, **params)
-        world: Any = (KinematicWorld(p.state, Faults2D(shove_rate=0.15, seed=args.seed) if args.disturb
-                                         else Faults2D()) if args.world == "kinematic" else
-                      PhysicsWorld(p.state, disturb=Disturbances2D.default(args.seed) if args.disturb
-                                       else Disturbances2D()))
-    except InvalidInput as e:
-        return _refuse(f"{args.problem}: {e}")
-    try:
-        r = hpn(world, p.goal, p.domain())
-    except HPNError as e:
-        print(f"{type(e).__name__}: {e}", file=sys.stderr)
-        return 2
-    print(f"problem: {p.name} (2-D kitchen{', ' if p.params else ''}"
-          f"{', '.join(f'{k}={v}' for k, v in p.params)})  {p.description}")
-    print(f"goal:    {p.goal}")
-    if not args.quiet:
-        _print_run(r, world.trace)
-    final = world.observe()
-    print("\nfinal state:")
-    for o in final.objects:
-        where = next((rg.name for rg in final.regions if rg.covers(o.rect)), "floor")
-        flags = ", ".join(x for x, on in (("clean", o.clean), ("cooked", o.cooked)) if on)
-        print(f"  {o.name:>4} at ({o.x:6.3f}, {o.y:6.3f})  {where:<14} {flags}")
-    _print_goal(p.goal, final)
-    if isinstance(world, PhysicsWorld):
-        print(f"\nsimulated {world.sim_seconds:.1f} s in {world.wall_seconds:.2f} s "
-              f"({world.sim_seconds / max(world.wall_seconds, 1e-9):.0f}x real time), {len(world.frames)} frames")
-    paper = problems_2d.PAPER.get(p.name)
-    print(f"\n{'solved' if r.solved else 'NOT solved'}: {r.plan_calls} PLAN calls, longest plan {r.longest_plan}, "
-          f"{r.primitive_steps} primitive steps, {r.expansions} nodes expanded, {r.plan_seconds:.2f} s planning"
-          + (f" (ICRA 2011 paper: {paper[0]} / {paper[1]} / {paper[2]}, its primitives being pick, place "
-             "and move)" if paper else "") + ("" if r.solved else f"\nfailure: {r.failure}"))
-    if args.out is not None and isinstance(world, PhysicsWorld):
-        from hpn.replay.kitchen_2d import save_movie as save_movie_2d
-
-        world.mark("goal reached: every goal fluent holds" if r.solved else f"stopped: {r.failure[:120]}")
-        try:
-            path = save_movie_2d(args.out, world.frames, p.state.plan, max_frames=160)
-        except (RuntimeError, OSError, ValueError) as e:
-            print(f"could not write {args.out}: {e}", file=sys.stderr)
-            return 2
-        print(f"wrote {path} ({len(world.frames)} frames recorded) in {time.perf_counter() - t0:.1f} s in all")
-    return 0 if r.solved else 1
+        print(f"wrote {path} ({len(r.world.frames)} frames recorded) in {time.perf_counter() - t0:.1f} s in all")
+    return 0 if r.result.solved else 1
 
 
 def list_problems(args: argparse.Namespace) -> int:
-    """Print the named problems and what they are."""
-    if getattr(args, "domain", "kitchen_1d") == "kitchen_2d":
-        from hpn.problems import kitchen_2d as problems_2d
-
-        for name in problems_2d.NAMES:
-            p2 = problems_2d.make(name)
-            params = ", ".join(f"{k}={v}" for k, v in p2.params)
-            paper = problems_2d.PAPER.get(name)
-            print(f"{name:<15} {p2.description}" + (f"  (defaults: {params})" if params else "")
-                  + (f"  [ICRA 2011: {paper[0]} plans / longest {paper[1]} / {paper[2]} primitives]" if paper else ""))
-        return 0
-    for name in problems.names():
-        p = problems.make(name)
+    """Print the named problems of a kitchen and what they are."""
+    kitchen = kitchens.get(args.domain)
+    names = kitchen.problem_names()
+    width = max(9, *(len(n) for n in names))
+    for name in names:
+        p = kitchen.make_problem(name)
         params = ", ".join(f"{k}={v}" for k, v in p.params)
-        print(f"{name:<9} {p.description}  (defaults: {params})")
+        paper = kitchen.paper(name)
+        print(f"{name:<{width}} {p.description}" + (f"  (defaults: {params})" if params else "")
+              + (f"  [ICRA 2011: {paper[0]} plans / longest {paper[1]} / {paper[2]} primitives]" if paper else ""))
     return 0
 
 
@@ -306,18 +187,17 @@ def parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
     d = sub.add_parser("demo", help="solve a problem and show what happened")
     add_problem_arguments(d)
-    d.add_argument("--domain", default="kitchen_1d", choices=("kitchen_1d", "kitchen_2d"),
-                   help="the 1-D counter (default) or the 2-D floor plan seen from above")
-    d.add_argument("--objects", type=_int_at_least(1, problems.MAX_OBJECTS), default=None,
+    add_kitchen_argument(d)
+    d.add_argument("--objects", type=_int_at_least(1, MAX_OBJECTS), default=None,
                    help="number of objects (problem default if omitted)")
-    d.add_argument("--cook", type=_int_at_least(1, problems.MAX_OBJECTS), default=None,
+    d.add_argument("--cook", type=_int_at_least(1, MAX_OBJECTS), default=None,
                    help="objects to cook (cook problem only)")
     d.add_argument("--seed", type=_int_at_least(0), default=0, help="seed of the layout (and disturbances)")
     d.add_argument("--world", default="physics", choices=("physics", "kinematic"),
                    help="the pymunk kitchen (default) or its exact kinematic twin")
     d.add_argument("--disturb", action="store_true",
-                   help="seeded default disturbances: physics (placement noise, shoves, grasp slips); in the "
-                        "2-D kitchen's kinematic world, random shoves")
+                   help="the world's seeded default disturbances: in physics placement noise, shoves and grasp slips; "
+                        "in the kinematic twin random nudges")
     d.add_argument("--nudge", type=_nudge, action="append", default=[],
                    help="kinematic: disturbance STEP:OBJECT:DX, applied after primitive STEP (repeatable)")
     d.add_argument("--out", type=_movie_name, default=None,
@@ -325,8 +205,7 @@ def parser() -> argparse.ArgumentParser:
     d.add_argument("--quiet", action="store_true", help="print the summary only")
     d.set_defaults(run=demo)
     pr = sub.add_parser("problems", help="list the named problems")
-    pr.add_argument("--domain", default="kitchen_1d", choices=("kitchen_1d", "kitchen_2d"),
-                    help="the 1-D counter's problems (default) or the 2-D kitchen's")
+    add_kitchen_argument(pr)
     pr.set_defaults(run=list_problems)
     sub.add_parser("bench", help="benchmark (python -m hpn.bench; --help there)", add_help=False)
     return ap

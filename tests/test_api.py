@@ -8,9 +8,9 @@ from dataclasses import dataclass
 import pytest
 
 import hpn as H
-from hpn.problems import kitchen_1d as problems
 from hpn import REJECT, Choose, Domain, Fluent, Goal, InvalidDomain, Operator, Pre, bench
 from hpn.cli import main as cli_main
+from hpn.problems import kitchen_1d as problems
 
 
 # A thermostat: the temperature rises one degree per primitive "heat".

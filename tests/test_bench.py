@@ -9,8 +9,9 @@ import sys
 import pytest
 
 from hpn import HPNConfig, Outcome, bench
-from hpn.world.commands import Transfer
+from hpn.bench import episode
 from hpn.problems import kitchen_1d as problems
+from hpn.world.commands import Transfer
 from hpn.world.kitchen_1d.kinematic import KinematicWorld
 
 
@@ -41,7 +42,7 @@ def test_bad_flags_are_one_line_naming_the_flag(args: list[str], flag: str, monk
     def no_work(*a: object, **k: object) -> None:
         raise AssertionError("a run started before the flags were checked")
 
-    monkeypatch.setattr(bench, "run_one", no_work)
+    monkeypatch.setattr(episode, "run_one", no_work)
     assert bench.main(args) == 2
     out, err = capsys.readouterr()
     assert out == ""
@@ -52,7 +53,7 @@ def test_bad_flags_are_one_line_naming_the_flag(args: list[str], flag: str, monk
 @pytest.mark.parametrize("args", [["--cook", "5", "--objects", "3"], ["--problem", "wash", "--cook", "2"]])
 def test_problems_that_cannot_be_built_are_refused_before_any_run(args: list[str], monkeypatch: pytest.MonkeyPatch,
                                                                    capsys: pytest.CaptureFixture[str]) -> None:
-    monkeypatch.setattr(bench, "run_one", lambda *a, **k: pytest.fail("ran"))
+    monkeypatch.setattr(episode, "run_one", lambda *a, **k: pytest.fail("ran"))
     assert bench.main(args) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "cook" in err
@@ -68,19 +69,19 @@ def test_bad_flags_exit_2_from_the_command_line() -> None:
 @pytest.mark.parametrize("json_rows", [False, True])
 def test_each_row_is_printed_as_its_run_finishes(json_rows: bool, monkeypatch: pytest.MonkeyPatch,
                                                  capsys: pytest.CaptureFixture[str]) -> None:
-    real = bench.run_one
+    real = episode.run_one
     printed: list[str] = []
     rows_before: list[int] = []
 
     def rows(text: str) -> list[str]:
         return [line for line in text.splitlines() if line.lstrip().startswith(("cook ", "{"))]
 
-    def watched(*a: object, **k: object) -> bench.Row:
+    def watched(*a: object, **k: object) -> episode.Row:
         printed.append(capsys.readouterr().out)  # everything printed since the last look
         rows_before.append(len(rows("".join(printed))))
         return real(*a, **k)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(bench, "run_one", watched)
+    monkeypatch.setattr(episode, "run_one", watched)
     argv = ["--problem", "cook", "--objects", "4", "--cook", "1", "--seeds", "0-2", "--workers", "1"] + (
         ["--json"] if json_rows else [])
     assert bench.main(argv) == 0
@@ -124,21 +125,21 @@ def test_open_loop_replays_the_undisturbed_kinematic_run_and_retry_redoes_slippe
     n_transfers = sum(isinstance(c, Transfer) for c in commands)
 
     blind = _Slippery(p.state)
-    _, ok, sent = bench._open_loop(p, blind, HPNConfig(), retries=0)
+    _, ok, sent = episode._open_loop(p, blind, HPNConfig(), retries=0)
     assert blind.commands == commands and sent == len(commands)  # the same commands, once each, unobserved
     assert not ok
 
     retry = _Slippery(p.state)
-    _, ok, sent = bench._open_loop(p, retry, HPNConfig(), retries=bench.GRASP_RETRIES)
+    _, ok, sent = episode._open_loop(p, retry, HPNConfig(), retries=episode.GRASP_RETRIES)
     assert ok and sent == len(commands) + n_transfers
     assert [c for c in retry.commands if not isinstance(c, Transfer)] == [c for c in commands
                                                                           if not isinstance(c, Transfer)]
 
 
 def test_rows_count_shoves_and_slips_in_physics() -> None:
-    row = bench.run_one("cook", 6, 3, 0, "hierarchical", 30.0, 1000, "physics", True)
+    row = episode.run_one("cook", 6, 3, 0, "hierarchical", 30.0, 1000, "physics", True)
     assert row.solved and row.shoves >= 1 and row.slips >= 1, row
-    quiet = bench.run_one("cook", 6, 3, 0, "hierarchical", 30.0, 1000, "physics", False)
+    quiet = episode.run_one("cook", 6, 3, 0, "hierarchical", 30.0, 1000, "physics", False)
     assert quiet.shoves == 0 and quiet.slips == 0
 
 
@@ -146,10 +147,10 @@ def test_rows_count_shoves_and_slips_in_physics() -> None:
 def test_no_passing_bound_is_a_lower_bound_hpn_nearly_meets(n: int, k: int, seed: int) -> None:
     """The tighter bound sits between the simple one and HPN's executed plans (within one step of it)."""
     p = problems.cook(n, k, seed=seed)
-    row = bench.run_one("cook", n, k, seed, "hierarchical", 30.0, 5000)
+    row = episode.run_one("cook", n, k, seed, "hierarchical", 30.0, 5000)
     assert row.solved
     assert row.bound <= row.np_bound <= row.primitive_steps <= row.np_bound + 1
-    assert row.np_bound == bench.no_passing_bound(p) and row.np_bound - row.bound <= k - 1
+    assert row.np_bound == problems.no_passing_bound(p) and row.np_bound - row.bound <= k - 1
 
 
 def _cook_variant(width: float, stove_length: float) -> problems.Problem:
@@ -173,17 +174,17 @@ def test_no_passing_bound_counts_targets_that_fit_on_the_stove_beside_the_first(
     """Three 0.4 m targets: the others wait on the stove beside the first if they fit (overlapping by
     the contact tolerance at most), and each that does not fit makes one more move."""
     q = _cook_variant(0.4, stove)
-    assert bench.no_passing_bound(q) == bench.lower_bound(q) + 2 - beside
+    assert problems.no_passing_bound(q) == problems.lower_bound(q) + 2 - beside
 
 
 def test_repeat_keeps_the_fastest_time_and_flags_runs_that_differ() -> None:
-    a = bench.run_one("cook", 4, 2, 0, "hierarchical", 30.0, 5000)
-    b = bench.run_one("cook", 4, 2, 0, "hierarchical", 30.0, 5000)
-    best = bench.fastest(a, b)
+    a = episode.run_one("cook", 4, 2, 0, "hierarchical", 30.0, 5000)
+    b = episode.run_one("cook", 4, 2, 0, "hierarchical", 30.0, 5000)
+    best = episode.fastest(a, b)
     assert best.plan_seconds == min(a.plan_seconds, b.plan_seconds) and not best.note  # deterministic: agree
     from dataclasses import replace
 
-    odd = bench.fastest(a, replace(b, expansions=b.expansions + 1))
+    odd = episode.fastest(a, replace(b, expansions=b.expansions + 1))
     assert "NOT DETERMINISTIC" in odd.note
 
 
@@ -199,8 +200,8 @@ def test_no_passing_bound_counts_only_targets_that_must_get_past_the_stove() -> 
     moved = State(s.counter, s.regions, tuple(ObjectState("t2", far, 0.4) if o.name == "t2" else o
                                                for o in s.objects))
     r = rep(q, state=moved)
-    assert bench.no_passing_bound(q) - bench.lower_bound(q) == 2
-    assert bench.no_passing_bound(r) - bench.lower_bound(r) == 1
+    assert problems.no_passing_bound(q) - problems.lower_bound(q) == 2
+    assert problems.no_passing_bound(r) - problems.lower_bound(r) == 1
 
 
 def test_the_2d_kitchen_is_benchmarked_with_the_same_columns_and_the_papers_figures(

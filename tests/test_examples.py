@@ -51,11 +51,11 @@ def test_2d_demo_solves_its_icra_problem_in_physics(name: str, tmp_path: Path,
         script = _load(EXAMPLES_2D / f"{name}.py")
         common = _load(EXAMPLES_2D / "_common_2d.py")
         assert callable(getattr(script, "main"))  # the script is there and names its problem
-        assert common.run(name, tmp_path if name == "swap" else None, max_frames=6)  # type: ignore[attr-defined]
+        assert common.solve(name, tmp_path if name == "swap" else None, max_frames=6)  # type: ignore[attr-defined]
     finally:
         sys.path.remove(str(EXAMPLES_2D))
     out = capsys.readouterr().out
-    assert "[0] plan" in out and f"{name}: solved" in out and ("paper:" in out)
+    assert "[0] plan" in out and f"problem: {name}" in out and "\nsolved:" in out and "ICRA 2011 paper:" in out
     if name == "swap":
         assert (tmp_path / "swap.gif").stat().st_size > 0 and (tmp_path / "swap_tree.png").stat().st_size > 0
 

@@ -9,8 +9,6 @@ import textwrap
 import hpn as H
 
 
-
-
 def _python(code: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
                           timeout=120)

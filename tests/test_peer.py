@@ -33,7 +33,7 @@ def test_fast_downward_plans_are_valid_in_the_discretised_kitchen(n: int, k: int
 
     p = problems.cook(n, k, seed=seed)
     r = solve(p.state, p.goal, 60.0)
-    assert r.solved and r.steps == len(r.actions) >= bench.no_passing_bound(p) - 1
+    assert r.solved and r.steps == len(r.actions) >= problems.no_passing_bound(p) - 1
     model = pddl_problem(p.state, p.goal)
     objects = {o.name: o for o in model.all_objects}
     plan = SequentialPlan([ActionInstance(model.action(name), [objects[a] for a in args]) for name, *args in r.actions])

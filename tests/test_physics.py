@@ -6,7 +6,7 @@ import pytest
 from cases import FEASIBLE
 
 from hpn import hpn
-from hpn.bench import run_one
+from hpn.bench.episode import run_one
 from hpn.errors import InvalidProblem
 from hpn.geometry.line import Interval
 from hpn.problems import kitchen_1d as problems

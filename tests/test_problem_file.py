@@ -11,7 +11,8 @@ import pytest
 
 from hpn import Goal, InconsistentGoal, InvalidProblem, bench, cli, hpn
 from hpn.fluents.kitchen import Cooked
-from hpn.problems.kitchen_1d_file import load_problem, problem_from_dict
+from hpn.kitchens import load_problem
+from hpn.problems.kitchen_1d_file import problem_from_dict
 from hpn.world.kitchen_1d.kinematic import KinematicWorld
 from hpn.world.kitchen_1d.physics import PhysicsWorld
 
@@ -150,7 +151,7 @@ def test_demo_and_bench_take_the_problem_the_same_ways(capsys: pytest.CaptureFix
     for argv in (["--problem-file", str(BREAKFAST), "--cook", "2"], ["wash", "--problem", "cook"], ["--problem", "x"]):
         assert bench.main(argv) == 2
     err = capsys.readouterr().err
-    assert "given twice" in err and "poses the whole problem" in err and "unknown problem 'nope'" in err
+    assert "given twice" in err and "poses the whole problem" in err and "unknown kitchen_1d problem 'nope'" in err
 
 
 def test_every_command_line_option_has_help_text() -> None:

@@ -29,11 +29,11 @@ from hpn import (
     hpn,
     plan,
 )
+from hpn.fluents.kitchen import Cooked
 from hpn.problems import kitchen_1d as problems
 from hpn.world.commands import Transfer
-from hpn.world.kitchen_1d.state import Obj
-from hpn.fluents.kitchen import Cooked
 from hpn.world.kitchen_1d.kinematic import KinematicWorld
+from hpn.world.kitchen_1d.state import Obj
 from tests.strategies import AtLeast
 
 

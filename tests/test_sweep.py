@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from hpn import bench
-from hpn.bench import sweep
+from hpn.bench import episode, sweep
 
 #: Row fields that measure time (they differ between runs); every other field must be identical.
 TIMING = {"plan_seconds", "sim_seconds", "real_time_factor"}
@@ -127,14 +127,14 @@ def test_an_unreachable_scheduler_is_refused_before_any_run(capsys: pytest.Captu
 def test_repeats_run_in_rounds_and_keep_the_fastest(monkeypatch: pytest.MonkeyPatch) -> None:
     """``--repeat``: every job runs once per round; a row comes when its last round is in."""
     calls: list[tuple[int, int]] = []
-    real = bench.run_one
+    real = episode.run_one
 
     def counted(*args, **kw):  # type: ignore[no-untyped-def]
         row = real(*args, **kw)
         calls.append((args[1], args[3]))
         return row
 
-    monkeypatch.setattr(bench, "run_one", counted)
+    monkeypatch.setattr(episode, "run_one", counted)
     eps = [sweep.Episode("cook", n, n // 2, seed, "hierarchical", repeat=3) for n in (4, 6) for seed in (0, 1)]
     rounds_done: list[int] = []
     got = list(sweep.rounds(eps, done=rounds_done.append))

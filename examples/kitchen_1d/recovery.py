@@ -28,11 +28,12 @@ def main(out: str = "demo_out", max_frames: int = 240) -> bool:
     hpn(rehearsal, p.goal, p.domain())
     stove = p.region("stove")
     k = next(e.step for e in rehearsal.trace if stove.contains(e.state["t0"].x, e.state["t0"].hi))
-    result, world = run_and_replay(p, Path(out), "recovery", Disturbances(shoves=(Shove(k, "t0", -1.2),)),
+    r = run_and_replay(p, Path(out), "recovery", Disturbances(shoves=(Shove(k, "t0", -1.2),)),
                                    max_frames=max_frames)
-    shoved = world.trace[k - 1]
+    shoved = r.world.trace[k - 1]
     print(f"after primitive {k} t0 was shoved to x={shoved.state['t0'].x:.3f} (stove starts at {stove.lo:g})")
-    return result.solved and result.replans + sum(r.kind != "plan" for r in result.tree.records) > 0
+    res = r.result
+    return res.solved and res.replans + sum(rec.kind != "plan" for rec in res.tree.records) > 0
 
 
 if __name__ == "__main__":

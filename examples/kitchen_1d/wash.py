@@ -15,8 +15,8 @@ from hpn.problems import kitchen_1d as problems
 
 def main(out: str = "demo_out", max_frames: int = 240) -> bool:
     p = problems.make("wash", objects=4, seed=0)
-    result, _ = run_and_replay(p, Path(out), "wash", max_frames=max_frames)
-    return result.solved
+    r = run_and_replay(p, Path(out), "wash", max_frames=max_frames)
+    return r.result.solved
 
 
 if __name__ == "__main__":

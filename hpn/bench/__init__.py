@@ -47,214 +47,16 @@ import signal
 import statistics
 import sys
 import threading
-import time
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
 
 from tqdm import tqdm
 
-from hpn.arguments import add_problem_arguments, settle_problem
-from hpn.errors import HPNError, InvalidConfig, InvalidInput
-from hpn.executive import HPNConfig, HPNResult, hpn
-from hpn.numbers import CLEAR
-from hpn.planner import PlannerConfig
-from hpn.problems import kitchen_1d as problems
-from hpn.problems.kitchen_1d_file import load_problem
-from hpn.world.base import World
-from hpn.world.kitchen_1d.kinematic import Faults, KinematicWorld
-
-
-@dataclass(frozen=True)
-class Row:
-    """One benchmark run."""
-
-    problem: str
-    objects: int | None
-    cook: int | None
-    seed: int
-    mode: str
-    solved: bool
-    plans: int
-    longest_plan: int
-    primitive_steps: int
-    expansions: int
-    plan_seconds: float
-    world: str = "kinematic"
-    disturb: bool = False
-    open_loop: bool = False
-    retry_grasp: bool = False
-    replans: int = 0
-    sim_seconds: float = 0.0
-    real_time_factor: float = 0.0
-    shoves: int = 0
-    slips: int = 0
-    bound: int = 0
-    np_bound: int = 0
-    note: str = ""
-    domain: str = "kitchen_1d"
-
-    @property
-    def run_kind(self) -> str:
-        """The mode, and how execution was monitored (``hierarchical``, ``... open-loop +retry``)."""
-        return self.mode + (" open-loop" if self.open_loop else "") + (" +retry" if self.retry_grasp else "")
-
-
-#: How many more times ``--retry-grasp`` re-executes a transfer whose grasp slipped.
-GRASP_RETRIES = 3
-
-
-def lower_bound(p: problems.Problem) -> int:
-    """A simple lower bound on the primitive steps of a ``cook`` problem (0 for other problems).
-
-    Each object to cook that is neither cooked nor clean needs at least five
-    primitives (to the sink, wash, to the stove, cook, back to storage), and
-    each clutter object lying between the storage and the stove's far end
-    (on the path, in the sink, on the stove) at least one move. This is the
-    bound the scale targets are stated against. It ignores that objects never
-    pass each other; :func:`no_passing_bound` does not.
-    """
-    if p.name != "cook":
-        return 0
-    s = p.state
-    targets = {f.obj.name for f in p.goal if isinstance(f, problems.Cooked)}
-    stove, lo = s.region("stove"), min(s[n].x for n in targets)
-    bound = sum(5 if not s[n].clean else 3 for n in targets if not s[n].cooked)
-    return bound + sum(1 for o in s.objects if o.name not in targets and lo < o.hi and o.x < stove.hi)
-
-
-def no_passing_bound(p: problems.Problem) -> int:
-    """:func:`lower_bound` plus the moves that the no-passing rule forces (0 for other problems).
-
-    In the ``cook`` layout the storage and the sink lie left of the stove.
-    Let ``u`` be the leftmost target still to cook. While ``u`` is cooked,
-    every other target still to cook lies right of it, so on the stove beside
-    ``u`` or beyond the stove's right end. A target beyond the stove got there
-    by a move that is none of its five counted primitives (those end in the
-    sink, on the stove and in storage), so each target but ``u`` and the few
-    that fit on the stove beside it makes at least one move more. The bound
-    lets the stove hold as many of the narrowest targets as fit with ``u``,
-    even overlapping by the contact tolerance, so it stays a lower bound.
-    """
-    bound = lower_bound(p)
-    if not bound:
-        return 0
-    s = p.state
-    stove, sink, store = s.region("stove"), s.region("sink"), s.region("warehouse")
-    todo = sorted((s[f.obj.name] for f in p.goal if isinstance(f, problems.Cooked) and not s[f.obj.name].cooked),
-                  key=lambda o: o.x)
-    if len(todo) < 2 or max(sink.hi, store.hi) > stove.lo:
-        return bound  # the argument needs storage and sink left of the stove
-    # Only a target that starts left of the stove needs a move to get beyond it.
-    movers = [o for o in todo[1:] if o.hi <= stove.lo]
-    room = stove.length - todo[0].width
-    beside = 0
-    for w in sorted(o.width for o in movers):
-        room -= w - CLEAR
-        if room < 0:
-            break
-        beside += 1
-    return bound + len(movers) - beside
-
-
-#: The kitchens the benchmark knows.
-DOMAINS = ("kitchen_1d", "kitchen_2d")
-
-
-def make_problem(domain: str, name: str, objects: int | None, cook: int | None, seed: int) -> Any:
-    """Build the named problem of ``domain`` (a 1-D :class:`~hpn.problems.kitchen_1d.Problem` or a 2-D one)."""
-    if domain == "kitchen_2d":
-        from hpn.problems import kitchen_2d as problems_2d
-
-        return problems_2d.make(name, objects=objects, cook=cook, seed=seed)
-    return problems.make(name, objects=objects, cook=cook, seed=seed)
-
-
-def make_world(state: Any, world: str, disturb: bool, seed: int) -> World:
-    """The world a benchmark run acts in: the kinematic twin or the pymunk kitchen."""
-    from hpn.world.kitchen_2d import kinematic as kinematic_2d
-    from hpn.world.kitchen_2d.state import State as State2D
-
-    if isinstance(state, State2D):
-        if world == "kinematic":
-            return kinematic_2d.KinematicWorld(state, kinematic_2d.Faults(shove_rate=0.15, shove_scale=0.2, seed=seed)
-                                               if disturb else kinematic_2d.Faults())
-        from hpn.world.kitchen_2d import physics as physics_2d
-
-        return physics_2d.PhysicsWorld(state, disturb=physics_2d.Disturbances.default(seed) if disturb
-                                       else physics_2d.Disturbances())
-    if world == "kinematic":
-        faults = Faults(nudge_rate=0.15, nudge_scale=0.3, seed=seed) if disturb else Faults()
-        return KinematicWorld(state, faults)
-    from hpn.world.kitchen_1d.physics import Disturbances, PhysicsWorld
-
-    return PhysicsWorld(state, disturb=Disturbances.default(seed) if disturb else Disturbances())
-
-
-def run_one(name: str, objects: int | None, cook: int | None, seed: int, mode: str,
-            budget: float, flat_nodes: int, world: str = "kinematic", disturb: bool = False,
-            open_loop: bool = False, retry_grasp: bool = False, problem: problems.Problem | None = None,
-            domain: str = "kitchen_1d") -> Row:
-    """Run HPN once (or replay an undisturbed run's primitives open loop) and return its row.
-
-    ``problem``, if given (from a problem file), is run instead of the named one (``name`` is its name).
-    """
-    if retry_grasp and not open_loop:
-        raise InvalidConfig("--retry-grasp is a variant of --open-loop (HPN itself retries a slipped grasp)")
-    p = problem if problem is not None else make_problem(domain, name, objects, cook, seed)
-    if mode == "flat":
-        cfg = HPNConfig(planner=PlannerConfig(max_expansions=flat_nodes, max_seconds=budget), flat=True)
-    else:
-        cfg = HPNConfig(planner=PlannerConfig(max_seconds=budget))
-    w = make_world(p.state, world, disturb, seed)
-    t0 = time.perf_counter()
-    flat_1d = isinstance(p, problems.Problem)
-    base = dict(world=world, disturb=disturb, open_loop=open_loop, retry_grasp=retry_grasp,
-                bound=lower_bound(p) if flat_1d else 0, np_bound=no_passing_bound(p) if flat_1d else 0,
-                domain=domain)
-    try:
-        if open_loop:
-            r, ok, steps = _open_loop(p, w, cfg, GRASP_RETRIES if retry_grasp else 0)
-        else:
-            r = hpn(w, p.goal, p.domain(), cfg)
-            ok = r.solved and p.goal.holds(w.observe())
-            steps = r.primitive_steps
-    except HPNError as e:
-        return Row(name, objects, cook, seed, mode, False, 0, 0, 0, 0, time.perf_counter() - t0,
-                   note=f"refused: {e}", **base)  # type: ignore[arg-type]
-    sim = float(getattr(w, "sim_seconds", 0.0))
-    wall = float(getattr(w, "wall_seconds", 0.0))
-    trace = getattr(w, "trace", [])
-    shoves = sum(len(e.disturbed) for e in trace)
-    slips = sum(1 for e in trace if not e.outcome.ok and e.outcome.fault == "grasp slipped")
-    note = "" if ok else ("not solved: " + (r.failure or "the goal does not hold at the end"))
-    return Row(name, objects, cook, seed, mode, ok, r.plan_calls, r.longest_plan, steps, r.expansions,
-               r.plan_seconds, replans=r.replans, sim_seconds=sim,
-               real_time_factor=sim / wall if wall > 0 else 0.0, shoves=shoves, slips=slips, note=note,
-               **base)  # type: ignore[arg-type]
-
-
-def _open_loop(p: Any, world: World, cfg: HPNConfig, retries: int = 0) -> tuple[HPNResult, bool, int]:
-    """Replay, unobserved, the primitives of an undisturbed kinematic HPN run in ``world``.
-
-    HPN runs (and plans, as often as it likes) in the undisturbed kinematic
-    twin; its executed commands are then sent to ``world`` in order, with no
-    observation in between. With ``retries > 0`` a transfer that fails with
-    fault ``"grasp slipped"`` is re-executed up to ``retries`` more times.
-    Returns the twin's result, whether the goal holds in ``world`` at the end,
-    and the number of commands sent.
-    """
-    twin = make_world(p.state, "kinematic", False, 0)
-    r = hpn(twin, p.goal, p.domain(), cfg)
-    sent = 0
-    for entry in getattr(twin, "trace", []):  # both kinematic twins record one
-        for _ in range(1 + retries):
-            out = world.execute(entry.command)
-            sent += 1
-            if out.fault != "grasp slipped":
-                break
-    return r, r.solved and p.goal.holds(world.observe()), sent
+from hpn import kitchens
+from hpn.arguments import add_kitchen_argument, add_problem_arguments, settle_problem
+from hpn.bench.episode import GRASP_RETRIES, Row
+from hpn.errors import InvalidConfig, InvalidInput
+from hpn.kitchens import load_problem
 
 
 class _Parser(argparse.ArgumentParser):
@@ -382,19 +184,6 @@ def format_table(rows: Sequence[Row]) -> str:
     return "\n".join(lines)
 
 
-def fastest(row: Row, again: Row) -> Row:
-    """Of two runs of one job, ``row`` with the smaller planning time (``--repeat``).
-
-    The runs must agree on everything but time (the planner is deterministic);
-    if they do not, the row says so in its note.
-    """
-    same = (row.solved, row.plans, row.longest_plan, row.primitive_steps, row.expansions) == (
-        again.solved, again.plans, again.longest_plan, again.primitive_steps, again.expansions)
-    note = row.note if same else (row.note + "; " if row.note else "") + (
-        f"NOT DETERMINISTIC: a repeat gave {again.primitive_steps} steps, {again.expansions} expansions")
-    return replace(row, plan_seconds=min(row.plan_seconds, again.plan_seconds), note=note)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark; malformed flags are one line on standard error and exit status 2.
 
@@ -426,9 +215,9 @@ def _main(argv: Sequence[str] | None) -> int:
         bad = settle_problem(a)
         if bad is not None:
             raise InvalidConfig(bad)
-        if a.domain == "kitchen_2d" and (a.peer or a.problem_file is not None):
-            raise InvalidConfig("--domain kitchen_2d takes no --peer or --problem-file (the classical peer and "
-                                "problem files pose 1-D problems only)")
+        if a.peer and a.domain != "kitchen_1d":
+            raise InvalidConfig(f"--domain {a.domain} takes no --peer (the classical peer discretises the 1-D "
+                                "kitchen only)")
         custom = load_problem(a.problem_file) if a.problem_file is not None else None
         if custom is not None:
             a.problem = custom.name
@@ -442,7 +231,7 @@ def _main(argv: Sequence[str] | None) -> int:
             if a.cook is not None:
                 k = max(1, (n or 0) // 2) if a.cook == "half" else int(a.cook)
             # Every problem is built once before any run: a size that cannot be built is refused now.
-            make_problem(a.domain, a.problem, n, k, a.seeds[0])
+            kitchens.get(a.domain).make_problem(a.problem, objects=n, cook=k, seed=a.seeds[0])
             jobs += [(n, k, seed, mode) for seed in a.seeds for mode in modes]
     except InvalidInput as e:
         print(f"python -m hpn.bench: error: {e}", file=sys.stderr)
@@ -531,7 +320,7 @@ def _main(argv: Sequence[str] | None) -> int:
         print(table, file=sys.stderr if a.json else sys.stdout)
     if a.peer:
         print(peer_table(rows, a.peer), file=sys.stderr if a.json else sys.stdout)
-    if a.domain == "kitchen_2d":
+    if any(kitchens.get(a.domain).paper(r.problem) for r in rows):
         table = paper_table(rows)
         if table:
             print(table, file=sys.stderr if a.json else sys.stdout)
@@ -550,9 +339,7 @@ def _parser() -> argparse.ArgumentParser:
                  epilog="--open-loop replays the primitive commands of an undisturbed kinematic HPN run "
                         "(not a single plan) without observing; see the module docstring.")
     add_problem_arguments(ap)
-    ap.add_argument("--domain", default="kitchen_1d", choices=DOMAINS,
-                    help="the 1-D kitchen (a counter, the paper's illustrative example; default) or the 2-D "
-                         "kitchen (a floor plan seen from above, the paper's experimental world)")
+    add_kitchen_argument(ap)
     ap.add_argument("--objects", type=_count, nargs="*", default=None, help="object counts (several allowed)")
     ap.add_argument("--cook", type=_cook, default=None, help="objects to cook: an int, or 'half' (n//2)")
     ap.add_argument("--mode", default="hierarchical", choices=("hierarchical", "flat", "both"),
@@ -603,12 +390,13 @@ def paper_table(rows: Sequence[Row]) -> str:
     one box per primitive (drive under it, lift, carry, set down), and wash and
     cook are primitives in both. Its layouts are not published: ours differ.
     """
-    from hpn.problems.kitchen_2d import PAPER
-
     groups: dict[tuple[str, str], list[int]] = {}
+    papers: dict[str, tuple[int, int, int]] = {}
     for r in rows:
-        if r.problem not in PAPER or r.mode != "hierarchical":
+        paper = kitchens.get(r.domain).paper(r.problem)
+        if paper is None or r.mode != "hierarchical":
             continue
+        papers[r.problem] = paper
         ours = f"{r.plans} / {r.longest_plan} / {r.primitive_steps}" if r.solved else "not solved"
         groups.setdefault((r.problem, ours), []).append(r.seed)
     lines: list[str] = []
@@ -616,7 +404,7 @@ def paper_table(rows: Sequence[Row]) -> str:
         if not lines:
             lines.append("against the ICRA 2011 paper (plans / longest plan / primitive steps; the paper's "
                          "primitives are pick, place and move, ours carry a box in one):")
-        paper = PAPER[problem]
+        paper = papers[problem]
         which = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {', '.join(map(str, seeds))}"
         lines.append(f"  {problem:<15} ours {ours:<14} paper {paper[0]} / {paper[1]} / {paper[2]}   ({which})")
     return "\n".join(lines)

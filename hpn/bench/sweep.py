@@ -28,8 +28,8 @@ from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
-from hpn import bench
-from hpn.bench import Row, fastest
+from hpn.bench import episode
+from hpn.bench.episode import Row, fastest
 from hpn.errors import InvalidConfig
 
 #: The fields that identify an episode in a results file (``--resume`` skips those already there).
@@ -40,7 +40,7 @@ KEY_DEFAULTS = {"domain": "kitchen_1d"}
 
 @dataclass(frozen=True)
 class Episode:
-    """One run of a sweep: everything :func:`hpn.bench.run_one` needs (picklable, for workers)."""
+    """One run of a sweep: everything :func:`hpn.episode.run_one` needs (picklable, for workers)."""
 
     problem: str
     objects: int | None
@@ -72,16 +72,16 @@ def run_episode(ep: Episode) -> Row:
     try:
         custom = None
         if ep.problem_file is not None:
-            from hpn.problems.kitchen_1d_file import load_problem
+            from hpn.kitchens import load_problem
 
             custom = load_problem(ep.problem_file)
         if ep.mode == PEER:
             return _peer_row(ep, custom)
         args = (ep.problem, ep.objects, ep.cook, ep.seed, ep.mode, ep.budget, ep.flat_nodes, ep.world, ep.disturb,
                 ep.open_loop, ep.retry_grasp, custom, ep.domain)
-        row = bench.run_one(*args)  # looked up on the module each time (tests may wrap it)
+        row = episode.run_one(*args)  # looked up on the module each time (tests may wrap it)
         for _ in range(ep.repeat - 1):
-            row = fastest(row, bench.run_one(*args))
+            row = fastest(row, episode.run_one(*args))
         return row
     except Exception as e:  # noqa: BLE001 - a sweep records the failure and goes on
         return crashed(ep, f"{type(e).__name__}: {e}")
@@ -94,12 +94,13 @@ PEER = "fast-downward"
 def _peer_row(ep: Episode, custom: Any) -> Row:
     """Solve the episode's problem with Fast Downward on the discretised kitchen (same budget as HPN)."""
     from hpn.bench import peer_kitchen_1d as peer
-    from hpn.problems import kitchen_1d as problems
+    from hpn.problems import kitchen_1d
 
-    p = custom if custom is not None else problems.make(ep.problem, objects=ep.objects, cook=ep.cook, seed=ep.seed)
+    p = custom if custom is not None else kitchen_1d.make(ep.problem, objects=ep.objects, cook=ep.cook, seed=ep.seed)
     r = peer.solve(p.state, p.goal, ep.budget)
     return Row(ep.problem, ep.objects, ep.cook, ep.seed, PEER, r.solved, 1 if r.solved else 0, r.steps, r.steps,
-               0, r.seconds, world="kinematic", bound=bench.lower_bound(p), np_bound=bench.no_passing_bound(p),
+               0, r.seconds, world="kinematic", bound=kitchen_1d.lower_bound(p),
+               np_bound=kitchen_1d.no_passing_bound(p),
                note="" if r.solved else f"not solved: {r.note}")
 
 

@@ -20,69 +20,33 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
+from hpn import problems
 from hpn.domain import Domain
 from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen import Clean, Cooked, In, ObjLoc
 from hpn.geometry.line import Interval
-from hpn.numbers import snap
+from hpn.numbers import CLEAR, snap
 from hpn.operators.kitchen_1d import domain as kitchen_domain
+from hpn.problems import check_count, check_seed
 from hpn.world.kitchen_1d.kinematic import check_layout
 from hpn.world.kitchen_1d.state import ObjectState, State
 
 
 @dataclass(frozen=True)
-class Problem:
-    """A kitchen problem: a name, the initial state and the goal."""
+class Problem(problems.Problem):
+    """A 1-D kitchen problem: a name, the initial :class:`~hpn.world.kitchen_1d.state.State` and the goal."""
 
-    name: str
     state: State
-    goal: Goal
-    description: str = ""
-    params: tuple[tuple[str, int], ...] = ()
+    kitchen: ClassVar[str] = "kitchen_1d"
 
     def domain(self) -> Domain:
-        """Return the kitchen domain for this problem's layout."""
+        """Return the 1-D kitchen domain for this problem's layout."""
         return kitchen_domain(self.state)
-
-    def obj(self, name: str):  # noqa: ANN201 - Obj
-        """Return the :class:`~hpn.world.kitchen_1d.state.Obj` called ``name`` (InvalidProblem if unknown)."""
-        if name not in self.state:
-            raise InvalidProblem(f"problem {self.name!r} has no object {name!r} (has {', '.join(self.state.names)})")
-        return self.state[name].obj
-
-    def region(self, name: str) -> Interval:
-        """Return the region called ``name`` (InvalidProblem if unknown)."""
-        if name not in self.state.region_names:
-            raise InvalidProblem(f"problem {self.name!r} has no region {name!r} (has {', '.join(self.state.region_names)})")
-        return self.state.region(name)
-
-
-#: The most objects a named problem may have (the layout grows linearly with it; far beyond what HPN solves).
-MAX_OBJECTS = 10_000
-
-
-def _count(problem: str, param: str, value: Any, lo: int = 1, hi: int = MAX_OBJECTS) -> int:
-    """Refuse a count that is not an int (bools and floats included) in ``[lo, hi]``."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise InvalidProblem(f"problem {problem!r}: {param} must be an int, got {value!r}")
-    if not lo <= value <= hi:
-        want = f"be {lo}" if lo == hi else f"be in [{lo}, {hi}]"
-        raise InvalidProblem(f"problem {problem!r}: {param} must {want}, got {value!r}")
-    return int(value)
-
-
-def _seed(problem: str, value: Any) -> int:
-    """Refuse a seed that is not a non-negative int."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise InvalidProblem(f"problem {problem!r}: seed must be an int, got {value!r}")
-    if value < 0:
-        raise InvalidProblem(f"problem {problem!r}: seed must be >= 0, got {value!r}")
-    return int(value)
 
 
 def _widths(rng: np.random.Generator, n: int) -> list[float]:
@@ -146,8 +110,8 @@ def _state(counter: Interval, regions: list[Interval], objects: list[ObjectState
 
 def cook(objects: int = 6, cook: int = 3, seed: int = 0) -> Problem:
     """``cook(n, k)``: k objects in storage to cook and return; n - k clutter in the way."""
-    objects, seed = _count("cook", "objects", objects), _seed("cook", seed)
-    cook = _count("cook", "cook", cook)
+    objects, seed = check_count("cook", "objects", objects), check_seed("cook", seed)
+    cook = check_count("cook", "cook", cook)
     if not 1 <= cook <= objects:
         raise InvalidProblem(f"cook(n={objects}, k={cook}) needs 1 <= k <= n")
     rng = np.random.default_rng(seed)
@@ -164,7 +128,7 @@ def cook(objects: int = 6, cook: int = 3, seed: int = 0) -> Problem:
 
 def wash(objects: int = 4, seed: int = 0) -> Problem:
     """``a`` (t0) must end clean in storage; the others block the way and the sink."""
-    objects, seed = _count("wash", "objects", objects), _seed("wash", seed)
+    objects, seed = check_count("wash", "objects", objects), check_seed("wash", seed)
     rng = np.random.default_rng(seed)
     w = _widths(rng, objects)
     counter, regions, objs, tn, _ = _layout(w[:1], w[1:], rng, stove_clutter=False)
@@ -177,7 +141,7 @@ def wash(objects: int = 4, seed: int = 0) -> Problem:
 
 def wash_all(objects: int = 3, seed: int = 0) -> Problem:
     """Every object starts in storage and must be washed and put back."""
-    objects, seed = _count("wash_all", "objects", objects), _seed("wash_all", seed)
+    objects, seed = check_count("wash_all", "objects", objects), check_seed("wash_all", seed)
     rng = np.random.default_rng(seed)
     w = _widths(rng, objects)
     counter, regions, objs, tn, _ = _layout(w, [], rng)
@@ -192,7 +156,7 @@ def wash_all(objects: int = 3, seed: int = 0) -> Problem:
 
 def pack(objects: int = 3, seed: int = 0) -> Problem:
     """Pack objects into storage that just fits them: a wrong placement walls the rest out."""
-    objects, seed = _count("pack", "objects", objects), _seed("pack", seed)
+    objects, seed = check_count("pack", "objects", objects), check_seed("pack", seed)
     rng = np.random.default_rng(seed)
     w = _widths(rng, objects)
     total = sum(w)
@@ -213,8 +177,8 @@ def pack(objects: int = 3, seed: int = 0) -> Problem:
 
 def swap(objects: int = 2, seed: int = 0) -> Problem:
     """Two neighbours of equal width exchange places: impossible, since objects never pass."""
-    _count("swap", "objects", objects, 2, 2)
-    seed = _seed("swap", seed)
+    check_count("swap", "objects", objects, 2, 2)
+    seed = check_seed("swap", seed)
     wh = Interval(0.0, 1.0, "warehouse")
     sink = Interval(4.0, 5.0, "sink")
     stove = Interval(5.3, 6.3, "stove")
@@ -257,6 +221,75 @@ def make(name: str, *, objects: int | None = None, cook: int | None = None, seed
     return PROBLEMS[name](**kwargs)
 
 
+#: Every 1-D problem takes a size (``objects``); ``cook`` also ``cook``.
+SIZED: tuple[str, ...] = tuple(PROBLEMS)
+
+
+def lower_bound(p: Problem) -> int:
+    """A simple lower bound on the primitive steps of a ``cook`` problem (0 for other problems).
+
+    Each object to cook that is neither cooked nor clean needs at least five
+    primitives (to the sink, wash, to the stove, cook, back to storage), and
+    each clutter object lying between the storage and the stove's far end
+    (on the path, in the sink, on the stove) at least one move. This is the
+    bound the scale targets are stated against. It ignores that objects never
+    pass each other; :func:`no_passing_bound` does not.
+    """
+    if p.name != "cook":
+        return 0
+    s = p.state
+    targets = {f.obj.name for f in p.goal if isinstance(f, Cooked)}
+    stove, lo = s.region("stove"), min(s[n].x for n in targets)
+    bound = sum(5 if not s[n].clean else 3 for n in targets if not s[n].cooked)
+    return bound + sum(1 for o in s.objects if o.name not in targets and lo < o.hi and o.x < stove.hi)
+
+
+def no_passing_bound(p: Problem) -> int:
+    """:func:`lower_bound` plus the moves that the no-passing rule forces (0 for other problems).
+
+    In the ``cook`` layout the storage and the sink lie left of the stove.
+    Let ``u`` be the leftmost target still to cook. While ``u`` is cooked,
+    every other target still to cook lies right of it, so on the stove beside
+    ``u`` or beyond the stove's right end. A target beyond the stove got there
+    by a move that is none of its five counted primitives (those end in the
+    sink, on the stove and in storage), so each target but ``u`` and the few
+    that fit on the stove beside it makes at least one move more. The bound
+    lets the stove hold as many of the narrowest targets as fit with ``u``,
+    even overlapping by the contact tolerance, so it stays a lower bound.
+    """
+    bound = lower_bound(p)
+    if not bound:
+        return 0
+    s = p.state
+    stove, sink, store = s.region("stove"), s.region("sink"), s.region("warehouse")
+    todo = sorted((s[f.obj.name] for f in p.goal if isinstance(f, Cooked) and not s[f.obj.name].cooked),
+                  key=lambda o: o.x)
+    if len(todo) < 2 or max(sink.hi, store.hi) > stove.lo:
+        return bound  # the argument needs storage and sink left of the stove
+    # Only a target that starts left of the stove needs a move to get beyond it.
+    movers = [o for o in todo[1:] if o.hi <= stove.lo]
+    room = stove.length - todo[0].width
+    beside = 0
+    for w in sorted(o.width for o in movers):
+        room -= w - CLEAR
+        if room < 0:
+            break
+        beside += 1
+    return bound + len(movers) - beside
+
+
+def describe(state: State) -> list[str]:
+    """One line per object of ``state``, left to right: its interval, the region it is in, clean / cooked."""
+    width = max(4, *(len(o.name) for o in state.objects)) if state.objects else 4
+    places = max(9, *(len(r.name) for r in state.regions)) if state.regions else 9
+    lines = []
+    for o in state.in_counter_order():
+        where = next((rg.name for rg in state.regions if rg.contains(o.x, o.hi)), "counter")
+        flags = ", ".join(x for x, on in (("clean", o.clean), ("cooked", o.cooked)) if on)
+        lines.append(f"{o.name:>{width}} [{o.x:7.3f}, {o.hi:7.3f}]  {where:<{places}} {flags}".rstrip())
+    return lines
+
+
 # Re-exported so that a problem's goal can be written with one import.
-__all__ = ["Problem", "PROBLEMS", "make", "names", "cook", "wash", "wash_all", "pack", "swap",
-           "In", "Clean", "Cooked", "ObjLoc", "Interval", "kitchen_domain"]
+__all__ = ["Problem", "PROBLEMS", "SIZED", "make", "names", "lower_bound", "no_passing_bound", "describe", "cook", "wash",
+           "wash_all", "pack", "swap", "In", "Clean", "Cooked", "ObjLoc", "Interval"]

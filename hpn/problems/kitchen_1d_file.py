@@ -37,10 +37,7 @@ Run it with ``hpn demo --problem-file breakfast.toml`` or
 
 from __future__ import annotations
 
-import json
 import math
-import tomllib
-from pathlib import Path
 from typing import Any
 
 from hpn.errors import InconsistentGoal, InvalidProblem
@@ -54,22 +51,6 @@ from hpn.world.kitchen_1d.state import ObjectState, State
 TOP_KEYS = {"name", "description", "counter", "regions", "objects", "goal"}
 OBJECT_KEYS = {"name", "x", "width", "clean", "cooked"}
 GOAL_KEYS = {"clean", "cooked", "in", "at", "clear", "out_of"}
-
-
-def load_problem(path: str | Path) -> Problem:
-    """Read a problem file (``.toml`` or ``.json``) and return the :class:`~hpn.problems.kitchen_1d.Problem`."""
-    path = Path(path)
-    if path.suffix.lower() not in (".toml", ".json"):
-        raise InvalidProblem(f"{path}: a problem file ends in .toml or .json")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as e:
-        raise InvalidProblem(f"{path}: cannot read it ({e.strerror or e})") from None
-    try:
-        data = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as e:
-        raise InvalidProblem(f"{path}: not valid {path.suffix[1:].upper()}: {e}") from None
-    return problem_from_dict(data, path.name, default_name=path.stem)
 
 
 def problem_from_dict(data: Any, where: str = "problem", default_name: str = "custom") -> Problem:

@@ -38,10 +38,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
+from hpn import problems
 from hpn.domain import Domain
 from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent, Goal
@@ -50,10 +51,10 @@ from hpn.fluents.placement import ClearX, In, ObjLoc
 from hpn.geometry.plane import Area, Box
 from hpn.numbers import snap
 from hpn.operators.kitchen_2d import domain as kitchen_2d_domain
-from hpn.problems.kitchen_1d import _count, _seed
+from hpn.problems import check_count, check_seed
 from hpn.world.kitchen_2d.state import FloorPlan, State, Thing, check_layout
 
-__all__ = ["Problem", "make", "NAMES", "PAPER", "kitchen_plan"]
+__all__ = ["Problem", "PROBLEMS", "SIZED", "make", "names", "PAPER", "kitchen_plan", "describe"]
 
 #: The ICRA 2011 paper's figures per problem: (plans, longest plan, primitive steps). Its
 #: primitives are separate pick, place and move actions; ours carry a box in one primitive.
@@ -67,14 +68,11 @@ PAPER: dict[str, tuple[int, int, int]] = {
 
 
 @dataclass(frozen=True)
-class Problem:
-    """A 2-D kitchen problem: a name, the initial state and the goal."""
+class Problem(problems.Problem):
+    """A 2-D kitchen problem: a name, the initial :class:`~hpn.world.kitchen_2d.state.State` and the goal."""
 
-    name: str
     state: State
-    goal: Goal
-    description: str = ""
-    params: tuple[tuple[str, int], ...] = ()
+    kitchen: ClassVar[str] = "kitchen_2d"
 
     def domain(self) -> Domain:
         """Return the 2-D kitchen domain for this problem's floor plan."""
@@ -82,16 +80,7 @@ class Problem:
 
     def obj(self, name: str) -> Box:
         """Return the :class:`~hpn.geometry.plane.Box` called ``name`` (InvalidProblem if unknown)."""
-        if name not in self.state:
-            raise InvalidProblem(f"problem {self.name!r} has no object {name!r} (has {', '.join(self.state.names)})")
-        return self.state[name].obj
-
-    def region(self, name: str) -> Area:
-        """Return the region called ``name`` (InvalidProblem if unknown)."""
-        if name not in self.state.region_names:
-            raise InvalidProblem(f"problem {self.name!r} has no region {name!r} "
-                                 f"(has {', '.join(self.state.region_names)})")
-        return self.state.region(name)
+        return super().obj(name)  # type: ignore[no-any-return]
 
 
 def kitchen_plan(width: float = 7.0, height: float = 4.5, pantry_cols: int = 2) -> FloorPlan:
@@ -282,14 +271,17 @@ def _pass(seed: int) -> Problem:
                      "a must pass b to reach the stove, be cooked and come back")
 
 
-_MAKERS: dict[str, Callable[..., Problem]] = {
+PROBLEMS: dict[str, Callable[..., Problem]] = {
     "swap": _swap, "wash": _wash, "wash_all": _wash_all, "clean_house": _clean_house,
     "clean_and_tidy": _clean_and_tidy, "cook": _cook, "mirror": _mirror, "pass": _pass,
 }
-#: The problem names :func:`make` knows.
-NAMES: tuple[str, ...] = tuple(_MAKERS)
 #: Problems that take a size (``objects``), and ``cook`` also ``cook``.
 SIZED = ("wash_all", "clean_house", "clean_and_tidy", "cook", "mirror")
+
+
+def names() -> list[str]:
+    """Return the names of the built-in 2-D problems, in the order the paper's table lists them."""
+    return list(PROBLEMS)
 
 
 def make(name: str, *, objects: int | None = None, cook: int | None = None, seed: int = 0) -> Problem:
@@ -299,17 +291,27 @@ def make(name: str, *, objects: int | None = None, cook: int | None = None, seed
     >>> len(p.state.objects), len(p.goal)
     (6, 4)
     """
-    if name not in _MAKERS:
-        raise InvalidProblem(f"unknown 2-D problem {name!r} (known: {', '.join(NAMES)})")
-    seed = _seed(name, seed)
+    if name not in PROBLEMS:
+        raise InvalidProblem(f"unknown 2-D problem {name!r} (known: {', '.join(names())})")
+    seed = check_seed(name, seed)
     kw: dict[str, Any] = {}
     if objects is not None:
         if name not in SIZED:
             raise InvalidProblem(f"problem {name!r} takes no size (sized problems: {', '.join(SIZED)})")
-        kw["n"] = _count(name, "objects", objects, lo=2 if name in ("mirror", "cook") else 1, hi=60)
+        kw["n"] = check_count(name, "objects", objects, lo=2 if name in ("mirror", "cook") else 1, hi=60)
     if cook is not None:
         if name != "cook":
             raise InvalidProblem(f"only 'cook' takes a number to cook, not {name!r}")
         n = kw.get("n", 8)
-        kw["k"] = _count(name, "cook", cook, lo=1, hi=n)
-    return _MAKERS[name](seed, **kw)
+        kw["k"] = check_count(name, "cook", cook, lo=1, hi=n)
+    return PROBLEMS[name](seed, **kw)
+
+
+def describe(state: State) -> list[str]:
+    """One line per box of ``state``: its centre, the region it is in, clean / cooked."""
+    lines = []
+    for o in state.objects:
+        where = next((rg.name for rg in state.regions if rg.covers(o.rect)), "floor")
+        flags = ", ".join(x for x, on in (("clean", o.clean), ("cooked", o.cooked)) if on)
+        lines.append(f"{o.name:>4} at ({o.x:6.3f}, {o.y:6.3f})  {where:<14} {flags}".rstrip())
+    return lines

@@ -25,8 +25,8 @@ import numpy as np
 
 from hpn.errors import InvalidTrace
 from hpn.replay.draw_kitchen_2d import REGION_COLOURS, STATE_COLOURS
-from hpn.world.kitchen_2d.state import ROBOT_RADIUS, Body, FloorPlan, Frame
 from hpn.world import trace
+from hpn.world.kitchen_2d.state import ROBOT_RADIUS, Body, FloorPlan, Frame
 
 __all__ = ["draw_frame", "render", "save_movie", "html_animation", "save_frames",
            "load_frames", "ffmpeg_exe", "frames_by_plan", "html_replay_with_tree"]

@@ -1,0 +1,207 @@
+"""The kitchens: one table that names, for each kitchen, the modules of its parts.
+
+The core (planner, executive, fluents, operators' and worlds' contracts)
+knows no kitchen. The command line, the benchmark, sweeps, problem files and
+the run sequence find a kitchen's problems, domain, worlds, disturbances and
+replay here, by name; adding a kitchen is one :class:`Kitchen` entry in
+:data:`KITCHENS` plus its modules. Modules are named, not imported, so
+``import hpn.kitchens`` loads no kitchen (nor pymunk, nor numpy).
+
+>>> k = get("kitchen_1d")
+>>> p = k.make_problem("wash", seed=0)
+>>> type(k.make_world(p.state)).__name__
+'KinematicWorld'
+>>> sorted(KITCHENS)
+['kitchen_1d', 'kitchen_2d']
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+from hpn.errors import InvalidInput, InvalidProblem
+from hpn.problems import Problem
+from hpn.world.base import World
+
+__all__ = ["Kitchen", "KITCHENS", "WORLDS", "get", "load_problem", "of"]
+
+#: The worlds every kitchen has: the exact kinematic twin and the pymunk simulation.
+WORLDS = ("kinematic", "physics")
+
+
+@dataclass(frozen=True, slots=True)
+class Kitchen:
+    """Where one kitchen's parts live (dotted module names), and how to build each.
+
+    Each module has one shape in every kitchen:
+
+    - ``problems``: ``PROBLEMS``, ``names()``, ``make(name, objects=, cook=, seed=)``,
+      ``SIZED``, ``describe(state)``, a :class:`~hpn.problems.Problem` subclass; optionally
+      ``lower_bound(problem)`` and ``PAPER`` (published figures);
+    - ``kinematic`` and ``physics``: ``KinematicWorld(state, faults)`` with
+      ``Faults``, ``PhysicsWorld(state, disturb=)`` with ``Disturbances``; each
+      disturbance config has ``default(seed)``;
+    - ``replay``: ``save_movie(path, frames, layout, ...)`` and friends;
+    - ``problem_file`` (optional): ``problem_from_dict(data, where, default_name)``.
+    """
+
+    name: str
+    summary: str
+    problems: str
+    kinematic: str
+    physics: str
+    replay: str
+    problem_file: str | None = None
+    #: The problem and sizes ``hpn demo`` runs when given none.
+    demo: tuple[str, tuple[tuple[str, int], ...]] = ("cook", ())
+
+    def module(self, part: str) -> ModuleType:
+        """Import the module of one part (``"problems"``, ``"kinematic"``, ``"physics"``, ``"replay"`` ...)."""
+        dotted = getattr(self, part)
+        if dotted is None:
+            raise InvalidInput(f"the {self.name} kitchen has no {part.replace('_', ' ')}")
+        return importlib.import_module(dotted)
+
+    def problem_names(self) -> list[str]:
+        """The names of the kitchen's built-in problems."""
+        return list(self.module("problems").names())
+
+    def make_problem(self, name: str, *, objects: int | None = None, cook: int | None = None,
+                     seed: int = 0) -> Problem:
+        """Build a named problem of this kitchen (InvalidProblem naming the kitchen if it has none such)."""
+        mod = self.module("problems")
+        if not isinstance(name, str) or name not in mod.PROBLEMS:
+            raise InvalidProblem(f"unknown {self.name} problem {name!r}; choose from {', '.join(mod.names())}")
+        problem: Problem = mod.make(name, objects=objects, cook=cook, seed=seed)
+        return problem
+
+    def disturbances(self, world: str, seed: int, disturb: bool = True) -> Any:
+        """The disturbance config of ``world``: its ``default(seed)`` if ``disturb``, else none at all."""
+        mod = self.module(_check_world(world))
+        config = mod.Faults if world == "kinematic" else mod.Disturbances
+        return config.default(seed) if disturb else config()
+
+    def make_world(self, state: Any, world: str = "kinematic", *, disturb: bool = False, seed: int = 0,
+                   faults: Any = None) -> World:
+        """The ``world`` (``"kinematic"`` or ``"physics"``) of this kitchen, starting in ``state``.
+
+        Disturbances: ``faults`` if given (a ``Faults`` or ``Disturbances`` of
+        that world), else the world's ``default(seed)`` if ``disturb``, else none.
+        """
+        mod = self.module(_check_world(world))
+        config = faults if faults is not None else self.disturbances(world, seed, disturb)
+        if world == "kinematic":
+            made: World = mod.KinematicWorld(state, config)
+        else:
+            made = mod.PhysicsWorld(state, disturb=config)
+        return made
+
+    def read_problem(self, data: Any, where: str, default_name: str) -> Problem:
+        """A problem posed as plain data (a parsed TOML or JSON document) in this kitchen."""
+        problem: Problem = self.module("problem_file").problem_from_dict(data, where, default_name)
+        return problem
+
+    def lower_bound(self, problem: Problem) -> int | None:
+        """A proved lower bound on the primitive steps of ``problem``, or None where the kitchen has none."""
+        bound = getattr(self.module("problems"), "lower_bound", None)
+        return None if bound is None else int(bound(problem))
+
+    def describe(self, state: Any) -> list[str]:
+        """One line per object of an observed state: where it is and what is done to it."""
+        lines: list[str] = self.module("problems").describe(state)
+        return lines
+
+    def paper(self, name: str) -> tuple[int, int, int] | None:
+        """The ICRA 2011 paper's (plans, longest plan, primitive steps) for a problem of that name, if any."""
+        paper: dict[str, tuple[int, int, int]] = getattr(self.module("problems"), "PAPER", {})
+        return paper.get(name)
+
+    def save_movie(self, path: str | Path, world: Any, problem: Problem, *, max_frames: int = 240) -> Path:
+        """Write the frames a physics ``world`` recorded solving ``problem`` as a GIF or an MP4."""
+        layout = getattr(problem.state, "plan", problem.state)  # the 2-D replay draws the floor plan
+        saved: Path = self.module("replay").save_movie(path, world.frames, layout, max_frames=max_frames)
+        return saved
+
+
+def _check_world(world: str) -> str:
+    if world not in WORLDS:
+        raise InvalidInput(f"unknown world {world!r}; choose from {', '.join(WORLDS)}")
+    return world
+
+
+#: Every kitchen, by name.
+KITCHENS: dict[str, Kitchen] = {
+    "kitchen_1d": Kitchen(
+        name="kitchen_1d",
+        summary="a counter seen from the side; boxes are carried along it and never pass each other",
+        problems="hpn.problems.kitchen_1d",
+        kinematic="hpn.world.kitchen_1d.kinematic",
+        physics="hpn.world.kitchen_1d.physics",
+        replay="hpn.replay.kitchen_1d",
+        problem_file="hpn.problems.kitchen_1d_file",
+        demo=("cook", (("objects", 6), ("cook", 3))),
+    ),
+    "kitchen_2d": Kitchen(
+        name="kitchen_2d",
+        summary="a floor plan seen from above, the ICRA 2011 paper's world",
+        problems="hpn.problems.kitchen_2d",
+        kinematic="hpn.world.kitchen_2d.kinematic",
+        physics="hpn.world.kitchen_2d.physics",
+        replay="hpn.replay.kitchen_2d",
+        demo=("cook", (("objects", 8), ("cook", 4))),
+    ),
+}
+
+
+def load_problem(path: str | Path) -> Problem:
+    """Read a problem file (``.toml`` or ``.json``) and pose it in its kitchen.
+
+    The file's top-level ``kitchen`` names the kitchen (default ``kitchen_1d``);
+    the rest is that kitchen's problem-file format (for the 1-D kitchen,
+    :mod:`hpn.problems.kitchen_1d_file`). Every mistake is an
+    :class:`~hpn.errors.InvalidProblem` naming the file.
+    """
+    import json
+    import tomllib
+
+    path = Path(path)
+    if path.suffix.lower() not in (".toml", ".json"):
+        raise InvalidProblem(f"{path}: a problem file ends in .toml or .json")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise InvalidProblem(f"{path}: cannot read it ({e.strerror or e})") from None
+    except UnicodeDecodeError as e:
+        raise InvalidProblem(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
+    try:
+        data = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as e:
+        raise InvalidProblem(f"{path}: not valid {path.suffix[1:].upper()}: {e}") from None
+    except RecursionError:
+        raise InvalidProblem(f"{path}: nested too deeply to be a problem file") from None
+    name = data.pop("kitchen", "kitchen_1d") if isinstance(data, dict) else "kitchen_1d"
+    try:
+        kitchen = get(name)
+    except InvalidInput as e:
+        raise InvalidProblem(f"{path.name}: kitchen: {e}") from None
+    if kitchen.problem_file is None:
+        raise InvalidProblem(f"{path.name}: the {kitchen.name} kitchen has no problem files yet; pose its "
+                             "problems in Python (hpn.problems." + kitchen.name + ")")
+    return kitchen.read_problem(data, path.name, default_name=path.stem)
+
+
+def get(name: str) -> Kitchen:
+    """The kitchen called ``name`` (InvalidInput listing the kitchens if there is none)."""
+    kitchen = KITCHENS.get(name) if isinstance(name, str) else None
+    if kitchen is None:
+        raise InvalidInput(f"unknown kitchen {name!r}; choose from {', '.join(KITCHENS)}")
+    return kitchen
+
+
+def of(problem: Problem) -> Kitchen:
+    """The kitchen a problem belongs to (by its class's ``kitchen``)."""
+    return get(getattr(problem, "kitchen", ""))
