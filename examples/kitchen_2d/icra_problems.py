@@ -21,13 +21,13 @@ from hpn.world.kitchen_2d.kinematic import KinematicWorld
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("names", nargs="*", metavar="NAME",
-                    help=f"problems to run (default: the paper's five; known: {', '.join(problems_2d.NAMES)})")
+                    help=f"problems to run (default: the paper's five; known: {', '.join(problems_2d.names())})")
     ap.add_argument("--tree", action="store_true", help="print each plan outline")
     ap.add_argument("--out", type=Path, default=None, help="write <name>_start.png and <name>_end.png here")
     a = ap.parse_args()
-    bad = [n for n in a.names if n not in problems_2d.NAMES]
+    bad = [n for n in a.names if n not in problems_2d.names()]
     if bad:
-        ap.error(f"unknown problem {bad[0]!r} (known: {', '.join(problems_2d.NAMES)})")
+        ap.error(f"unknown problem {bad[0]!r} (known: {', '.join(problems_2d.names())})")
     a.names = a.names or list(problems_2d.PAPER)
     print(f"{'problem':<15} {'solved':>6} {'plans':>5} {'longest':>7} {'prims':>5} {'plan s':>6}   paper (plans / longest / prims)")
     for name in a.names:

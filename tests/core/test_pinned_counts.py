@@ -8,7 +8,7 @@ steps instead of 27 and every bound in the suite still holds).
 
 A CHANGE OF ANY NUMBER IN ``PINNED`` MUST BE DELIBERATE: when the planner,
 the heuristic, a generator or an operator changes on purpose, re-run
-``python -m pytest tests/test_pinned_counts.py``, check that the new counts
+``python -m pytest tests/core/test_pinned_counts.py``, check that the new counts
 are what the change is meant to do (and say so in the commit message), then
 update the table (and the README's measurements if they move).
 """
@@ -69,7 +69,7 @@ def test_counts_do_not_depend_on_string_hashing() -> None:
             "from hpn.world.kitchen_1d.kinematic import KinematicWorld\n"
             "p = problems.make('pack', seed=0); r = hpn(KinematicWorld(p.state), p.goal, p.domain())\n"
             "print(r.expansions, r.primitive_steps, [x.steps for x in r.tree.records])")
-    root = str(Path(__file__).resolve().parent.parent)
+    root = str(Path(__file__).resolve().parents[2])
     outs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                            env={**os.environ, "PYTHONHASHSEED": str(h), "PYTHONPATH": root}).stdout
             for h in (0, 1, 2, 3)}

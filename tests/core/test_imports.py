@@ -81,7 +81,7 @@ def test_the_package_doctests_are_part_of_the_suite() -> None:
     """pyproject's pytest options collect the docstring examples of hpn/ (and never hpn/__main__.py)."""
     import pathlib
 
-    root = pathlib.Path(__file__).resolve().parents[1]
+    root = pathlib.Path(__file__).resolve().parents[2]
     r = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider"],
                        capture_output=True, text=True, cwd=root, timeout=300)
     ids = r.stdout.splitlines()

@@ -11,7 +11,7 @@ from nbclient import NotebookClient
 #: How many PNG pictures each notebook shows (a frame and the plan tree; the sweep plot).
 PICTURES = {"01_quickstart": 2, "02_your_own_domain": 1, "03_hierarchy_vs_flat": 1, "04_kitchen_2d": 3}
 
-NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("*.ipynb"))
+NOTEBOOKS = sorted((Path(__file__).resolve().parents[2] / "notebooks").glob("*.ipynb"))
 
 
 def test_the_four_notebooks_are_there() -> None:

@@ -16,7 +16,7 @@ from hpn.problems.kitchen_1d_file import problem_from_dict
 from hpn.world.kitchen_1d.kinematic import KinematicWorld
 from hpn.world.kitchen_1d.physics import PhysicsWorld
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 BREAKFAST = ROOT / "examples" / "kitchen_1d" / "breakfast.toml"
 
 GOOD = {

@@ -25,7 +25,7 @@ from hpn import (
     plan,
 )
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples" / "dish_rack"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples" / "dish_rack"))
 import dish_rack  # noqa: E402
 
 sys.path.pop(0)

@@ -9,7 +9,7 @@ checks the outcome against the label:
   names the bad field; never another exception type, a hang or a process abort.
 
 Counts per category (malformed inputs tried / refused with a clear error, well-formed
-inputs tried / accepted) are printed at the end of the module: ``pytest tests/test_fuzz.py -s``.
+inputs tried / accepted) are printed at the end of the module: ``pytest tests/kitchen_1d/test_fuzz.py -s``.
 The examples are derandomized, so the counts are the same on every run.
 """
 
@@ -34,6 +34,7 @@ import hpn.cli
 from hpn.errors import InvalidConfig, InvalidInput, InvalidProblem, InvalidTrace
 from hpn.geometry.line import Interval
 from hpn.numbers import EPS, snap
+from hpn.problems import MAX_OBJECTS
 from hpn.problems import kitchen_1d as problems
 from hpn.world.kitchen_1d.kinematic import MAX_COORD, Faults, KinematicWorld, Nudge, check_layout
 from hpn.world.kitchen_1d.physics import Disturbances, PhysicsConfig, PhysicsWorld, Shove
@@ -235,7 +236,7 @@ def test_fuzz_layouts_in_a_world(counter: tuple[float, float], regions: list[tup
 @given(st.one_of(st.sampled_from(problems.names()).map(lambda v: (v, True)),
                  st.sampled_from(["", "Wash", "cook ", None, 3, "swap2"]).map(lambda v: (v, False))),
        st.one_of(st.none().map(lambda v: (v, True)), st.integers(1, 6).map(lambda v: (v, True)),
-                 st.sampled_from([0, -3, 1.5, 2.0, True, "3", math.nan, problems.MAX_OBJECTS + 1, 10**9]).map(lambda v: (v, False))),
+                 st.sampled_from([0, -3, 1.5, 2.0, True, "3", math.nan, MAX_OBJECTS + 1, 10**9]).map(lambda v: (v, False))),
        st.one_of(st.none().map(lambda v: (v, True)), st.integers(1, 6).map(lambda v: (v, True)),
                  st.sampled_from([0, -1, 1.0, False, "2"]).map(lambda v: (v, False))),
        st.one_of(st.integers(0, 2**40).map(lambda v: (v, True)),
@@ -600,7 +601,7 @@ def cli_arguments(draw: st.DrawFn) -> tuple[list[str], bool]:
         return [*argv, "--seed", value], ok
     if flag == "--objects":
         value, ok = draw(st.one_of(st.integers(1, 3).map(lambda v: (str(v), True)),
-                                   st.sampled_from(["0", "-3", "2.5", "many", "", str(problems.MAX_OBJECTS + 1), "99999999999"]).map(
+                                   st.sampled_from(["0", "-3", "2.5", "many", "", str(MAX_OBJECTS + 1), "99999999999"]).map(
                                        lambda v: (v, False))))
         return [*argv, "--objects", value], ok
     if flag == "--cook":  # only the cook problem takes --cook: any value here is refused

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "kitchen_1d"
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "kitchen_1d"
 
 
 @pytest.mark.slow

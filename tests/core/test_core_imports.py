@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1] / "hpn"
+ROOT = Path(__file__).resolve().parents[2] / "hpn"
 TOOLS = {"hpn.cli", "hpn.__main__", "hpn.arguments", "hpn.run", "hpn.bench"}
 
 
