@@ -20,6 +20,7 @@ nav:
       - Planner and executive: api/planner.md
       - Worlds: api/worlds.md
       - Shared placement fluents: api/placement.md
+      - Kitchens and the run sequence: api/kitchens.md
       - Kitchen (1-D): api/kitchen.md
       - Kitchen (2-D): api/kitchen_2d.md
       - Sweeps: api/sweeps.md

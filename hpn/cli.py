@@ -159,7 +159,7 @@ def demo(args: argparse.Namespace) -> int:
     report(r, outline=not args.quiet)
     if args.out is not None:
         try:
-            path = save_replay(r, args.out, max_frames=160 if kitchen.name == "kitchen_2d" else 240)
+            path = save_replay(r, args.out)
         except (HPNError, RuntimeError, OSError, ValueError) as e:  # e.g. MP4 without ffmpeg, a full disk
             print(f"could not write {args.out}: {e}", file=sys.stderr)
             return 2

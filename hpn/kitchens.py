@@ -46,7 +46,8 @@ class Kitchen:
       ``Faults``, ``PhysicsWorld(state, disturb=)`` with ``Disturbances``; each
       disturbance config has ``default(seed)``;
     - ``replay``: ``save_movie(path, frames, layout, ...)`` and friends;
-    - ``problem_file`` (optional): ``problem_from_dict(data, where, default_name)``.
+    - ``problem_file`` (optional): ``problem_from_dict(data, where, default_name)``;
+    - ``peer`` (optional): ``solve(state, goal, budget)``, a classical planner beside HPN.
     """
 
     name: str
@@ -56,8 +57,12 @@ class Kitchen:
     physics: str
     replay: str
     problem_file: str | None = None
+    #: A classical planner beside HPN on this kitchen (``solve(state, goal, budget)``), if any.
+    peer: str | None = None
     #: The problem and sizes ``hpn demo`` runs when given none.
     demo: tuple[str, tuple[tuple[str, int], ...]] = ("cook", ())
+    #: At most this many frames go into a movie (a longer run is sampled evenly).
+    movie_frames: int = 240
 
     def module(self, part: str) -> ModuleType:
         """Import the module of one part (``"problems"``, ``"kinematic"``, ``"physics"``, ``"replay"`` ...)."""
@@ -120,10 +125,11 @@ class Kitchen:
         paper: dict[str, tuple[int, int, int]] = getattr(self.module("problems"), "PAPER", {})
         return paper.get(name)
 
-    def save_movie(self, path: str | Path, world: Any, problem: Problem, *, max_frames: int = 240) -> Path:
+    def save_movie(self, path: str | Path, world: Any, problem: Problem, *, max_frames: int | None = None) -> Path:
         """Write the frames a physics ``world`` recorded solving ``problem`` as a GIF or an MP4."""
         layout = getattr(problem.state, "plan", problem.state)  # the 2-D replay draws the floor plan
-        saved: Path = self.module("replay").save_movie(path, world.frames, layout, max_frames=max_frames)
+        saved: Path = self.module("replay").save_movie(path, world.frames, layout,
+                                                       max_frames=max_frames or self.movie_frames)
         return saved
 
 
@@ -143,6 +149,7 @@ KITCHENS: dict[str, Kitchen] = {
         physics="hpn.world.kitchen_1d.physics",
         replay="hpn.replay.kitchen_1d",
         problem_file="hpn.problems.kitchen_1d_file",
+        peer="hpn.bench.peer_kitchen_1d",
         demo=("cook", (("objects", 6), ("cook", 3))),
     ),
     "kitchen_2d": Kitchen(
@@ -153,6 +160,7 @@ KITCHENS: dict[str, Kitchen] = {
         physics="hpn.world.kitchen_2d.physics",
         replay="hpn.replay.kitchen_2d",
         demo=("cook", (("objects", 8), ("cook", 4))),
+        movie_frames=160,
     ),
 }
 

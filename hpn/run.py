@@ -91,10 +91,10 @@ def report(r: Run, *, outline: bool = True, out: TextIO | None = None) -> None:
              "move)" if paper else "") + ("" if res.solved else f"\nfailure: {res.failure}"), file=out)
 
 
-def save_replay(r: Run, movie: str | Path, *, tree: str | Path | None = None, max_frames: int = 240) -> Path:
+def save_replay(r: Run, movie: str | Path, *, tree: str | Path | None = None, max_frames: int | None = None) -> Path:
     """Write the physics run's movie (``.gif`` or ``.mp4``) and, if asked, the plan tree as a picture.
 
-    The last frame's caption says how the run ended. Raises
+    ``max_frames`` defaults to the kitchen's ``movie_frames``. The last frame's caption says how the run ended. Raises
     :class:`~hpn.errors.InvalidInput` for a world that records no frames.
     """
     from hpn.errors import InvalidInput

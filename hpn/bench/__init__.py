@@ -215,9 +215,8 @@ def _main(argv: Sequence[str] | None) -> int:
         bad = settle_problem(a)
         if bad is not None:
             raise InvalidConfig(bad)
-        if a.peer and a.domain != "kitchen_1d":
-            raise InvalidConfig(f"--domain {a.domain} takes no --peer (the classical peer discretises the 1-D "
-                                "kitchen only)")
+        if a.peer and kitchens.get(a.domain).peer is None:
+            raise InvalidConfig(f"--domain {a.domain} takes no --peer (no classical planner beside HPN there yet)")
         custom = load_problem(a.problem_file) if a.problem_file is not None else None
         if custom is not None:
             a.problem = custom.name

@@ -28,6 +28,7 @@ from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
+from hpn import kitchens
 from hpn.bench import episode
 from hpn.bench.episode import Row, fastest
 from hpn.errors import InvalidConfig
@@ -93,14 +94,12 @@ PEER = "fast-downward"
 
 def _peer_row(ep: Episode, custom: Any) -> Row:
     """Solve the episode's problem with Fast Downward on the discretised kitchen (same budget as HPN)."""
-    from hpn.bench import peer_kitchen_1d as peer
-    from hpn.problems import kitchen_1d
-
-    p = custom if custom is not None else kitchen_1d.make(ep.problem, objects=ep.objects, cook=ep.cook, seed=ep.seed)
-    r = peer.solve(p.state, p.goal, ep.budget)
+    kitchen = kitchens.get(ep.domain)
+    p = custom if custom is not None else kitchen.make_problem(ep.problem, objects=ep.objects, cook=ep.cook,
+                                                               seed=ep.seed)
+    r = kitchen.module("peer").solve(p.state, p.goal, ep.budget)
     return Row(ep.problem, ep.objects, ep.cook, ep.seed, PEER, r.solved, 1 if r.solved else 0, r.steps, r.steps,
-               0, r.seconds, world="kinematic", bound=kitchen_1d.lower_bound(p),
-               np_bound=kitchen_1d.no_passing_bound(p),
+               0, r.seconds, world="kinematic", **episode.bounds(kitchen, p),
                note="" if r.solved else f"not solved: {r.note}")
 
 

@@ -36,7 +36,7 @@ from hpn.operators.base import Bindings
 from hpn.world.kitchen_2d.roadmap import roadmap
 from hpn.world.kitchen_2d.state import State
 
-__all__ = ["Roadmap", "roadmap", "generate_routes", "generate_start_poses", "generate_poses_in_region",
+__all__ = ["generate_routes", "generate_start_poses", "generate_poses_in_region",
            "generate_park_poses", "generate_overlapping_poses", "SURFACE_EXCLUDED"]
 
 #: Gap (m) a chosen place keeps from other boxes: more than the contact tolerance, so
