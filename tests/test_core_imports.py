@@ -11,7 +11,7 @@ import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1] / "hpn"
-CORE = {"hpn.planner", "hpn.executive", "hpn.domain", "hpn.regression", "hpn.hierarchy", "hpn.memory",
+CORE = {"hpn.planner", "hpn.heuristic", "hpn.executive", "hpn.domain", "hpn.regression", "hpn.hierarchy", "hpn.memory",
         "hpn.fluents.base", "hpn.operators.base", "hpn.fluents.placement", "hpn.world.base", "hpn.world.commands",
         "hpn.world.generic", "hpn.plan_tree", "hpn.errors", "hpn.checks", "hpn.geometry"}
 

@@ -84,7 +84,7 @@ def test_function_world_holds_dataclass_states_and_an_unknown_primitive_is_a_fau
 def test_disturbs_is_charged_only_for_abstract_instances() -> None:
     """``disturbs`` describes what refining an abstract instance may do; a concrete one is exact."""
     from hpn import Bindings, Operator, Pre
-    from hpn.planner import _makes_false
+    from hpn.heuristic import _makes_false
 
     op = Operator("Rinse", dish_rack.Rinsed, pre=(Pre(1, lambda b: dish_rack.At(b.dish, "sink")),),
                   disturbs=(dish_rack.At,))
