@@ -35,6 +35,7 @@ from hpn.executive import HPNConfig, HPNResult, hpn
 from hpn.fluents.base import Fluent, Goal, fluent_class
 from hpn.fluents.placement import ClearX, In, ObjLoc, Overlaps, Space
 from hpn.geometry.line import Interval, swept_volume
+from hpn.heuristic import CountFalse, GoalRegressionHeuristic, Heuristic, HeuristicInputs
 from hpn.hierarchy import Levels, next_level
 from hpn.memory import Failure, Memory
 from hpn.numbers import snap
@@ -52,6 +53,7 @@ __all__ = [
     "BodyPose",
     "Choose",
     "ClearX",
+    "CountFalse",
     "Domain",
     "Evaluations",
     "ExecutionFault",
@@ -60,9 +62,12 @@ __all__ = [
     "Frame",
     "FunctionWorld",
     "Goal",
+    "GoalRegressionHeuristic",
     "HPNConfig",
     "HPNError",
     "HPNResult",
+    "Heuristic",
+    "HeuristicInputs",
     "In",
     "InconsistentGoal",
     "Interval",
