@@ -31,6 +31,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import hpn.cli
+import hpn.run
 from hpn.errors import InvalidConfig, InvalidInput, InvalidProblem, InvalidTrace
 from hpn.geometry.line import Interval
 from hpn.numbers import EPS, snap
@@ -631,7 +632,7 @@ def cli_arguments(draw: st.DrawFn) -> tuple[list[str], bool]:
 def test_fuzz_cli(capsys: pytest.CaptureFixture[str], case: tuple[list[str], bool]) -> None:
     argv, valid = case
     calls: list[int] = []
-    real = hpn.cli.hpn
+    real = hpn.run.hpn
 
     def watched(*args: Any, **kwargs: Any) -> Any:
         calls.append(1)
@@ -639,7 +640,7 @@ def test_fuzz_cli(capsys: pytest.CaptureFixture[str], case: tuple[list[str], boo
 
     tally = COUNTS.setdefault("cli", Tally())
     capsys.readouterr()
-    with mock.patch.object(hpn.cli, "hpn", watched):
+    with mock.patch.object(hpn.run, "hpn", watched):
         try:
             rc = hpn.cli.main(argv)
         except BaseException as e:  # noqa: BLE001 - nothing may escape main()

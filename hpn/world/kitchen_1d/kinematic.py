@@ -92,6 +92,11 @@ class Faults:
         check_real("Faults.nudge_scale", self.nudge_scale, lo=0.0, hi=1e6)
         check_int("Faults.seed", self.seed, 0)
 
+    @classmethod
+    def default(cls, seed: int = 0) -> Faults:
+        """The seeded default disturbances (what ``hpn demo --world kinematic --disturb`` and the bench use)."""
+        return cls(nudge_rate=0.15, nudge_scale=0.3, seed=seed)
+
 
 @dataclass(frozen=True, slots=True)
 class TraceEntry:

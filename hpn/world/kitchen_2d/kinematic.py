@@ -54,6 +54,11 @@ class Faults:
         check_real("Faults.shove_scale", self.shove_scale, lo=0.0, hi=1e3)
         check_int("Faults.seed", self.seed, 0)
 
+    @classmethod
+    def default(cls, seed: int = 0) -> Faults:
+        """The seeded default disturbances (what ``hpn demo --world kinematic --disturb`` and the bench use)."""
+        return cls(shove_rate=0.15, shove_scale=0.2, seed=seed)
+
 
 @dataclass(frozen=True, slots=True)
 class TraceEntry:
