@@ -11,7 +11,7 @@ set of modules named after it (``hpn.world.kitchen_1d``,
 ``import hpn`` loads neither pymunk nor networkx nor matplotlib nor numpy.
 
 >>> from hpn import hpn
->>> from hpn.problems.kitchen_1d import kitchen_1d
+>>> from hpn.problems import kitchen_1d
 >>> from hpn.world.kitchen_1d.kinematic import KinematicWorld
 >>> p = kitchen_1d.make("cook", objects=4, cook=1, seed=0)
 >>> result = hpn(KinematicWorld(p.state), p.goal, p.domain())

@@ -161,7 +161,7 @@ def hpn(world: World, goal: Goal | Fluent, domain: Domain, config: HPNConfig = H
     returned as an unsolved result whose ``failure`` says why, quoting the
     world's last refusal, and ``unachieved`` which fluents.
 
-    >>> from hpn.problems.kitchen_1d import kitchen_1d as problems
+    >>> from hpn.problems import kitchen_1d as problems
     >>> from hpn.world.kitchen_1d.kinematic import KinematicWorld
     >>> from hpn import hpn
     >>> p = problems.make("wash", seed=0)

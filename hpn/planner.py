@@ -119,7 +119,7 @@ def plan(
     evaluated on ``state``) and :class:`~hpn.errors.InconsistentGoal` for a
     goal that can never hold.
 
-    >>> from hpn.problems.kitchen_1d import kitchen_1d as problems
+    >>> from hpn.problems import kitchen_1d as problems
     >>> from hpn import plan
     >>> p = problems.make("wash", seed=0)
     >>> len(plan(p.state, p.goal, p.domain()).steps) > 0

@@ -79,7 +79,7 @@ def domain(state: State) -> Domain:
     the ``Cook`` operator; a kitchen without them can still place, clear and
     park (goals that need washing or cooking are then refused up front).
 
-    >>> from hpn.problems.kitchen_1d import kitchen_1d as problems
+    >>> from hpn.problems import kitchen_1d as problems
     >>> d = domain(problems.make("wash", seed=0).state)
     >>> " ".join(op.name for op in d.operators)
     'PickPlace In Clear Park Overlap Wash Cook'

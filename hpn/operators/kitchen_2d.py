@@ -73,7 +73,7 @@ MOVES = (*PLACEMENTS, RobotAt)
 def domain(state: State) -> Domain:
     """Build the 2-D kitchen domain for the floor plan of ``state``.
 
-    >>> from hpn.problems.kitchen_1d import kitchen_2d as problems_2d
+    >>> from hpn.problems import kitchen_2d as problems_2d
     >>> d = domain(problems_2d.make("wash").state)
     >>> " ".join(op.name for op in d.operators)
     'PickPlace In Clear Park Overlap Wash Cook Drive'

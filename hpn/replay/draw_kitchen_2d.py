@@ -1,6 +1,6 @@
 """Draw a 2-D kitchen state from above with matplotlib (on a plain Figure: no backend is switched).
 
->>> from hpn.problems.kitchen_1d import kitchen_2d as problems_2d
+>>> from hpn.problems import kitchen_2d as problems_2d
 >>> ax = draw_state(problems_2d.make("swap").state)
 >>> ax.get_title()
 ''

@@ -10,7 +10,7 @@ Figures are :class:`matplotlib.figure.Figure` objects drawn on their own Agg
 canvas: no pyplot, no window, and the user's backend is left alone (in a
 notebook with the inline backend a returned figure shows as a picture).
 
->>> from hpn.problems.kitchen_1d import kitchen_1d as problems
+>>> from hpn.problems import kitchen_1d as problems
 >>> from hpn.world.kitchen_1d.physics import PhysicsWorld
 >>> w = PhysicsWorld(problems.make("wash", seed=0).state)
 >>> fig = draw_frame(w.frames[0], w.initial)

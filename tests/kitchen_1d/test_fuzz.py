@@ -622,8 +622,8 @@ def cli_arguments(draw: st.DrawFn) -> tuple[list[str], bool]:
         return ["demo", problem, "--out", value], False
     if flag == "--problem":
         return ["demo", draw(st.sampled_from(["bogus", "", "WASH", "--objects"]))], False
-    if flag == "--disturb":
-        return [*argv, "--disturb"], False
+    if flag == "--disturb":  # the kinematic twin's seeded default nudges (Faults.default)
+        return [*argv, "--disturb"], True
     return argv, True
 
 
@@ -664,7 +664,7 @@ def test_fuzz_cli(capsys: pytest.CaptureFixture[str], case: tuple[list[str], boo
 
 def test_cli_out_into_a_missing_folder_is_refused_before_simulating(capsys: pytest.CaptureFixture[str],
                                                                     tmp_path: Path) -> None:
-    with mock.patch.object(hpn.cli, "PhysicsWorld", side_effect=AssertionError("simulated")):
+    with mock.patch.object(hpn.cli, "run", side_effect=AssertionError("simulated")):
         rc = hpn.cli.main(["demo", "wash", "--out", str(tmp_path / "missing" / "x.gif")])
     err = capsys.readouterr().err
     tally = COUNTS.setdefault("cli", Tally())

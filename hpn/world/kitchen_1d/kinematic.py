@@ -113,7 +113,7 @@ class TraceEntry:
 class KinematicWorld:
     """An idealised kitchen world implementing the :class:`~hpn.world.base.World` protocol.
 
-    >>> from hpn.problems.kitchen_1d import kitchen_1d as problems
+    >>> from hpn.problems import kitchen_1d as problems
     >>> w = KinematicWorld(problems.make("wash", seed=0).state)
     >>> w.observe().held is None
     True

@@ -222,7 +222,7 @@ class Disturbances:
 class PhysicsWorld:
     """The simulated kitchen, implementing the :class:`~hpn.world.base.World` protocol.
 
-    >>> from hpn.problems.kitchen_1d import kitchen_1d as problems
+    >>> from hpn.problems import kitchen_1d as problems
     >>> w = PhysicsWorld(problems.make("wash", seed=0).state)
     >>> abs(w.observe()["t0"].x - problems.make("wash", seed=0).state["t0"].x) < 1e-3
     True

@@ -82,7 +82,7 @@ def collisions(state: State, name: str, path: tuple[Pose, ...]) -> tuple[str, ..
 class KinematicWorld:
     """An idealised 2-D kitchen implementing the :class:`~hpn.world.base.World` protocol.
 
-    >>> from hpn.problems.kitchen_1d import kitchen_2d as problems_2d
+    >>> from hpn.problems import kitchen_2d as problems_2d
     >>> w = KinematicWorld(problems_2d.make("swap").state)
     >>> w.observe().held is None
     True

@@ -152,7 +152,7 @@ class Disturbances:
 class PhysicsWorld:
     """The simulated 2-D kitchen, implementing the :class:`~hpn.world.base.World` protocol.
 
-    >>> from hpn.problems.kitchen_1d import kitchen_2d as problems_2d
+    >>> from hpn.problems import kitchen_2d as problems_2d
     >>> w = PhysicsWorld(problems_2d.make("swap").state)
     >>> abs(w.observe()["a"].x - problems_2d.make("swap").state["a"].x) < 1e-3
     True
