@@ -199,39 +199,48 @@ def main(argv: Sequence[str] | None = None) -> int:
         signal.signal(signal.SIGTERM, previous)
 
 
+def _jobs(argv: Sequence[str] | None) -> tuple[argparse.Namespace, list[tuple[int | None, int | None, int, str]]]:
+    """Parse and check the flags; the jobs (size, number to cook, seed, mode) of the sweep they ask for.
+
+    Every problem is built once here, so a size that cannot be built is refused before any run.
+    """
+    a = _parser().parse_args(argv)
+    if a.out is not None and a.resume is not None and a.out != a.resume:
+        raise InvalidConfig("--resume FILE appends to FILE: give --out only without --resume, or the same file")
+    if a.scheduler is not None and a.workers != (os.cpu_count() or 1):
+        raise InvalidConfig("--workers is for local processes; a --scheduler cluster has its own workers")
+    if a.retry_grasp and not a.open_loop:
+        raise InvalidConfig("argument --retry-grasp: only with --open-loop (HPN itself retries a slipped grasp)")
+    modes = (("hierarchical", "flat") if a.mode == "both" else (a.mode,)) + ((a.peer,) if a.peer else ())
+    if a.peer and (a.world != "kinematic" or a.open_loop):
+        raise InvalidConfig("--peer plans on the discretised kitchen: it is compared in planning only "
+                            "(no --world physics, no --open-loop)")
+    bad = settle_problem(a)
+    if bad is not None:
+        raise InvalidConfig(bad)
+    if a.peer and kitchens.get(a.domain).peer is None:
+        raise InvalidConfig(f"--domain {a.domain} takes no --peer (no classical planner beside HPN there yet)")
+    custom = load_problem(a.problem_file) if a.problem_file is not None else None
+    if custom is not None:
+        a.problem = custom.name
+    sizes: list[int | None] = list(a.objects) if a.objects else [None]
+    jobs: list[tuple[int | None, int | None, int, str]] = []
+    if custom is not None:
+        jobs = [(None, None, seed, mode) for seed in a.seeds for mode in modes]
+        sizes = []
+    for n in sizes:
+        k: int | None = None
+        if a.cook is not None:
+            k = max(1, (n or 0) // 2) if a.cook == "half" else int(a.cook)
+        # Every problem is built once before any run: a size that cannot be built is refused now.
+        kitchens.get(a.domain).make_problem(a.problem, objects=n, cook=k, seed=a.seeds[0])
+        jobs += [(n, k, seed, mode) for seed in a.seeds for mode in modes]
+    return a, jobs
+
+
 def _main(argv: Sequence[str] | None) -> int:
     try:
-        a = _parser().parse_args(argv)
-        if a.out is not None and a.resume is not None and a.out != a.resume:
-            raise InvalidConfig("--resume FILE appends to FILE: give --out only without --resume, or the same file")
-        if a.scheduler is not None and a.workers != (os.cpu_count() or 1):
-            raise InvalidConfig("--workers is for local processes; a --scheduler cluster has its own workers")
-        if a.retry_grasp and not a.open_loop:
-            raise InvalidConfig("argument --retry-grasp: only with --open-loop (HPN itself retries a slipped grasp)")
-        modes = (("hierarchical", "flat") if a.mode == "both" else (a.mode,)) + ((a.peer,) if a.peer else ())
-        if a.peer and (a.world != "kinematic" or a.open_loop):
-            raise InvalidConfig("--peer plans on the discretised kitchen: it is compared in planning only "
-                                "(no --world physics, no --open-loop)")
-        bad = settle_problem(a)
-        if bad is not None:
-            raise InvalidConfig(bad)
-        if a.peer and kitchens.get(a.domain).peer is None:
-            raise InvalidConfig(f"--domain {a.domain} takes no --peer (no classical planner beside HPN there yet)")
-        custom = load_problem(a.problem_file) if a.problem_file is not None else None
-        if custom is not None:
-            a.problem = custom.name
-        sizes: list[int | None] = list(a.objects) if a.objects else [None]
-        jobs: list[tuple[int | None, int | None, int, str]] = []
-        if custom is not None:
-            jobs = [(None, None, seed, mode) for seed in a.seeds for mode in modes]
-            sizes = []
-        for n in sizes:
-            k: int | None = None
-            if a.cook is not None:
-                k = max(1, (n or 0) // 2) if a.cook == "half" else int(a.cook)
-            # Every problem is built once before any run: a size that cannot be built is refused now.
-            kitchens.get(a.domain).make_problem(a.problem, objects=n, cook=k, seed=a.seeds[0])
-            jobs += [(n, k, seed, mode) for seed in a.seeds for mode in modes]
+        a, jobs = _jobs(argv)
     except InvalidInput as e:
         print(f"python -m hpn.bench: error: {e}", file=sys.stderr)
         return 2
@@ -309,6 +318,12 @@ def _main(argv: Sequence[str] | None) -> int:
             sink.close()
         if scheduler is not None and scheduler is not a.scheduler:
             scheduler.close()
+    _print_tables(a, rows)
+    return 0
+
+
+def _print_tables(a: argparse.Namespace, rows: Sequence[Row]) -> None:
+    """After the rows: their notes, the success rate, the scaling, peer and paper tables, the plot."""
     if not a.json:
         for r in rows:
             if r.note:
@@ -330,7 +345,6 @@ def _main(argv: Sequence[str] | None) -> int:
         else:
             print(f"--plot {a.plot}: not written: the plot is against the number of objects, and this "
                   "sweep has none (give --objects)", file=sys.stderr)
-    return 0
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -31,7 +31,7 @@ from typing import Any
 from hpn import kitchens
 from hpn.bench import episode
 from hpn.bench.episode import Row, fastest
-from hpn.errors import InvalidConfig
+from hpn.errors import HPNError, InvalidConfig
 
 #: The fields that identify an episode in a results file (``--resume`` skips those already there).
 KEY_FIELDS = ("problem", "objects", "cook", "seed", "mode", "world", "disturb", "open_loop", "retry_grasp", "domain")
@@ -212,7 +212,7 @@ def in_order(results: Iterable[tuple[int, Row]], total: int) -> Iterator[tuple[i
             yield nxt, waiting.pop(nxt)
             nxt += 1
     if nxt != total or waiting:
-        raise RuntimeError(f"a sweep of {total} episodes returned {nxt + len(waiting)} rows")
+        raise HPNError(f"a sweep of {total} episodes returned {nxt + len(waiting)} rows")
 
 
 def to_json(row: Row) -> str:

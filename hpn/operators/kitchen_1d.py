@@ -106,7 +106,7 @@ def domain(state: State) -> Domain:
                                overlapping=generate_overlapping_locs, offenders=_offenders, sink=sink, stove=stove,
                                work_disturbs=PLACEMENTS)  # refining Wash / Cook carries objects around
     return Domain(
-        "kitchen",
+        "kitchen_1d",
         (pick_place, *shared),
         # Both depend on the state only: PLAN calls made from one observation share them.
         checker=lambda s: s.memo("ordering", OrderingChecker.for_state),

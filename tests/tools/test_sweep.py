@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from hpn import bench
+from hpn.errors import HPNError
 from hpn.bench import episode, sweep
 
 #: Row fields that measure time (they differ between runs); every other field must be identical.
@@ -56,7 +57,7 @@ def test_an_episode_that_raises_is_a_row_and_the_others_go_on(tmp_path: Path) ->
 def test_in_order_releases_each_row_once_every_earlier_one_is_in() -> None:
     r = [sweep.crashed(e, "x") for e in _episodes(range(2))]
     assert [i for i, _ in sweep.in_order([(2, r[2]), (0, r[0]), (3, r[3]), (1, r[1])], 4)] == [0, 1, 2, 3]
-    with pytest.raises(RuntimeError, match="returned 1 rows"):
+    with pytest.raises(HPNError, match="returned 1 rows"):
         list(sweep.in_order([(1, r[1])], 2))
 
 
