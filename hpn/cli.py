@@ -237,7 +237,7 @@ def demo_2d(args: argparse.Namespace) -> int:
         params.update(objects=8, cook=4)
     try:
         p = problems_2d.make(args.problem, **params)
-        world: Any = (KinematicWorld(p.state, Faults2D(shove_rate=0.15, seed=args.seed) if args.disturb
+        world: Any = (KinematicWorld(p.state, Faults2D.default(args.seed) if args.disturb
                                          else Faults2D()) if args.world == "kinematic" else
                       PhysicsWorld(p.state, disturb=Disturbances2D.default(args.seed) if args.disturb
                                        else Disturbances2D()))

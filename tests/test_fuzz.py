@@ -313,8 +313,8 @@ def test_fuzz_physics_config(case: tuple[dict[str, Any], list[str]]) -> None:
             names=tuple(f"PhysicsConfig.{b}" for b in bad) or ("lift",))
 
 
-DISTURBANCE_RANGES = {"place_noise": (0.0, 1.0, False), "nudge_rate": (0.0, 1.0, False),
-                      "nudge_speed": (0.0, 10.0, False), "slip_rate": (0.0, 1.0, False)}
+DISTURBANCE_RANGES = {"place_noise": (0.0, 1.0, False), "shove_rate": (0.0, 1.0, False),
+                      "shove_speed": (0.0, 10.0, False), "slip_rate": (0.0, 1.0, False)}
 FAULT_RANGES = {"nudge_rate": (0.0, 1.0, False), "nudge_scale": (0.0, 1e6, False)}
 labelled_seed = st.one_of(st.integers(0, 2**64).map(lambda v: (v, True)),
                           st.sampled_from([-1, 1.0, True, "0", None, math.nan]).map(lambda v: (v, False)))
@@ -324,11 +324,11 @@ labelled_step = st.one_of(st.integers(1, 10**6).map(lambda v: (v, True)),
 
 @FUZZ
 @given(labelled_step, labelled_name, labelled_number(-10.0, 10.0))
-def test_fuzz_shoves_and_nudges(step: Labelled, obj: Labelled, speed: Labelled) -> None:
-    valid = step[1] and obj[1] and speed[1]
-    outcome("configs", valid, lambda: Shove(step[0], obj[0], speed[0]), error=InvalidConfig,
-            names=("Shove.after_step", "Shove.obj", "Shove.speed"))
-    outcome("configs", valid, lambda: Nudge(step[0], obj[0], speed[0]), error=InvalidConfig,
+def test_fuzz_shoves_and_nudges(step: Labelled, obj: Labelled, amount: Labelled) -> None:
+    valid = step[1] and obj[1] and amount[1]
+    outcome("configs", valid, lambda: Shove(step[0], obj[0], amount[0]), error=InvalidConfig,
+            names=("Shove.after_step", "Shove.obj", "Shove.vx"))
+    outcome("configs", valid, lambda: Nudge(step[0], obj[0], amount[0]), error=InvalidConfig,
             names=("Nudge.after_step", "Nudge.obj", "Nudge.dx"))
 
 

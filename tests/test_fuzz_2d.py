@@ -12,8 +12,7 @@ from hypothesis import strategies as st
 from hpn.errors import InvalidInput
 from hpn.geometry.plane import Area, Box, sweep
 from hpn.world.kitchen_2d.kinematic import Faults, KinematicWorld, Nudge
-from hpn.world.kitchen_2d.physics import Disturbances, PhysicsConfig, PhysicsWorld
-from hpn.world.kitchen_2d.physics import Shove as Push
+from hpn.world.kitchen_2d.physics import Disturbances, PhysicsConfig, PhysicsWorld, Shove
 from hpn.world.kitchen_2d.state import FloorPlan, State, Thing
 
 BAD = st.sampled_from([math.nan, math.inf, -math.inf, "1", None, True, [1.0], -1.0, 0.0, 1e300])
@@ -103,18 +102,18 @@ def test_bad_physics_configs_are_refused(field: str, bad: object) -> None:
 
 
 @settings(max_examples=120, deadline=None, derandomize=True)
-@given(st.sampled_from(["place_noise", "nudge_rate", "nudge_speed", "slip_rate", "seed"]), BAD)
+@given(st.sampled_from(["place_noise", "shove_rate", "shove_speed", "slip_rate", "seed"]), BAD)
 def test_bad_disturbances_are_refused(field: str, bad: object) -> None:
     _refused(lambda: Disturbances(**{field: bad}))
 
 
-def test_bad_pushes_shoves_and_worlds_are_refused() -> None:
+def test_bad_shoves_nudges_and_worlds_are_refused() -> None:
     s = State(_plan(), (Thing("a", 0.5, 0.5, 0.4, 0.4),), (0.5, 2.5))
-    for make in (lambda: Push(0, "a", 1.0), lambda: Push(1, "", 1.0), lambda: Push(1, "a", 99.0),
-                 lambda: Nudge(1, "a", math.nan), lambda: Faults(shoves=("x",)),  # type: ignore[arg-type]
-                 lambda: Faults(shove_rate=2.0),
-                 lambda: PhysicsWorld(s, disturb=Disturbances(pushes=(Push(1, "zz", 1.0),))),
-                 lambda: KinematicWorld(s, Faults(shoves=(Nudge(1, "zz", 1.0),))),
+    for make in (lambda: Shove(0, "a", 1.0), lambda: Shove(1, "", 1.0), lambda: Shove(1, "a", 99.0),
+                 lambda: Nudge(1, "a", math.nan), lambda: Faults(nudges=("x",)),  # type: ignore[arg-type]
+                 lambda: Faults(nudge_rate=2.0),
+                 lambda: PhysicsWorld(s, disturb=Disturbances(shoves=(Shove(1, "zz", 1.0),))),
+                 lambda: KinematicWorld(s, Faults(nudges=(Nudge(1, "zz", 1.0),))),
                  lambda: PhysicsWorld(s, config="fast")):  # type: ignore[arg-type]
         with pytest.raises(InvalidInput):
             make()

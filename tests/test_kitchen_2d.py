@@ -74,14 +74,14 @@ def test_same_problem_same_trace() -> None:
 def test_shoved_boxes_are_replanned_for() -> None:
     """A box shoved after a step is seen where it is and the goal is still reached."""
     p = problems_2d.make("wash_all")
-    faults = Faults(shoves=(Nudge(1, "d1", 0.4, -0.2), Nudge(3, "d2", 0.5, 0.3)))
+    faults = Faults(nudges=(Nudge(1, "d1", 0.4, -0.2), Nudge(3, "d2", 0.5, 0.3)))
     r, w = check_solved(p, faults)
     assert any(e.disturbed for e in w.trace)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_random_shoves_with_monitoring(seed: int) -> None:
-    check_solved(problems_2d.make("cook", objects=6, cook=3, seed=seed), Faults(shove_rate=0.2, seed=seed))
+    check_solved(problems_2d.make("cook", objects=6, cook=3, seed=seed), Faults(nudge_rate=0.2, seed=seed))
 
 
 def test_flat_planning_solves_swap() -> None:

@@ -40,9 +40,9 @@ def test_default_disturbances_are_recovered_from_by_monitoring(seed: int) -> Non
     assert p.goal.holds(w.observe())
 
 
-def test_a_scheduled_push_is_seen_and_replanned_for() -> None:
+def test_a_scheduled_shove_is_seen_and_replanned_for() -> None:
     p = problems_2d.make("wash_all")
-    r, w = run(p, Disturbances(pushes=(Shove(2, "d0", 0.0, -0.8),)))
+    r, w = run(p, Disturbances(shoves=(Shove(2, "d0", 0.0, -0.8),)))
     assert r.solved and p.goal.holds(w.observe())
     assert any(e.disturbed for e in w.trace)
 

@@ -178,14 +178,14 @@ def make_world(state: Any, world: str, disturb: bool, seed: int) -> World:
 
     if isinstance(state, State2D):
         if world == "kinematic":
-            return kinematic_2d.KinematicWorld(state, kinematic_2d.Faults(shove_rate=0.15, shove_scale=0.2, seed=seed)
-                                               if disturb else kinematic_2d.Faults())
+            return kinematic_2d.KinematicWorld(state, kinematic_2d.Faults.default(seed) if disturb
+                                               else kinematic_2d.Faults())
         from hpn.world.kitchen_2d import physics as physics_2d
 
         return physics_2d.PhysicsWorld(state, disturb=physics_2d.Disturbances.default(seed) if disturb
                                        else physics_2d.Disturbances())
     if world == "kinematic":
-        faults = Faults(nudge_rate=0.15, nudge_scale=0.3, seed=seed) if disturb else Faults()
+        faults = Faults.default(seed) if disturb else Faults()
         return KinematicWorld(state, faults)
     from hpn.world.kitchen_1d.physics import Disturbances, PhysicsWorld
 

@@ -5,11 +5,26 @@ Part of the core: it imports no kitchen module.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, Protocol, TypeVar
 
 from hpn.world.commands import Outcome
 
 S = TypeVar("S", covariant=True)
+
+
+class ReportsFaults(Protocol):
+    """An observed state that can say what the world saw but cannot map onto its model.
+
+    ``faults`` holds one message per fault (both kitchens' states: a
+    ``tuple[str, ...]``, empty while all is well). See :class:`World` for what
+    the executive does with it.
+    """
+
+    @property
+    def faults(self) -> Sequence[str]:
+        """The world's fault messages; empty when there is none."""
+        ...
 
 
 class World(Protocol[S]):
@@ -29,6 +44,18 @@ class World(Protocol[S]):
     :class:`Outcome` (``ok=False`` with a ``fault`` when it refused or failed;
     HPN retries once, then excludes the instance). Raising, or returning
     anything else, stops the run with an :class:`~hpn.errors.ExecutionFault`.
+
+    Optional: ``faults`` on an observed state (:class:`ReportsFaults`). A
+    state may carry a sequence of messages ``faults`` saying what the world
+    perceived but cannot map onto the domain's model (the kitchens: a box off
+    the counter or the floor, tipped or turned, pressed into its neighbour).
+    Such a state is one no fluent can be trusted in, so it is not a failed
+    command to replan around: the executive reads ``getattr(state, "faults",
+    ())`` on the start state and after every primitive, and if it is non-empty
+    it stops the run, unsolved, with ``HPNResult.failure`` quoting every
+    message. A state without the attribute (a dict, your own dataclass) never
+    reports a fault. A command that failed says so in its :class:`Outcome`,
+    not in ``faults``.
     """
 
     def observe(self) -> S:

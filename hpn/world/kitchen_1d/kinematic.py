@@ -13,11 +13,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hpn.checks import check_int, check_real
+from hpn.checks import check_real
 from hpn.errors import InvalidConfig, InvalidProblem
 from hpn.geometry.line import swept_volume
 from hpn.numbers import CLEAR, EPS, TOL, snap
 from hpn.world.commands import Command, Outcome, RunCook, RunWash, Transfer
+from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled, pick
 from hpn.world.kitchen_1d.state import ObjectState, State
 
 #: Every coordinate of a layout lies within ±MAX_COORD (m): beyond, a float's resolution
@@ -58,39 +59,34 @@ def check_layout(state: State) -> None:
 
 
 @dataclass(frozen=True, slots=True)
-class Nudge:
+class Nudge(Scheduled):
     """After primitive number ``after_step`` (1-based), push ``obj`` by ``dx`` (stopping at contact)."""
 
-    after_step: int
-    obj: str
     dx: float
 
     def __post_init__(self) -> None:
-        check_int("Nudge.after_step", self.after_step, 1)
-        if not isinstance(self.obj, str) or not self.obj:
-            raise InvalidConfig(f"Nudge.obj must be a non-empty object name, got {self.obj!r}")
+        Scheduled.__post_init__(self)
         check_real("Nudge.dx", self.dx, lo=-float("inf"))
 
 
 @dataclass(frozen=True, slots=True)
-class Faults:
-    """Disturbances: scheduled nudges, plus random ones with probability ``nudge_rate`` per step."""
+class Faults(DisturbanceConfig):
+    """Disturbances: scheduled nudges, plus random ones with probability ``nudge_rate`` per step.
+
+    A random nudge moves a random box by a normal draw of standard deviation
+    ``nudge_scale`` (m). ``Faults.default(seed)``: a nudge after 15% of the
+    primitives, 0.3 m.
+    """
 
     nudges: tuple[Nudge, ...] = ()
     nudge_rate: float = 0.0
     nudge_scale: float = 0.3
     seed: int = 0
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.nudges, (tuple, list)):
-            raise InvalidConfig(f"Faults.nudges must be a tuple of Nudge, got {self.nudges!r}")
-        for i, n in enumerate(self.nudges):
-            if not isinstance(n, Nudge):
-                raise InvalidConfig(f"Faults.nudges[{i}] must be a Nudge, got {n!r}")
-        object.__setattr__(self, "nudges", tuple(self.nudges))
-        check_real("Faults.nudge_rate", self.nudge_rate, lo=0.0, hi=1.0)
-        check_real("Faults.nudge_scale", self.nudge_scale, lo=0.0, hi=1e6)
-        check_int("Faults.seed", self.seed, 0)
+    SCHEDULE = "nudges"
+    ITEM = Nudge
+    RANGES = (("nudge_rate", 0.0, 1.0), ("nudge_scale", 0.0, 1e6))
+    DEFAULT = (("nudge_rate", 0.15), ("nudge_scale", 0.3))
 
 
 @dataclass(frozen=True, slots=True)
@@ -124,10 +120,7 @@ class KinematicWorld:
             raise InvalidConfig(f"KinematicWorld faults must be a Faults, got {self.faults!r}")
         if not isinstance(self.trace, list):
             raise InvalidConfig(f"KinematicWorld trace must be a list, got {self.trace!r}")
-        for i, n in enumerate(self.faults.nudges):
-            if n.obj not in self.initial:
-                raise InvalidConfig(f"Faults.nudges[{i}] nudges {n.obj!r}, which is not in the kitchen "
-                                    f"(objects: {', '.join(self.initial.names) or 'none'})")
+        self.faults.check_objects(self.initial.names)
         if self.faults.nudge_rate > 0 and not self.initial.objects:
             raise InvalidConfig("Faults.nudge_rate > 0 needs an object to nudge; the kitchen has none")
         self._state = self.initial
@@ -187,9 +180,8 @@ class KinematicWorld:
             if n.after_step == self._steps and n.obj in self._state:
                 self._push(n.obj, n.dx)
                 moved.append(n.obj)
-        if self.faults.nudge_rate > 0 and self._rng.random() < self.faults.nudge_rate:
-            names = self._state.names
-            name = names[int(self._rng.integers(len(names)))]
+        name = pick(self._rng, self.faults.nudge_rate, self._state.names)
+        if name is not None:
             dx = float(self._rng.normal(0.0, self.faults.nudge_scale))
             self._push(name, dx)
             moved.append(name)

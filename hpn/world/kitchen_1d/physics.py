@@ -19,24 +19,26 @@ Primitives are controllers stepping the simulation at a fixed time step:
 
 ``observe()`` reads the :class:`~hpn.world.kitchen_1d.state.State` from the bodies (intervals
 from actual positions), never from commanded targets. Disturbances are
-seeded and off by default. This module is the only one that imports pymunk.
+seeded and off by default. Stepping, frames, washing and cooking, shoves and
+contact bookkeeping are the rigid-body base both kitchens share
+(:class:`~hpn.world.kitchen.rigid.RigidBodyWorld`).
 """
 
 from __future__ import annotations
 
 import math
-import random
-import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import pymunk
 
-from hpn.checks import check_int, check_real
+from hpn.checks import check_real
 from hpn.errors import InvalidConfig, InvalidProblem
 from hpn.numbers import CLEAR, TOL, is_real
-from hpn.world.commands import Command, Outcome, RunCook, RunWash, Transfer
+from hpn.world.commands import Outcome, Transfer
+from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled
+from hpn.world.kitchen.rigid import RigidBodyWorld, new_space
 from hpn.world.kitchen_1d.kinematic import TraceEntry, check_layout
 from hpn.world.kitchen_1d.state import ObjectState, State
 from hpn.world.trace import BodyPose, Frame
@@ -79,11 +81,6 @@ _CONFIG_RANGES = (
 )
 #: Fastest shove (m/s).
 _MAX_SHOVE_SPEED = 10.0
-
-
-def _check_name(what: str, value: Any) -> None:
-    if not isinstance(value, str) or not value:
-        raise InvalidConfig(f"{what} must be a non-empty object name, got {value!r}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -154,72 +151,66 @@ class PhysicsConfig:
 
 
 @dataclass(frozen=True, slots=True)
-class Shove:
-    """After primitive number ``after_step`` (1-based), give ``obj`` a horizontal ``speed`` (m/s)."""
+class Shove(Scheduled):
+    """After primitive number ``after_step`` (1-based), give ``obj`` the horizontal velocity ``vx`` (m/s)."""
 
-    after_step: int
-    obj: str
-    speed: float
+    vx: float
 
     def __post_init__(self) -> None:
-        check_int("Shove.after_step", self.after_step, 1)
-        _check_name("Shove.obj", self.obj)
-        check_real("Shove.speed", self.speed, lo=-_MAX_SHOVE_SPEED, hi=_MAX_SHOVE_SPEED)
+        Scheduled.__post_init__(self)
+        check_real("Shove.vx", self.vx, lo=-_MAX_SHOVE_SPEED, hi=_MAX_SHOVE_SPEED)
+
+    @property
+    def velocity(self) -> tuple[float, float]:
+        """The velocity the shove gives, as a vector."""
+        return (self.vx, 0.0)
 
 
 @dataclass(frozen=True, slots=True)
-class Disturbances:
+class Disturbances(DisturbanceConfig):
     """Seeded disturbances of the physics world (all off by default).
+
+    ``Disturbances.default(seed)`` is the documented profile: 0.5 mm placement
+    noise (the planner's tolerance is 1 mm), a shove after 15% of primitives
+    (0.6 m/s), 5% grasp slips.
 
     Parameters
     ----------
+    shoves:
+        Scheduled shoves (deterministic, e.g. for a demo of recovery).
     place_noise:
         Standard deviation (m) of the error of each placement.
-    nudge_rate:
+    shove_rate:
         Probability, after each primitive, that a random box is shoved.
-    nudge_speed:
+    shove_speed:
         Speed (m/s) given to a shoved box (it slides, and may push its neighbour).
     slip_rate:
         Probability that a grasp slips (the transfer fails, nothing moves).
-    shoves:
-        Scheduled shoves (deterministic, e.g. for a demo of recovery).
     seed:
         Seed of the disturbance random stream.
     """
 
     shoves: tuple[Shove, ...] = ()
     place_noise: float = 0.0
-    nudge_rate: float = 0.0
-    nudge_speed: float = 0.5
+    shove_rate: float = 0.0
+    shove_speed: float = 0.5
     slip_rate: float = 0.0
     seed: int = 0
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.shoves, (tuple, list)):
-            raise InvalidConfig(f"Disturbances.shoves must be a tuple of Shove, got {self.shoves!r}")
-        for i, sh in enumerate(self.shoves):
-            if not isinstance(sh, Shove):
-                raise InvalidConfig(f"Disturbances.shoves[{i}] must be a Shove, got {sh!r}")
-        object.__setattr__(self, "shoves", tuple(self.shoves))
-        check_real("Disturbances.place_noise", self.place_noise, lo=0.0, hi=1.0)
-        check_real("Disturbances.nudge_rate", self.nudge_rate, lo=0.0, hi=1.0)
-        check_real("Disturbances.nudge_speed", self.nudge_speed, lo=0.0, hi=_MAX_SHOVE_SPEED)
-        check_real("Disturbances.slip_rate", self.slip_rate, lo=0.0, hi=1.0)
-        check_int("Disturbances.seed", self.seed, 0)
-
-    @classmethod
-    def default(cls, seed: int = 0) -> Disturbances:
-        """The documented default profile: 0.5 mm placement noise (the planner's
-        tolerance is 1 mm), a shove after 15% of primitives (0.6 m/s), 5% grasp slips."""
-        return cls(place_noise=0.0005, nudge_rate=0.15, nudge_speed=0.6, slip_rate=0.05, seed=seed)
+    SCHEDULE = "shoves"
+    ITEM = Shove
+    RANGES = (("place_noise", 0.0, 1.0), ("shove_rate", 0.0, 1.0), ("shove_speed", 0.0, _MAX_SHOVE_SPEED),
+              ("slip_rate", 0.0, 1.0))
+    DEFAULT = (("place_noise", 0.0005), ("shove_rate", 0.15), ("shove_speed", 0.6), ("slip_rate", 0.05))
 
     @property
     def active(self) -> bool:
-        return bool(self.shoves) or self.place_noise > 0 or self.nudge_rate > 0 or self.slip_rate > 0
+        """Whether any disturbance is on."""
+        return bool(self.shoves) or self.place_noise > 0 or self.shove_rate > 0 or self.slip_rate > 0
 
 
 @dataclass
-class PhysicsWorld:
+class PhysicsWorld(RigidBodyWorld):
     """The simulated kitchen, implementing the :class:`~hpn.world.base.World` protocol.
 
     >>> from hpn.problems import kitchen_1d as problems
@@ -235,29 +226,15 @@ class PhysicsWorld:
     trace: list[TraceEntry] = field(default_factory=list)
     frames: list[Frame] = field(default_factory=list)
 
-    def __post_init__(self) -> None:
-        self._validate()
-        self._rng = random.Random(self.disturb.seed)
-        self._attrs = {o.name: (o.clean, o.cooked) for o in self.initial.objects}
-        self._steps = 0
-        self._t = 0.0
-        self._next_frame = 0.0
-        self._label = ""
-        self._held: str | None = None
-        self.wall_seconds = 0.0
-        self._build()
+    CONFIG = PhysicsConfig
+    DISTURBANCES = Disturbances
+    ENTRY = TraceEntry
 
     # ------------------------------------------------------------------ setup
     def _validate(self) -> None:
         """Refuse, before building anything, a world the simulator cannot run (or not in bounded time)."""
         check_layout(self.initial)
-        if not isinstance(self.config, PhysicsConfig):
-            raise InvalidConfig(f"PhysicsWorld config must be a PhysicsConfig, got {self.config!r}")
-        if not isinstance(self.disturb, Disturbances):
-            raise InvalidConfig(f"PhysicsWorld disturb must be a Disturbances, got {self.disturb!r}")
-        for what, value in (("trace", self.trace), ("frames", self.frames)):
-            if not isinstance(value, list):
-                raise InvalidConfig(f"PhysicsWorld {what} must be a list, got {value!r}")
+        super()._validate()
         if self.masses is not None and not isinstance(self.masses, Mapping):
             raise InvalidProblem(f"masses must be a mapping from object names to masses, got {self.masses!r}")
         for name, m in dict(self.masses or {}).items():
@@ -270,14 +247,9 @@ class PhysicsWorld:
             if m > 1e9:
                 raise InvalidProblem(f"object {name!r} has a mass of {m!r} kg, more than 1e9")
         cfg, s, d = self.config, self.initial, self.disturb
-        names = s.names
-        for i, sh in enumerate(d.shoves):
-            if sh.obj not in s:
-                raise InvalidConfig(f"Disturbances.shoves[{i}] shoves {sh.obj!r}, which is not in the kitchen "
-                                    f"(objects: {', '.join(names) or 'none'})")
         if not s.objects:
-            if d.nudge_rate > 0:
-                raise InvalidConfig("Disturbances.nudge_rate > 0 needs a box to shove; the kitchen has none")
+            if d.shove_rate > 0:
+                raise InvalidConfig("Disturbances.shove_rate > 0 needs a box to shove; the kitchen has none")
             return
         need = cfg.height / _MAX_ASPECT + 2 * _SKIN
         narrow = min(s.objects, key=lambda o: o.width)
@@ -288,8 +260,8 @@ class PhysicsWorld:
                 "narrower ones topple when carried")
         # Boxes must not pass through each other (or the end walls) between two steps.
         half = (narrow.width - 2 * _SKIN) / 2
-        fastest = max([cfg.carry_speed, d.nudge_speed if d.nudge_rate > 0 else 0.0,
-                       *(abs(sh.speed) for sh in d.shoves)])
+        fastest = max([cfg.carry_speed, d.shove_speed if d.shove_rate > 0 else 0.0,
+                       *(abs(sh.vx) for sh in d.shoves)])
         if fastest * cfg.dt > half:
             raise InvalidConfig(
                 f"PhysicsConfig.dt = {cfg.dt:g} s: a box moving at {fastest:g} m/s (carried or shoved) moves "
@@ -309,12 +281,9 @@ class PhysicsWorld:
                 f"{cfg.accel:g} m/s^2, max_settle {cfg.max_settle:g} s, dt {cfg.dt:g} s), more than "
                 f"{MAX_PRIMITIVE_STEPS:,}: shorten the counter, or raise dt or the speeds")
 
-    def _build(self) -> None:
+    def _build(self) -> pymunk.Space:
         cfg, s = self.config, self.initial
-        space = pymunk.Space()
-        space.gravity = (0.0, -9.81)
-        space.iterations = 20
-        space.collision_slop = 1e-4
+        space = new_space((0.0, -9.81))
         space.collision_bias = 0.4**60  # push resting overlaps out fast (60% per 1/60 s)
         space.idle_speed_threshold = 0.0
         lo, hi = s.counter.lo, s.counter.hi
@@ -331,7 +300,6 @@ class PhysicsWorld:
             seg.friction = cfg.friction
             seg.elasticity = 0.0
         space.add(*segments)
-        self._bodies: dict[str, pymunk.Body] = {}
         self._widths: dict[str, float] = {}
         masses = dict(self.masses or {})
         for o in s.objects:
@@ -348,13 +316,11 @@ class PhysicsWorld:
             space.add(body, shape)
             self._bodies[o.name] = body
             self._widths[o.name] = o.width
-        self._names_by_body = {id(b): n for n, b in self._bodies.items()}
-        self._gripper = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        self._gripper.position = (lo + 0.1, self._cabinet_y - 0.01)
-        space.add(self._gripper)
-        self._space = space
-        self._settle()
-        self._frame(force=True)
+        # The gripper: a kinematic body without a shape (a hand reaching in from the front).
+        self._carrier = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        self._carrier.position = (lo + 0.1, self._cabinet_y - 0.01)
+        space.add(self._carrier)
+        return space
 
     # ------------------------------------------------------------- protocol
     def observe(self) -> State:
@@ -393,38 +359,10 @@ class PhysicsWorld:
                 faults.append(f"{a.name} and {b.name} are pressed into each other by {1000 * (a.hi - b.x):.1f} mm")
         return State(c, self.initial.regions, tuple(objs), self._held, tuple(faults))
 
-    def annotate(self, label: str) -> None:
-        """Say what is running (the executive calls this before each primitive); shown in frames."""
-        self._label = label
-
-    def execute(self, command: Command) -> Outcome:
-        """Run one primitive to completion, then apply any disturbance, and record it."""
-        t0 = time.perf_counter()
-        self._steps += 1
-        if not self._label:
-            self._label = repr(command)
+    def _act(self, command: Any) -> Outcome:
         if isinstance(command, Transfer):
-            outcome = self._transfer(command)
-        elif isinstance(command, (RunWash, RunCook)):
-            outcome = self._process(command)
-        else:
-            raise TypeError(f"unknown command {command!r}")
-        disturbed = self._disturb()
-        self.trace.append(TraceEntry(self._steps, command, outcome, self.observe(), disturbed))
-        self._label = ""
-        self.wall_seconds += time.perf_counter() - t0
-        return outcome
-
-    def mark(self, label: str) -> None:
-        """Record a frame now with ``label`` as its caption (e.g. "goal reached" at the end)."""
-        self._label = label
-        self._frame(force=True)
-        self._label = ""
-
-    @property
-    def sim_seconds(self) -> float:
-        """Simulated time so far."""
-        return self._t
+            return self._transfer(command)
+        raise TypeError(f"unknown command {command!r}")
 
     # ------------------------------------------------------------ primitives
     def _transfer(self, cmd: Transfer) -> Outcome:
@@ -450,9 +388,9 @@ class PhysicsWorld:
             target += self._rng.gauss(0.0, self.disturb.place_noise)
             target = min(max(target, c.lo), c.hi - w)
         # Grasp: pin the box to the gripper at its centre, and keep it upright.
-        self._gripper.position = body.position
-        pivot = pymunk.PivotJoint(self._gripper, body, (0.0, 0.0), (0.0, 0.0))
-        gear = pymunk.GearJoint(self._gripper, body, 0.0, 1.0)
+        self._carrier.position = body.position
+        pivot = pymunk.PivotJoint(self._carrier, body, (0.0, 0.0), (0.0, 0.0))
+        gear = pymunk.GearJoint(self._carrier, body, 0.0, 1.0)
         body.angle = 0.0
         self._space.add(pivot, gear)
         self._held = cmd.obj
@@ -476,60 +414,17 @@ class PhysicsWorld:
             return Outcome(False, "collision", f"{cmd.obj} hit {names} while being carried", tuple(contacts))
         return Outcome(True)
 
-    def _process(self, cmd: RunWash | RunCook) -> Outcome:
-        cfg = self.config
-        washing = isinstance(cmd, RunWash)
-        where = "sink" if washing else "stove"
-        if where not in self.initial.region_names:
-            return Outcome(False, f"no {where}", f"this kitchen has no region named {where!r}")
-        region = self.initial.region(where)
-        self._run(cfg.wash_seconds if washing else cfg.cook_seconds)
-        state = self.observe()
-        inside = {o.name for o in state.objects if region.contains(o.x, o.hi, tol=TOL)}
-        for name in sorted(inside):
-            clean, cooked = self._attrs[name]
-            if washing:
-                self._attrs[name] = (True, cooked)
-            elif clean:
-                self._attrs[name] = (clean, True)
-        if cmd.obj not in self._bodies or cmd.obj not in inside:
-            return Outcome(False, f"not in {region.name}", f"{cmd.obj} is not in the {region.name}")
-        if not washing and not self._attrs[cmd.obj][0]:
-            return Outcome(False, "not clean", f"{cmd.obj} is not clean; only clean objects cook")
-        return Outcome(True)
+    def _inside(self, region: Any, obj: Any) -> bool:
+        return bool(region.contains(obj.x, obj.hi, tol=TOL))
 
-    def _disturb(self) -> tuple[str, ...]:
-        d = self.disturb
-        planned = [sh for sh in d.shoves if sh.after_step == self._steps and sh.obj in self._bodies]
-        if planned:
-            for sh in planned:
-                self._bodies[sh.obj].velocity = (sh.speed, 0.0)
-            self._settle()
-            return tuple(sh.obj for sh in planned)
-        if d.nudge_rate <= 0 or self._rng.random() >= d.nudge_rate:
-            return ()
-        names = sorted(self._bodies)
-        name = names[self._rng.randrange(len(names))]
-        sign = 1.0 if self._rng.random() < 0.5 else -1.0
-        body = self._bodies[name]
-        body.velocity = (sign * d.nudge_speed, 0.0)
-        self._settle()
-        return (name,)
+    def _heading(self) -> tuple[float, float]:
+        return (1.0 if self._rng.random() < 0.5 else -1.0, 0.0)  # along the counter, either way
 
-    # ------------------------------------------------------------ stepping
-    def _step(self) -> None:
-        self._space.step(self.config.dt)
-        self._t += self.config.dt
-        self._frame()
-
-    def _run(self, seconds: float) -> None:
-        for _ in range(max(1, round(seconds / self.config.dt))):
-            self._step()
-
+    # ------------------------------------------------------------ controller
     def _move_gripper(self, goal: tuple[float, float], speed: float, *, watch: pymunk.Body | None = None,
                       contacts: list[str] | None = None) -> None:
         """Drive the kinematic gripper to ``goal`` in a straight line at ``speed``."""
-        g = self._gripper
+        g = self._carrier
         dt = self.config.dt
         while True:
             dx, dy = goal[0] - g.position.x, goal[1] - g.position.y
@@ -548,23 +443,6 @@ class PhysicsWorld:
         if watch is not None and contacts is not None:
             self._contacts(watch, contacts)
 
-    def _hold(self, body: pymunk.Body) -> None:
-        """Keep the gripper still until the held box has caught up with it."""
-        g = self._gripper
-        for _ in range(round(0.5 / self.config.dt)):
-            self._step()
-            if (body.position - g.position).length < 1e-4 and body.velocity.length < self.config.settle_speed:
-                return
-
-    def _contacts(self, body: pymunk.Body, out: list[str]) -> None:
-        def seen(arb: pymunk.Arbiter) -> None:
-            for shape in arb.shapes:
-                other = self._names_by_body.get(id(shape.body))
-                if other is not None and shape.body is not body and other not in out:
-                    out.append(other)
-
-        body.each_arbiter(seen)
-
     def _settle(self) -> None:
         """Step until every box is at rest (or ``max_settle`` seconds pass)."""
         cfg = self.config
@@ -582,15 +460,11 @@ class PhysicsWorld:
             if self._t >= limit:
                 return
 
-    def _frame(self, force: bool = False) -> None:
-        rate = self.config.frame_rate
-        if rate <= 0 or (not force and self._t + 1e-12 < self._next_frame):
-            return
-        self._next_frame = self._t + 1.0 / rate
+    def _snapshot(self) -> Frame:
         bodies = tuple(
             BodyPose(n, float(b.position.x), float(b.position.y), float(b.angle), self._widths[n],
                      self.config.height, *self._attrs[n])
             for n, b in self._bodies.items()
         )
-        g = self._gripper.position
-        self.frames.append(Frame(self._t, self._steps, self._label, bodies, (float(g.x), float(g.y)), self._held))
+        g = self._carrier.position
+        return Frame(self._t, self._steps, self._label, bodies, (float(g.x), float(g.y)), self._held)

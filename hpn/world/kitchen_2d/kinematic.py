@@ -12,47 +12,46 @@ from typing import Any
 
 import numpy as np
 
-from hpn.checks import check_int, check_real
+from hpn.checks import check_real
 from hpn.errors import InvalidConfig
 from hpn.geometry.plane import PLANE, Pose, snap_pose, sweep
 from hpn.numbers import CLEAR, EPS, TOL, snap
 from hpn.world.commands import Outcome, RunCook, RunWash
+from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled, pick
 from hpn.world.kitchen_2d.state import ROBOT_RADIUS, Carry, Drive, State, Thing, check_layout
 
 
 @dataclass(frozen=True, slots=True)
-class Nudge:
+class Nudge(Scheduled):
     """After primitive number ``after_step`` (1-based), push ``obj`` by ``(dx, dy)`` (stopping at contact)."""
 
-    after_step: int
-    obj: str
     dx: float
     dy: float = 0.0
 
     def __post_init__(self) -> None:
-        check_int("Nudge.after_step", self.after_step, 1)
-        if not isinstance(self.obj, str) or not self.obj:
-            raise InvalidConfig(f"Nudge.obj must be a non-empty object name, got {self.obj!r}")
+        Scheduled.__post_init__(self)
         check_real("Nudge.dx", self.dx, lo=-float("inf"))
         check_real("Nudge.dy", self.dy, lo=-float("inf"))
 
 
 @dataclass(frozen=True, slots=True)
-class Faults:
-    """Disturbances: scheduled shoves, plus random ones with probability ``shove_rate`` per step."""
+class Faults(DisturbanceConfig):
+    """Disturbances: scheduled nudges, plus random ones with probability ``nudge_rate`` per step.
 
-    shoves: tuple[Nudge, ...] = ()
-    shove_rate: float = 0.0
-    shove_scale: float = 0.2
+    A random nudge moves a random box by ``(dx, dy)``, each a normal draw of
+    standard deviation ``nudge_scale`` (m). ``Faults.default(seed)``: a nudge
+    after 15% of the primitives, 0.2 m.
+    """
+
+    nudges: tuple[Nudge, ...] = ()
+    nudge_rate: float = 0.0
+    nudge_scale: float = 0.2
     seed: int = 0
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.shoves, (tuple, list)) or not all(isinstance(s, Nudge) for s in self.shoves):
-            raise InvalidConfig(f"Faults.shoves must be a tuple of Nudge, got {self.shoves!r}")
-        object.__setattr__(self, "shoves", tuple(self.shoves))
-        check_real("Faults.shove_rate", self.shove_rate, lo=0.0, hi=1.0)
-        check_real("Faults.shove_scale", self.shove_scale, lo=0.0, hi=1e3)
-        check_int("Faults.seed", self.seed, 0)
+    SCHEDULE = "nudges"
+    ITEM = Nudge
+    RANGES = (("nudge_rate", 0.0, 1.0), ("nudge_scale", 0.0, 1e3))
+    DEFAULT = (("nudge_rate", 0.15), ("nudge_scale", 0.2))
 
 
 @dataclass(frozen=True, slots=True)
@@ -91,9 +90,7 @@ class KinematicWorld:
         check_layout(self.initial)
         if not isinstance(self.faults, Faults):
             raise InvalidConfig(f"KinematicWorld faults must be a Faults, got {self.faults!r}")
-        for i, s in enumerate(self.faults.shoves):
-            if s.obj not in self.initial:
-                raise InvalidConfig(f"Faults.shoves[{i}] shoves {s.obj!r}, which is not in the kitchen")
+        self.faults.check_objects(self.initial.names)
         self._state = self.initial
         self._rng = np.random.default_rng(self.faults.seed)
         self._steps = 0
@@ -159,14 +156,13 @@ class KinematicWorld:
 
     def _disturb(self) -> tuple[str, ...]:
         moved = []
-        for sh in self.faults.shoves:
-            if sh.after_step == self._steps and sh.obj in self._state:
-                self._push(sh.obj, sh.dx, sh.dy)
-                moved.append(sh.obj)
-        if self.faults.shove_rate > 0 and self._state.objects and self._rng.random() < self.faults.shove_rate:
-            names = self._state.names
-            name = names[int(self._rng.integers(len(names)))]
-            dx, dy = (float(v) for v in self._rng.normal(0.0, self.faults.shove_scale, size=2))
+        for n in self.faults.nudges:
+            if n.after_step == self._steps and n.obj in self._state:
+                self._push(n.obj, n.dx, n.dy)
+                moved.append(n.obj)
+        name = pick(self._rng, self.faults.nudge_rate, self._state.names)
+        if name is not None:
+            dx, dy = (float(v) for v in self._rng.normal(0.0, self.faults.nudge_scale, size=2))
             self._push(name, dx, dy)
             moved.append(name)
         return tuple(moved)

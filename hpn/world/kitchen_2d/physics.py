@@ -19,24 +19,25 @@ the kinematic world.
 
 Perception (:meth:`PhysicsWorld.observe`) reads the bodies, never the
 commanded targets; what it cannot map onto the model (a box turned, off the
-floor, pressed into another) is a ``State.faults`` entry.
+floor, pressed into another) is a ``State.faults`` entry. Stepping, frames,
+washing and cooking, shoves and contact bookkeeping are the rigid-body base
+both kitchens share (:class:`~hpn.world.kitchen.rigid.RigidBodyWorld`).
 """
 
 from __future__ import annotations
 
 import math
-import random
-import time
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import pymunk
 
-from hpn.checks import check_int, check_real
-from hpn.errors import InvalidConfig
+from hpn.checks import check_real
 from hpn.geometry.plane import PLANE, sweep
 from hpn.numbers import CLEAR, EPS, TOL, snap
-from hpn.world.commands import Outcome, RunCook, RunWash
+from hpn.world.commands import Outcome
+from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled
+from hpn.world.kitchen.rigid import RigidBodyWorld, new_space
 from hpn.world.kitchen_2d.kinematic import TraceEntry
 from hpn.world.kitchen_2d.state import (
     ROBOT_RADIUS,
@@ -57,7 +58,8 @@ _PUSHED = 2 * TOL
 #: Turned more than this (rad) is not a pose of the model.
 _TURNED = 0.05
 _G = 9.81
-_MAX_PUSH_SPEED = 5.0
+#: Fastest shove (m/s).
+_MAX_SHOVE_SPEED = 5.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -97,59 +99,53 @@ class PhysicsConfig:
 
 
 @dataclass(frozen=True, slots=True)
-class Shove:
+class Shove(Scheduled):
     """After primitive number ``after_step`` (1-based), give ``obj`` the velocity ``(vx, vy)`` (m/s)."""
 
-    after_step: int
-    obj: str
     vx: float
     vy: float = 0.0
 
     def __post_init__(self) -> None:
-        check_int("Shove.after_step", self.after_step, 1)
-        if not isinstance(self.obj, str) or not self.obj:
-            raise InvalidConfig(f"Shove.obj must be a non-empty object name, got {self.obj!r}")
-        check_real("Shove.vx", self.vx, lo=-_MAX_PUSH_SPEED, hi=_MAX_PUSH_SPEED)
-        check_real("Shove.vy", self.vy, lo=-_MAX_PUSH_SPEED, hi=_MAX_PUSH_SPEED)
+        Scheduled.__post_init__(self)
+        check_real("Shove.vx", self.vx, lo=-_MAX_SHOVE_SPEED, hi=_MAX_SHOVE_SPEED)
+        check_real("Shove.vy", self.vy, lo=-_MAX_SHOVE_SPEED, hi=_MAX_SHOVE_SPEED)
+
+    @property
+    def velocity(self) -> tuple[float, float]:
+        """The velocity the shove gives, as a vector."""
+        return (self.vx, self.vy)
 
 
 @dataclass(frozen=True, slots=True)
-class Disturbances:
+class Disturbances(DisturbanceConfig):
     """Seeded disturbances (all off by default), the 1-D kitchen's vocabulary.
 
-    ``place_noise`` the standard deviation (m, per coordinate) of each
-    placement; ``nudge_rate`` the probability after each primitive that a
-    random box is shoved, at ``nudge_speed`` (m/s) in a random direction;
-    ``slip_rate`` the probability that a grasp slips (the carry fails, nothing
-    moves); ``pushes`` scheduled shoves; ``seed`` the random stream's seed.
+    ``shoves`` scheduled shoves; ``place_noise`` the standard deviation (m,
+    per coordinate) of each placement; ``shove_rate`` the probability after
+    each primitive that a random box is shoved, at ``shove_speed`` (m/s) in a
+    random direction; ``slip_rate`` the probability that a grasp slips (the
+    carry fails, nothing moves); ``seed`` the random stream's seed.
+    ``Disturbances.default(seed)`` is the documented profile: 0.5 mm placement
+    noise (the planner's tolerance is 1 mm), a shove after 15% of primitives
+    (0.6 m/s, random direction), 5% grasp slips.
     """
 
-    pushes: tuple[Shove, ...] = ()
+    shoves: tuple[Shove, ...] = ()
     place_noise: float = 0.0
-    nudge_rate: float = 0.0
-    nudge_speed: float = 0.5
+    shove_rate: float = 0.0
+    shove_speed: float = 0.5
     slip_rate: float = 0.0
     seed: int = 0
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.pushes, (tuple, list)) or not all(isinstance(p, Shove) for p in self.pushes):
-            raise InvalidConfig(f"Disturbances.pushes must be a tuple of Shove, got {self.pushes!r}")
-        object.__setattr__(self, "pushes", tuple(self.pushes))
-        check_real("Disturbances.place_noise", self.place_noise, lo=0.0, hi=0.1)
-        check_real("Disturbances.nudge_rate", self.nudge_rate, lo=0.0, hi=1.0)
-        check_real("Disturbances.nudge_speed", self.nudge_speed, lo=0.0, hi=_MAX_PUSH_SPEED)
-        check_real("Disturbances.slip_rate", self.slip_rate, lo=0.0, hi=1.0)
-        check_int("Disturbances.seed", self.seed, 0)
-
-    @classmethod
-    def default(cls, seed: int = 0) -> Disturbances:
-        """The documented default profile: 0.5 mm placement noise (the planner's tolerance is 1 mm), a
-        shove after 15% of primitives (0.6 m/s, random direction), 5% grasp slips."""
-        return cls(place_noise=0.0005, nudge_rate=0.15, nudge_speed=0.6, slip_rate=0.05, seed=seed)
+    SCHEDULE = "shoves"
+    ITEM = Shove
+    RANGES = (("place_noise", 0.0, 0.1), ("shove_rate", 0.0, 1.0), ("shove_speed", 0.0, _MAX_SHOVE_SPEED),
+              ("slip_rate", 0.0, 1.0))
+    DEFAULT = (("place_noise", 0.0005), ("shove_rate", 0.15), ("shove_speed", 0.6), ("slip_rate", 0.05))
 
 
 @dataclass
-class PhysicsWorld:
+class PhysicsWorld(RigidBodyWorld):
     """The simulated 2-D kitchen, implementing the :class:`~hpn.world.base.World` protocol.
 
     >>> from hpn.problems import kitchen_2d as problems_2d
@@ -164,35 +160,23 @@ class PhysicsWorld:
     trace: list[TraceEntry] = field(default_factory=list)
     frames: list[Frame] = field(default_factory=list)
 
-    def __post_init__(self) -> None:
-        check_layout(self.initial)
-        if not isinstance(self.config, PhysicsConfig):
-            raise InvalidConfig(f"PhysicsWorld config must be a PhysicsConfig, got {self.config!r}")
-        if not isinstance(self.disturb, Disturbances):
-            raise InvalidConfig(f"PhysicsWorld disturb must be a Disturbances, got {self.disturb!r}")
-        for i, p in enumerate(self.disturb.pushes):
-            if p.obj not in self.initial:
-                raise InvalidConfig(f"Disturbances.pushes[{i}] pushes {p.obj!r}, which is not in the kitchen")
-        self._rng = random.Random(self.disturb.seed)
-        self._attrs = {o.name: (o.clean, o.cooked) for o in self.initial.objects}
-        self._sizes = {o.name: (o.w, o.h) for o in self.initial.objects}
-        self._steps = 0
-        self._t = 0.0
-        self._next_frame = 0.0
-        self._label = ""
-        self._held: str | None = None
-        self._path: tuple[tuple[float, float], ...] = ()
-        self._sweep: tuple[tuple[float, float], ...] = ()
-        self.wall_seconds = 0.0
-        self._build()
+    CONFIG = PhysicsConfig
+    DISTURBANCES = Disturbances
+    ENTRY = TraceEntry
 
     # ------------------------------------------------------------------ setup
-    def _build(self) -> None:
+    def _validate(self) -> None:
+        """Refuse a layout the 2-D kitchen cannot hold, then what every rigid-body world refuses."""
+        check_layout(self.initial)
+        super()._validate()
+
+    def _build(self) -> pymunk.Space:
         cfg, s = self.config, self.initial
-        space = pymunk.Space()
-        space.gravity = (0.0, 0.0)
-        space.iterations = 20
-        space.collision_slop = 1e-4
+        self._sizes = {o.name: (o.w, o.h) for o in s.objects}
+        # The running carry's route and swept volume, drawn in frames (none while no carry runs).
+        self._path: tuple[tuple[float, float], ...] = ()
+        self._sweep: tuple[tuple[float, float], ...] = ()
+        space = new_space((0.0, 0.0))  # seen from above: no gravity
         static = space.static_body
         walls: list[pymunk.Shape] = []
         for ring in _rings(s.plan.floor.geom):
@@ -206,7 +190,6 @@ class PhysicsWorld:
             w.elasticity = 0.0
             w.filter = pymunk.ShapeFilter(categories=_WALL, mask=_BOX | _ROBOT)
         space.add(*walls)
-        self._bodies: dict[str, pymunk.Body] = {}
         self._friction: dict[str, tuple[pymunk.PivotJoint, pymunk.GearJoint]] = {}
         for o in s.objects:
             m = cfg.density * o.w * o.h
@@ -225,15 +208,13 @@ class PhysicsWorld:
             space.add(body, shape, slide, turn)
             self._bodies[o.name] = body
             self._friction[o.name] = (slide, turn)
-        self._names_by_body = {id(b): n for n, b in self._bodies.items()}
-        self._robot = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        self._robot.position = s.robot
-        disc = pymunk.Circle(self._robot, ROBOT_RADIUS)
+        # The robot base: a kinematic disc that meets walls only (it drives under boxes).
+        self._carrier = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        self._carrier.position = s.robot
+        disc = pymunk.Circle(self._carrier, ROBOT_RADIUS)
         disc.filter = pymunk.ShapeFilter(categories=_ROBOT, mask=_WALL)
-        space.add(self._robot, disc)
-        self._space = space
-        self._settle()
-        self._frame(force=True)
+        space.add(self._carrier, disc)
+        return space
 
     # ------------------------------------------------------------------ protocol
     def observe(self) -> State:
@@ -262,50 +243,22 @@ class PhysicsWorld:
             for b in things[i + 1:]:
                 if PLANE.footprints_overlap(a.rect, b.rect, CLEAR + TOL):
                     faults.append(f"{a.name} and {b.name} are pressed into each other")
-        rx, ry = float(self._robot.position.x), float(self._robot.position.y)
+        rx, ry = float(self._carrier.position.x), float(self._carrier.position.y)
         return State(self.initial.plan, tuple(things), (rx, ry), self._held, tuple(faults))
 
-    def annotate(self, label: str) -> None:
-        """Say what is running (the executive calls this before each primitive); shown in frames."""
-        self._label = label
-
-    def mark(self, label: str) -> None:
-        """Record a frame now with ``label`` as its caption (e.g. "goal reached" at the end)."""
-        self._label = label
-        self._frame(force=True)
-        self._label = ""
-
-    @property
-    def sim_seconds(self) -> float:
-        """Simulated time so far."""
-        return self._t
-
-    def execute(self, command: Any) -> Outcome:
-        """Run one primitive to completion, then apply any disturbance, and record it."""
-        t0 = time.perf_counter()
-        self._steps += 1
-        if not self._label:
-            self._label = repr(command)
+    def _act(self, command: Any) -> Outcome:
         if isinstance(command, Carry):
-            outcome = self._carry(command)
-        elif isinstance(command, Drive):
-            outcome = self._drive_to(command.target)
-        elif isinstance(command, (RunWash, RunCook)):
-            outcome = self._process(command)
-        else:
-            raise TypeError(f"unknown command {command!r}")
-        disturbed = self._disturb()
-        self.trace.append(TraceEntry(self._steps, command, outcome, self.observe(), disturbed))
-        self._label = ""
-        self.wall_seconds += time.perf_counter() - t0
-        return outcome
+            return self._carry(command)
+        if isinstance(command, Drive):
+            return self._drive_to(command.target)
+        raise TypeError(f"unknown command {command!r}")
 
     # ------------------------------------------------------------------ primitives
     def _base_route(self, goal: tuple[float, float]) -> list[tuple[float, float]]:
         """A route for the empty base (it passes under boxes; only walls count)."""
         from hpn.world.kitchen_2d.roadmap import roadmap
 
-        start = (snap(float(self._robot.position.x)), snap(float(self._robot.position.y)))
+        start = (snap(float(self._carrier.position.x)), snap(float(self._carrier.position.y)))
         goal = (snap(goal[0]), snap(goal[1]))
         rm = roadmap(self.initial.plan, 2 * ROBOT_RADIUS, 2 * ROBOT_RADIUS)
         empty = replace(self.initial, objects=())
@@ -344,9 +297,9 @@ class PhysicsWorld:
         # Grasp: release the box's floor friction, pin it to the base, keep it straight.
         slide, turn = self._friction[cmd.obj]
         slide.max_force, turn.max_force = 0.0, 0.0
-        self._robot.position = body.position
-        pivot = pymunk.PivotJoint(self._robot, body, (0.0, 0.0), (0.0, 0.0))
-        gear = pymunk.GearJoint(self._robot, body, 0.0, 1.0)
+        self._carrier.position = body.position
+        pivot = pymunk.PivotJoint(self._carrier, body, (0.0, 0.0), (0.0, 0.0))
+        gear = pymunk.GearJoint(self._carrier, body, 0.0, 1.0)
         self._space.add(pivot, gear)
         self._held = cmd.obj
         before = {n: (float(b.position.x), float(b.position.y)) for n, b in self._bodies.items()}
@@ -376,58 +329,21 @@ class PhysicsWorld:
             return Outcome(False, "collision", f"{cmd.obj} hit a wall or fixed furniture")
         return Outcome(True)
 
-    def _process(self, cmd: RunWash | RunCook) -> Outcome:
-        washing = isinstance(cmd, RunWash)
-        where = "sink" if washing else "stove"
-        if where not in self.initial.region_names:
-            return Outcome(False, f"no {where}", f"this kitchen has no region named {where!r}")
-        region = self.initial.region(where)
-        self._run(self.config.wash_seconds if washing else self.config.cook_seconds)
-        state = self.observe()
-        inside = {o.name for o in state.objects if PLANE.inside(region, o.rect, TOL + EPS)}
-        for name in sorted(inside):
-            clean, cooked = self._attrs[name]
-            self._attrs[name] = (True, cooked) if washing else (clean, cooked or clean)
-        if cmd.obj not in inside:
-            return Outcome(False, f"not in {where}", f"{cmd.obj} is not in the {where}")
-        if not washing and not self._attrs[cmd.obj][0]:
-            return Outcome(False, "not clean", f"{cmd.obj} is not clean; only clean objects cook")
-        return Outcome(True)
+    def _inside(self, region: Any, obj: Any) -> bool:
+        return PLANE.inside(region, obj.rect, TOL + EPS)
 
-    def _disturb(self) -> tuple[str, ...]:
-        d = self.disturb
-        planned = [p for p in d.pushes if p.after_step == self._steps and p.obj in self._bodies]
-        if planned:
-            for p in planned:
-                self._bodies[p.obj].velocity = (p.vx, p.vy)
-            self._settle()
-            return tuple(p.obj for p in planned)
-        if d.nudge_rate <= 0 or self._rng.random() >= d.nudge_rate:
-            return ()
-        names = sorted(self._bodies)
-        name = names[self._rng.randrange(len(names))]
+    def _heading(self) -> tuple[float, float]:
         a = self._rng.uniform(0.0, 2 * math.pi)
-        self._bodies[name].velocity = (d.nudge_speed * math.cos(a), d.nudge_speed * math.sin(a))
-        self._settle()
-        return (name,)
+        return (math.cos(a), math.sin(a))
 
-    # ------------------------------------------------------------------ stepping
-    def _step(self) -> None:
-        self._space.step(self.config.dt)
-        self._t += self.config.dt
-        self._frame()
-
-    def _run(self, seconds: float) -> None:
-        for _ in range(max(1, round(seconds / self.config.dt))):
-            self._step()
-
+    # ------------------------------------------------------------------ controller
     def _move(self, goal: tuple[float, float], speed: float, *, watch: pymunk.Body | None = None,
               touched: list[str] | None = None) -> str:
         """Drive the base to ``goal`` in a straight line (bounded speed, braking before the goal).
 
         Returns "" when it got there, "box" or "wall" when the watched (carried) box was stopped.
         """
-        r, dt, acc = self._robot, self.config.dt, self.config.accel
+        r, dt, acc = self._carrier, self.config.dt, self.config.accel
         v_now = 0.0
         limit = self._t + 60.0
         while True:
@@ -443,37 +359,15 @@ class PhysicsWorld:
             r.velocity = (dx / dist * v_now, dy / dist * v_now)
             self._step()
             if watch is not None and touched is not None:
-                what = self._contacts(watch, touched)
-                if what == "wall" or (watch.position - r.position).length > 0.05:
+                if self._contacts(watch, touched):
                     r.velocity = (0.0, 0.0)
-                    return what or "box"
+                    return "wall"
+                if (watch.position - r.position).length > 0.05:
+                    r.velocity = (0.0, 0.0)
+                    return "box"
             if self._t > limit:
                 r.velocity = (0.0, 0.0)
                 return "wall"
-
-    def _hold(self, body: pymunk.Body) -> None:
-        """Keep the base still until the held box has caught up with it."""
-        r = self._robot
-        for _ in range(round(0.5 / self.config.dt)):
-            self._step()
-            if (body.position - r.position).length < 1e-4 and body.velocity.length < self.config.settle_speed:
-                return
-
-    def _contacts(self, body: pymunk.Body, out: list[str]) -> str:
-        hit = [""]
-
-        def seen(arb: pymunk.Arbiter) -> None:
-            for shape in arb.shapes:
-                if shape.body is body:
-                    continue
-                other = self._names_by_body.get(id(shape.body))
-                if other is None:
-                    hit[0] = "wall"
-                elif other not in out:
-                    out.append(other)
-
-        body.each_arbiter(seen)
-        return hit[0]
 
     def _settle(self) -> None:
         cfg = self.config
@@ -486,16 +380,12 @@ class PhysicsWorld:
                 return
             self._step()
 
-    def _frame(self, force: bool = False) -> None:
-        rate = self.config.frame_rate
-        if rate <= 0 or (not force and self._t + 1e-12 < self._next_frame):
-            return
-        self._next_frame = self._t + 1.0 / rate
+    def _snapshot(self) -> Frame:
         bodies = tuple(Body(n, float(b.position.x), float(b.position.y), *self._sizes[n], float(b.angle),
-                              *self._attrs[n]) for n, b in self._bodies.items())
-        rp = self._robot.position
-        self.frames.append(Frame(self._t, self._steps, self._label, bodies, (float(rp.x), float(rp.y)),
-                                   self._held, self._path, self._sweep))
+                            *self._attrs[n]) for n, b in self._bodies.items())
+        rp = self._carrier.position
+        return Frame(self._t, self._steps, self._label, bodies, (float(rp.x), float(rp.y)), self._held,
+                     self._path, self._sweep)
 
 
 def _rings(geom: Any) -> list[list[tuple[float, float]]]:

@@ -33,7 +33,7 @@ from hpn.errors import InvalidProblem
 from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect, snap_pose
 from hpn.numbers import EPS, TOL, is_real, number_error, snap
 
-__all__ = ["Thing", "FloorPlan", "State", "Carry", "Drive", "Shove", "Frame", "Body", "Faults", "KinematicWorld", "check_layout"]
+__all__ = ["Thing", "FloorPlan", "State", "Carry", "Drive", "Frame", "Body", "check_layout"]
 
 T = TypeVar("T")
 

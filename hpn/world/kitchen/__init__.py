@@ -1,0 +1,1 @@
+"""What the two kitchens' worlds share: the rigid-body machinery and the disturbance vocabulary."""
