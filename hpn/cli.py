@@ -27,7 +27,6 @@ from hpn.arguments import add_kitchen_argument, add_problem_arguments, settle_pr
 from hpn.errors import HPNError, InvalidInput
 from hpn.problems import MAX_OBJECTS
 from hpn.run import report, run, save_replay
-from hpn.world.kitchen_1d.kinematic import Nudge
 
 #: Exit status of a run refused for bad input (a flag, a problem, a world): nothing was simulated.
 EXIT_BAD_INPUT = 2
@@ -59,7 +58,7 @@ def _int_at_least(lo: int, hi: int | None = None) -> Callable[[str], int]:
     return parse
 
 
-def _nudge(text: str) -> Nudge:
+def _nudge(text: str) -> tuple[int, str, float]:
     usage = "wants STEP:OBJECT:DX (e.g. 12:t0:-0.5)"
     parts = text.split(":")
     if len(parts) != 3:
@@ -79,7 +78,7 @@ def _nudge(text: str) -> Nudge:
         dx = math.nan
     if not math.isfinite(dx):
         raise argparse.ArgumentTypeError(f"{usage}: DX must be a finite number, got {text!r}")
-    return Nudge(step, obj.strip(), dx)
+    return step, obj.strip(), dx  # the kitchen's Nudge is made once the kitchen is known
 
 
 def _movie_name(text: str) -> str:
@@ -128,8 +127,6 @@ def demo(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     # Everything the flags say is checked before anything is planned or simulated.
     bad = _check_flags(args)
-    if bad is None and args.nudge and kitchen.name != "kitchen_1d":
-        bad = "--nudge is for the 1-D kinematic world; use --disturb in the other kitchens"
     if bad is not None:
         return _refuse(bad)
     try:
@@ -142,13 +139,14 @@ def demo(args: argparse.Namespace) -> int:
             return _refuse(str(e))
         flags = " ".join(f"--{k} {v}" for k, v in params.items())
         return _refuse(f"{args.problem} {flags}: {e}" if flags else f"{args.problem}: {e}")
-    for n in args.nudge:
-        if n.obj not in p.state:
-            return _refuse(f"--nudge {n.after_step}:{n.obj}:{n.dx:g}: problem {p.name!r} has no object {n.obj!r} "
+    for step, obj, dx in args.nudge:
+        if obj not in p.state:
+            return _refuse(f"--nudge {step}:{obj}:{dx:g}: problem {p.name!r} has no object {obj!r} "
                            f"(objects: {', '.join(p.state.names)})")
     faults = kitchen.disturbances("kinematic", args.seed, args.disturb) if args.world == "kinematic" else None
-    if args.nudge:
-        faults = replace(faults, nudges=tuple(args.nudge))
+    if args.nudge:  # along x, in either kitchen: each kinematic world's Nudge takes (after_step, obj, dx, ...)
+        nudge = kitchen.module("kinematic").Nudge
+        faults = replace(faults, nudges=tuple(nudge(step, obj, dx) for step, obj, dx in args.nudge))
     try:
         r = run(p, world=args.world, disturb=args.disturb, seed=args.seed, faults=faults)
     except InvalidInput as e:
@@ -199,7 +197,7 @@ def parser() -> argparse.ArgumentParser:
                    help="the world's seeded default disturbances: in physics placement noise, shoves and grasp slips; "
                         "in the kinematic twin random nudges")
     d.add_argument("--nudge", type=_nudge, action="append", default=[],
-                   help="kinematic: disturbance STEP:OBJECT:DX, applied after primitive STEP (repeatable)")
+                   help="kinematic: move OBJECT by DX along x after primitive STEP (STEP:OBJECT:DX, repeatable)")
     d.add_argument("--out", type=_movie_name, default=None,
                    help="write the episode as FILE.gif (Pillow) or FILE.mp4 (ffmpeg)")
     d.add_argument("--quiet", action="store_true", help="print the summary only")

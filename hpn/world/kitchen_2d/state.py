@@ -1,4 +1,4 @@
-"""The 2-D kitchen's state and its kinematic world: a floor plan seen from above.
+"""The 2-D kitchen's state: a floor plan seen from above, the boxes on it, the commands and frames of its worlds.
 
 **The model.** The kitchen is a floor plan: walls and fixed furniture are
 static obstacles; named regions (counters, tables, the sink, the stove,
@@ -14,11 +14,8 @@ than any box, so the robot-plus-load footprint is the box.
 :class:`State` is plain, immutable data (loadable without shapely's
 prepared caches or pymunk): a physics simulator can produce it from bodies.
 
-:class:`KinematicWorld` is the exact, fast twin: a :class:`Carry` whose
-swept volume overlaps another box (beyond the contact tolerance) or a wall
-is refused as a collision naming what it hit; washing cleans only boxes in the
-sink, cooking cooks only clean boxes on the stove (same semantics as the 1-D
-kitchen).
+The worlds that act on it are :mod:`hpn.world.kitchen_2d.kinematic` (the exact,
+fast twin) and :mod:`hpn.world.kitchen_2d.physics` (pymunk, seen from above).
 """
 
 from __future__ import annotations
