@@ -30,6 +30,7 @@ from hpn.errors import (
     InvalidProblem,
     InvalidTrace,
     PlanningFailure,
+    ReplayError,
 )
 from hpn.executive import HPNConfig, HPNResult, hpn
 from hpn.fluents.base import Fluent, Goal, fluent_class
@@ -87,6 +88,7 @@ __all__ = [
     "REJECT",
     "Reject",
     "Rejected",
+    "ReplayError",
     "Space",
     "Step",
     "World",

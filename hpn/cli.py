@@ -273,7 +273,7 @@ def demo_2d(args: argparse.Namespace) -> int:
 
         world.mark("goal reached: every goal fluent holds" if r.solved else f"stopped: {r.failure[:120]}")
         try:
-            path = save_movie_2d(args.out, world.frames, p.state.plan, max_frames=160)
+            path = save_movie_2d(args.out, world.frames, p.state, max_frames=160)
         except (RuntimeError, OSError, ValueError) as e:
             print(f"could not write {args.out}: {e}", file=sys.stderr)
             return 2

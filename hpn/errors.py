@@ -8,13 +8,17 @@
     │   │                        that returned the wrong thing (the message names the operator and part)
     │   ├── InvalidProblem       a bad world specification or a goal naming unknown objects/regions
     │   │   └── InconsistentGoal a goal that contradicts itself or cannot be realised in this world
-    │   ├── InvalidConfig        a configuration value out of range (planner, HPN, physics, faults, CLI)
+    │   ├── InvalidConfig        a configuration value out of range (planner, HPN, physics, faults, CLI,
+    │   │                        a movie's file name, fps or frame count)
     │   └── InvalidTrace         a frames file that is not what :func:`~hpn.world.trace.save_frames` writes
     ├── PlanningFailure      PLAN found no plan within its budget (carries the unachieved fluents)
-    └── ExecutionFault       a primitive could not be executed as commanded, or raised
+    ├── ExecutionFault       a primitive could not be executed as commanded, or raised
+    └── ReplayError (also a RuntimeError)   a movie could not be encoded: no ffmpeg, or ffmpeg failed
 
 The rule: malformed input raises an :class:`InvalidInput` subclass naming the
-argument, before any work is done. ``except ValueError`` catches them all.
+argument, before any work is done. ``except ValueError`` catches them all;
+``except RuntimeError`` catches a :class:`ReplayError`, as it would the
+encoder's own failures.
 """
 
 from __future__ import annotations
@@ -50,7 +54,7 @@ class InvalidProblem(InvalidInput):
 
 
 class InvalidConfig(InvalidInput):
-    """A configuration value (planner, HPN, physics, disturbances, CLI flag) is out of range."""
+    """A configuration value (planner, HPN, physics, disturbances, CLI flag, movie) is out of range."""
 
 
 class InvalidTrace(InvalidInput):
@@ -105,4 +109,13 @@ class ExecutionFault(HPNError):
     ``__cause__``), or when it returns something other than an ``Outcome``.
     A refusal (``Outcome(ok=False)``) is not a fault: HPN learns from it.
     ``result`` carries the partial run.
+    """
+
+
+class ReplayError(HPNError, RuntimeError):
+    """A movie could not be written: no encoder is installed, or the encoder failed (its message quoted).
+
+    Malformed movie arguments (a file suffix other than .gif / .mp4, a
+    non-positive fps) are :class:`InvalidConfig` instead, refused before any
+    frame is drawn.
     """

@@ -555,13 +555,14 @@ finite = st.floats(-1e6, 1e6, allow_nan=False)
 @st.composite
 def valid_frames(draw: st.DrawFn) -> list[Frame]:
     names = draw(st.lists(GOOD_NAMES, unique=True, max_size=3))
+    sizes = {n: (draw(st.floats(1e-3, 5)), draw(st.floats(1e-3, 5))) for n in names}  # a body keeps its size
     out = []
     t, step = 0.0, 0
     for _ in range(draw(st.integers(0, 4))):
         t += draw(st.floats(0, 10))
         step += draw(st.integers(0, 2))
-        bodies = tuple(BodyPose(n, draw(finite), draw(finite), draw(finite), draw(st.floats(1e-3, 5)),
-                                draw(st.floats(1e-3, 5)), draw(st.booleans()), draw(st.booleans()))
+        bodies = tuple(BodyPose(n, draw(finite), draw(finite), draw(finite), *sizes[n], draw(st.booleans()),
+                                draw(st.booleans()))
                        for n in draw(st.permutations(names)))
         out.append(Frame(t, step, draw(st.text(max_size=20)), bodies, (draw(finite), draw(finite)),
                          draw(st.sampled_from([None, *names]))))

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 import textwrap
 
 import hpn as H
-
-
 
 
 def _python(code: str) -> subprocess.CompletedProcess[str]:
@@ -44,21 +43,37 @@ def test_all_lists_every_public_name_sorted_and_each_kitchen_loads_on_use() -> N
 
 
 def test_frames_load_with_pymunk_blocked(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """Both kitchens' traces load, and are checked, by the one reader without pymunk."""
+    from hpn.world.kitchen_2d.state import Body, Frame
+
     frames = [H.Frame(0.5, 1, "PickPlace(obj=a)@1", (H.BodyPose("a", 1.25, 0.125, 0.0, 0.5, 0.25, True, False),),
                       (1.25, 0.2), "a")]
-    path = tmp_path / "trace.json"
-    H.save_frames(path, frames, {"problem": "wash"})
+    H.save_frames(tmp_path / "trace.json", frames, {"problem": "wash"})
+    frames_2d = [Frame(0.5, 1, "Carry(a)@1", (Body("a", 1.0, 1.0, 0.5, 0.5, 0.0, True, False),), (1.0, 1.0), "a")]
+    H.save_frames(tmp_path / "trace_2d.json", frames_2d, {"problem": "swap"})
+    bad = json.loads((tmp_path / "trace_2d.json").read_text())
+    bad["frames"].append({**bad["frames"][0], "t": 0.25})
+    (tmp_path / "bad_2d.json").write_text(json.dumps(bad))
     r = _python(f"""
         import sys
         sys.modules['pymunk'] = None  # any 'import pymunk' now raises ImportError
         import hpn
-        frames, meta = hpn.load_frames({str(path)!r})
+        from hpn.world.kitchen_2d.state import Frame
+        frames, meta = hpn.load_frames({str(tmp_path / "trace.json")!r})
         assert meta == {{'problem': 'wash'}}, meta
         assert frames[0].bodies[0].name == 'a' and frames[0].held == 'a', frames
-        print(len(frames))
+        frames_2d, meta = hpn.load_frames({str(tmp_path / "trace_2d.json")!r}, Frame)
+        assert meta == {{'problem': 'swap'}} and frames_2d[0].robot == (1.0, 1.0), frames_2d
+        try:
+            hpn.load_frames({str(tmp_path / "bad_2d.json")!r}, Frame)
+        except hpn.InvalidTrace as e:
+            assert 'frames[1].t: time goes backwards' in str(e), e
+        else:
+            raise AssertionError('a 2-D trace going back in time loaded')
+        print(len(frames), len(frames_2d))
     """)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.strip() == "1"
+    assert r.stdout.strip() == "1 1"
 
 
 def test_unknown_attribute_is_an_attribute_error() -> None:

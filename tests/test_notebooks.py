@@ -35,10 +35,10 @@ def test_notebook_executes(path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     assert images >= PICTURES[path.stem], f"{path.stem}: {images} images, expected {PICTURES[path.stem]}"
     assert not any("<Figure size" in o.get("data", {}).get("text/plain", "") and "image/png" not in o.get("data", {})
                    for o in outputs)
-    if path.stem == "01_quickstart":
-        assert any("<script" in o.get("data", {}).get("text/html", "") for o in outputs), "no inline animation"
+    if path.stem in ("01_quickstart", "04_kitchen_2d"):  # hpn.replay.movie's player, in either kitchen
+        assert any('class="anim-controls"' in o.get("data", {}).get("text/html", "") for o in outputs), \
+            "no inline animation"
     if path.stem == "04_kitchen_2d":
-        assert any("image/gif;base64" in o.get("data", {}).get("text/html", "") for o in outputs), "no animation"
         assert any("<details" in o.get("data", {}).get("text/html", "") for o in outputs), "no interactive tree"
 
 

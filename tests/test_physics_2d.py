@@ -9,11 +9,13 @@ import textwrap
 import pytest
 
 from hpn import HPNConfig, hpn
+from hpn.errors import InvalidTrace
 from hpn.problems import kitchen_2d as problems_2d
-from hpn.replay.kitchen_2d import draw_frame, load_frames, save_frames, save_movie
+from hpn.replay.kitchen_2d import draw_frame, save_movie
 from hpn.world.commands import RunCook, RunWash
 from hpn.world.kitchen_2d.physics import Disturbances, PhysicsWorld, Shove
-from hpn.world.kitchen_2d.state import Carry
+from hpn.world.kitchen_2d.state import Carry, Frame
+from hpn.world.trace import load_frames, save_frames
 
 
 def run(p: problems_2d.Problem2D, disturb: Disturbances | None = None):  # noqa: ANN201
@@ -86,27 +88,57 @@ def test_frames_draw_save_and_load_without_pymunk(tmp_path) -> None:  # type: ig
     p = problems_2d.make("swap")
     _, w = run(p)
     mid = next(f for f in w.frames if f.sweep)  # a carry is running: its swept volume is in the frame
-    ax = draw_frame(mid, p.state.plan)
-    assert "step" in ax.get_title(loc="left")
+    fig = draw_frame(mid, p.state)
+    assert "step" in fig.axes[0].get_title(loc="left")
     path = tmp_path / "frames.json"
     save_frames(path, w.frames, {"problem": "swap"})
     r = subprocess.run([sys.executable, "-c", textwrap.dedent(f"""
         import sys
         sys.modules['pymunk'] = None
-        from hpn.replay.kitchen_2d import load_frames
-        frames, meta = load_frames({str(path)!r})
+        from hpn.world.kitchen_2d.state import Frame
+        from hpn.world.trace import load_frames
+        frames, meta = load_frames({str(path)!r}, Frame)
         assert meta == {{'problem': 'swap'}} and len(frames) == {len(w.frames)}
     """)], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
-    frames, _ = load_frames(path)
+    frames, _ = load_frames(path, Frame)
     assert frames == w.frames
+
+
+@pytest.mark.parametrize("how", ["time backwards", "held not a body", "body changes size", "NaN"])
+def test_a_physics_trace_spoilt_is_refused_naming_the_field(how: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """The checks of hpn.world.trace, on a real 2-D run's trace (they apply to both kitchens)."""
+    import json
+
+    p = problems_2d.make("swap")
+    _, w = run(p)
+    path = tmp_path / "frames.json"
+    save_frames(path, w.frames, {})
+    doc = json.loads(path.read_text())
+    last = len(doc["frames"]) - 1
+    f = doc["frames"][last]
+    if how == "time backwards":
+        f["t"] = doc["frames"][0]["t"] - 0.5
+        where = f"frames[{last}].t: time goes backwards"
+    elif how == "held not a body":
+        f["held"] = "robot"
+        where = f"frames[{last}].held"
+    elif how == "body changes size":
+        f["bodies"][0]["h"] += 0.01
+        where = f"frames[{last}].bodies[0].h: body {f['bodies'][0]['name']!r} changes size"
+    else:
+        f["robot"][1] = float("nan")
+        where = f"frames[{last}].robot[1]: expected a finite number"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(InvalidTrace, match=f"^{path}: " + where.replace("[", r"\[").replace("]", r"\]")):
+        load_frames(path, Frame)
 
 
 @pytest.mark.parametrize("suffix", [".gif", ".mp4"])
 def test_movies_are_written(suffix: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
     p = problems_2d.make("swap")
     _, w = run(p)
-    out = save_movie(tmp_path / f"swap{suffix}", w.frames, p.state.plan, max_frames=8)
+    out = save_movie(tmp_path / f"swap{suffix}", w.frames, p.state, max_frames=8)
     data = out.read_bytes()
     assert len(data) > 1000
     assert data[:3] == b"GIF" if suffix == ".gif" else data[4:8] == b"ftyp"
@@ -125,5 +157,5 @@ def test_the_tree_beside_the_replay_jumps_to_each_calls_frames() -> None:
         if rec.parent is not None and rec.id in ranges and rec.parent in ranges:
             assert ranges[rec.parent][0] <= ranges[rec.id][0] <= ranges[rec.id][1] <= ranges[rec.parent][1]
     assert all(w.frames[i].step >= 1 for i in range(lo, hi + 1))
-    html = html_replay_with_tree(w.frames, p.state.plan, r.tree, max_frames=5)
+    html = html_replay_with_tree(w.frames, p.state, r.tree, max_frames=5)
     assert html.count("<details") == len(r.tree.records) and "onclick" in html and "<script>" in html

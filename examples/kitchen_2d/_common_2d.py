@@ -26,7 +26,7 @@ def run(name: str, out: Path | None = None, *, disturb: bool = False, seed: int 
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         world.mark("goal reached: every goal fluent holds" if r.solved else f"stopped: {(r.failure or '')[:120]}")
-        movie = save_movie(out / f"{name}.gif", world.frames, p.state.plan, max_frames=max_frames)
+        movie = save_movie(out / f"{name}.gif", world.frames, p.state, max_frames=max_frames)
         ax = r.tree.draw()
         ax.figure.savefig(out / f"{name}_tree.png", dpi=90, bbox_inches="tight")
         print(f"wrote {movie} and {out / f'{name}_tree.png'}")

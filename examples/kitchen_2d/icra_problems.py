@@ -14,7 +14,7 @@ from pathlib import Path
 
 from hpn import hpn
 from hpn.problems import kitchen_2d as problems_2d
-from hpn.replay.draw_kitchen_2d import draw_state
+from hpn.replay.kitchen_2d import draw_state
 from hpn.world.kitchen_2d.kinematic import KinematicWorld
 
 

@@ -1,7 +1,11 @@
-"""Replay a recorded trace as matplotlib frames: PNG, GIF (Pillow), MP4 (ffmpeg), inline HTML.
+"""Replays of the 1-D kitchen from the side: frames drawn with matplotlib, PNG, GIF, MP4, inline HTML.
 
 Works on plain :class:`~hpn.world.trace.Frame` data (saved traces replay
-without pymunk). Each picture shows the counter, the labelled regions, the
+without pymunk). Every function takes the frames and the 1-D
+:class:`~hpn.world.kitchen_1d.state.State` the run started in (``p.state`` or
+``world.initial``: its counter and regions are drawn, the boxes come from the
+frames), as :mod:`hpn.replay.kitchen_2d` does for the 2-D kitchen; movies and
+the inline player are made by :mod:`hpn.replay.movie`. Each picture shows the counter, the labelled regions, the
 boxes coloured by state (dirty / clean / cooked) with their names, the
 gripper and the box it holds, and a caption: simulated time, the running
 primitive, its level and plan step, and the subgoal it serves.
@@ -20,20 +24,32 @@ notebook with the inline backend a returned figure shows as a picture).
 
 from __future__ import annotations
 
-import shutil
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from matplotlib.animation import FFMpegWriter, FuncAnimation
 from matplotlib.artist import Artist
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
-from PIL import Image
+from matplotlib.text import Text
 
+from hpn.replay import movie
 from hpn.world.kitchen_1d.state import State
 from hpn.world.trace import Frame
+
+__all__ = [
+    "REGION_COLOURS",
+    "STATE_COLOURS",
+    "Scene",
+    "box_state",
+    "caption",
+    "draw_frame",
+    "html_animation",
+    "render",
+    "save_movie",
+    "save_png",
+]
 
 #: Fill colours of boxes by state, and of regions by name.
 STATE_COLOURS = {"dirty": "#a0785a", "clean": "#7ec8e3", "cooked": "#f28e2b"}
@@ -50,12 +66,12 @@ def box_state(clean: bool, cooked: bool) -> str:
 class Scene:
     """A figure whose artists are updated frame by frame (fast for animations)."""
 
-    def __init__(self, layout: State, frames: Sequence[Frame]) -> None:
-        self.layout = layout
+    def __init__(self, state: State, frames: Sequence[Frame]) -> None:
+        self.state = state
         self.fig = Figure(figsize=FIGSIZE, dpi=DPI)
         FigureCanvasAgg(self.fig)  # its own canvas: no pyplot, no global backend
         ax = self.ax = self.fig.add_axes((0.02, 0.17, 0.96, 0.55))
-        c = layout.counter
+        c = state.counter
         height = max((b.height for f in frames[:1] for b in f.bodies), default=0.25)
         self.height = height
         ax.set_xlim(c.lo - 0.1, c.hi + 0.1)
@@ -65,7 +81,7 @@ class Scene:
         ax.set_xlabel("x along the counter (m)")
         for side in ("top", "right", "left"):
             ax.spines[side].set_visible(False)
-        for r in layout.regions:
+        for r in state.regions:
             ax.add_patch(Rectangle((r.lo, -0.1), r.length, 0.1, color=REGION_COLOURS.get(r.name, "#dddddd"), lw=0))
             ax.text((r.lo + r.hi) / 2, -0.05, r.name, ha="center", va="center", fontsize=9)
         ax.plot([c.lo, c.hi], [0, 0], color="black", lw=2)
@@ -73,7 +89,7 @@ class Scene:
         ax.fill_between([c.lo, c.hi], cab, height * 1.9, color="#8c6d46", alpha=0.35, lw=0)
         ax.text(c.lo + 0.05, height * 1.7, "wall cabinets", fontsize=8, va="center", color="#5a4630")
         self.boxes: dict[str, Rectangle] = {}
-        self.names: dict[str, matplotlib.text.Text] = {}
+        self.names: dict[str, Text] = {}
         for b in frames[0].bodies if frames else ():
             rect = Rectangle((b.x - b.width / 2, b.y - b.height / 2), b.width, b.height, ec="black", lw=1)
             ax.add_patch(rect)
@@ -84,6 +100,7 @@ class Scene:
         keys = [Rectangle((0, 0), 1, 1, color=col) for col in STATE_COLOURS.values()]
         ax.legend(keys, list(STATE_COLOURS), loc="upper right", fontsize=8, ncol=3, frameon=False,
                   bbox_to_anchor=(1.0, 1.32))
+        self._background: object = None
 
     def show(self, frame: Frame) -> list[Artist]:
         """Move the artists to ``frame``; returns them (for blitting animations)."""
@@ -101,23 +118,21 @@ class Scene:
         self.caption.set_text(caption(frame))
         return [*self.boxes.values(), *self.names.values(), self.gripper, self.caption]
 
-    def pixels(self, frames: Sequence[Frame]) -> Iterator[np.ndarray]:
-        """Yield each frame as RGB pixels, drawing the static background only once (blitting)."""
-        dynamic = [*self.boxes.values(), *self.names.values(), self.gripper, self.caption]
-        for a in dynamic:
-            a.set_animated(True)
+    def picture(self, frame: Frame) -> np.ndarray:
+        """Return ``frame`` as RGB pixels, drawing the static background only once (blitting)."""
         canvas: FigureCanvasAgg = self.fig.canvas  # type: ignore[assignment]
-        canvas.draw()
-        background = canvas.copy_from_bbox(self.fig.bbox)
-        for f in frames:
-            canvas.restore_region(background)
-            self.show(f)
-            for a in dynamic[:-1]:
-                self.ax.draw_artist(a)
-            self.fig.draw_artist(self.caption)
-            yield np.asarray(canvas.buffer_rgba())[..., :3].copy()
+        dynamic = [*self.boxes.values(), *self.names.values(), self.gripper]
+        if self._background is None:
+            for a in (*dynamic, self.caption):
+                a.set_animated(True)  # left out of the background
+            canvas.draw()
+            self._background = canvas.copy_from_bbox(self.fig.bbox)
+        canvas.restore_region(self._background)
+        self.show(frame)
         for a in dynamic:
-            a.set_animated(False)
+            self.ax.draw_artist(a)
+        self.fig.draw_artist(self.caption)
+        return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
     def close(self) -> None:
         """Release the figure's artists (nothing is registered with pyplot)."""
@@ -132,94 +147,47 @@ def caption(frame: Frame) -> str:
     return "\n".join([head if len(head) <= 140 else head[:137] + "...", *rest])
 
 
-def draw_frame(frame: Frame, layout: State) -> Figure:
+def draw_frame(frame: Frame, state: State) -> Figure:
     """Return a figure showing one frame (a plain Figure with an Agg canvas: nothing to close)."""
-    scene = Scene(layout, [frame])
+    scene = Scene(state, [frame])
     scene.show(frame)
     return scene.fig
 
 
-def render(frame: Frame, layout: State) -> np.ndarray:
+def render(frame: Frame, state: State) -> np.ndarray:
     """Return one frame as an RGB image array (height × width × 3)."""
-    fig = draw_frame(frame, layout)
+    fig = draw_frame(frame, state)
     canvas: FigureCanvasAgg = fig.canvas  # type: ignore[assignment]
     canvas.draw()
     return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
 
-def save_png(path: str | Path, frame: Frame, layout: State) -> Path:
-    """Write one frame as a PNG."""
-    fig = draw_frame(frame, layout)
+def save_png(path: str | Path, frame: Frame, state: State) -> Path:
+    """Write one frame as a PNG; return the path."""
+    fig = draw_frame(frame, state)
     fig.savefig(path, dpi=DPI)
     return Path(path)
 
 
-def pick(frames: Sequence[Frame], max_frames: int) -> list[Frame]:
-    """Evenly subsample to at most ``max_frames``, always keeping the first and the last."""
-    if len(frames) <= max_frames:
-        return list(frames)
-    idx = np.unique(np.linspace(0, len(frames) - 1, max_frames).round().astype(int))
-    return [frames[i] for i in idx]
-
-
-def animation(frames: Sequence[Frame], layout: State, fps: float = 15.0) -> tuple[FuncAnimation, Scene]:
-    """A matplotlib animation of the frames (and its scene, to close afterwards)."""
-    if not frames:
-        raise ValueError("no frames to animate (was the world run with frame_rate=0?)")
-    scene = Scene(layout, frames)
-    anim = FuncAnimation(scene.fig, lambda i: scene.show(frames[i]), frames=len(frames),
-                         interval=1000.0 / fps, blit=False)
-    return anim, scene
-
-
-def save_movie(path: str | Path, frames: Sequence[Frame], layout: State, *, fps: float = 15.0,
+def save_movie(path: str | Path, frames: Sequence[Frame], state: State, *, fps: float = 15.0,
                max_frames: int = 240) -> Path:
-    """Write a GIF (Pillow) or an MP4 (ffmpeg) of the whole episode, chosen by the suffix.
+    """Write a GIF or an MP4 of the whole episode, chosen by the suffix; return the path.
 
-    Long episodes are evenly subsampled to ``max_frames`` (first and last kept).
+    Long episodes are evenly subsampled to ``max_frames`` (first and last
+    kept). Errors and encoders are those of :func:`hpn.replay.movie.save_movie`.
     """
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in (".gif", ".mp4"):
-        raise ValueError(f"cannot write {path.name}: use a .gif or .mp4 file name")
-    if suffix == ".mp4" and shutil.which("ffmpeg") is None:
-        raise RuntimeError("writing MP4 needs ffmpeg on the PATH, which this machine does not have; "
-                           "write a .gif instead (Pillow is enough)")
-    chosen = pick(frames, max_frames)
-    if not chosen:
-        raise ValueError("no frames to write (was the world run with frame_rate=0?)")
-    if suffix == ".mp4":
-        anim, scene = animation(chosen, layout, fps)
-        try:
-            anim.save(path, writer=FFMpegWriter(fps=round(fps)), dpi=DPI)
-        finally:
-            scene.close()
-        return path
-    # GIF: draw each frame on one canvas and hand the pixels to Pillow (much faster
-    # than re-saving the figure per frame).
-    scene = Scene(layout, chosen)
+    scene = Scene(state, frames)
     try:
-        pixels = list(scene.pixels(chosen))
+        return movie.save_movie(path, frames, scene.picture, fps=fps, max_frames=max_frames,
+                                colours=tuple(STATE_COLOURS.values()))
     finally:
         scene.close()
-    # One palette for the whole movie, from the first, middle and last frames and the
-    # state colours (so that colours appearing later are in it), then no dithering.
-    swatch = np.zeros((8, pixels[0].shape[1], 3), dtype=np.uint8)
-    for i, col in enumerate(STATE_COLOURS.values()):
-        swatch[:, i * 40:(i + 1) * 40] = [int(col[k:k + 2], 16) for k in (1, 3, 5)]
-    sample = np.vstack([pixels[0], pixels[len(pixels) // 2], pixels[-1], swatch])
-    palette = Image.fromarray(sample).quantize(colors=64, method=Image.Quantize.MEDIANCUT)
-    images = [Image.fromarray(px).quantize(palette=palette, dither=Image.Dither.NONE) for px in pixels]
-    durations = [round(1000.0 / fps)] * len(images)
-    durations[-1] = 2000  # linger on the final state
-    images[0].save(path, save_all=True, append_images=images[1:], duration=durations, loop=0, optimize=False)
-    return path
 
 
-def html_animation(frames: Sequence[Frame], layout: State, *, fps: float = 15.0, max_frames: int = 150) -> str:
-    """An inline HTML/JavaScript animation (for notebooks: ``IPython.display.HTML(...)``)."""
-    anim, scene = animation(pick(frames, max_frames), layout, fps)
+def html_animation(frames: Sequence[Frame], state: State, *, fps: float = 15.0, max_frames: int = 150) -> str:
+    """Return an inline HTML/JavaScript player of the episode (for notebooks: ``IPython.display.HTML(...)``)."""
+    scene = Scene(state, frames)
     try:
-        return str(anim.to_jshtml(fps=round(fps), default_mode="once"))
+        return movie.html_animation(frames, scene.picture, fps=fps, max_frames=max_frames)
     finally:
         scene.close()

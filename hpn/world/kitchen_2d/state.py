@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 import shapely
 
@@ -245,6 +245,9 @@ class Drive:
 class Body:
     """One box in one frame: centre, size, angle, attributes."""
 
+    #: The fields that are the box's size (positive, the same in every frame of a trace).
+    TRACE_SIZE: ClassVar[tuple[str, ...]] = ("w", "h")
+
     name: str
     x: float
     y: float
@@ -262,8 +265,12 @@ class Frame:
     ``step`` is the primitive running (1-based, 0 before the first), ``label``
     what is running (the plan step and its level when the executive says so);
     ``path`` and ``sweep`` are the running carry's route and swept volume (the
-    sweep as its outline's points), empty when none runs.
+    sweep as its outline's points), empty when none runs. Saved and loaded by
+    :mod:`hpn.world.trace` (``load_frames(path, Frame)``).
     """
+
+    #: The kitchen written in a trace file of these frames.
+    TRACE_KIND: ClassVar[str] = "kitchen_2d"
 
     t: float
     step: int
