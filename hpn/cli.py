@@ -158,7 +158,7 @@ def demo(args: argparse.Namespace) -> int:
     if args.out is not None:
         try:
             path = save_replay(r, args.out)
-        except (HPNError, RuntimeError, OSError, ValueError) as e:  # e.g. MP4 without ffmpeg, a full disk
+        except (HPNError, OSError) as e:  # e.g. MP4 without an encoder (ReplayError), a full disk
             print(f"could not write {args.out}: {e}", file=sys.stderr)
             return 2
         print(f"wrote {path} ({len(r.world.frames)} frames recorded) in {time.perf_counter() - t0:.1f} s in all")

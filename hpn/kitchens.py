@@ -45,7 +45,8 @@ class Kitchen:
     - ``kinematic`` and ``physics``: ``KinematicWorld(state, faults)`` with
       ``Faults``, ``PhysicsWorld(state, disturb=)`` with ``Disturbances``; each
       disturbance config has ``default(seed)``;
-    - ``replay``: ``save_movie(path, frames, layout, ...)`` and friends;
+    - ``replay``: ``draw_frame(frame, state)``, ``render``, ``save_png``, ``save_movie(path, frames, state, ...)``,
+      ``html_animation(frames, state, ...)`` (``state``: the state the run started in);
     - ``problem_file`` (optional): ``problem_from_dict(data, where, default_name)``;
     - ``peer`` (optional): ``solve(state, goal, budget)``, a classical planner beside HPN.
     """
@@ -127,8 +128,7 @@ class Kitchen:
 
     def save_movie(self, path: str | Path, world: Any, problem: Problem, *, max_frames: int | None = None) -> Path:
         """Write the frames a physics ``world`` recorded solving ``problem`` as a GIF or an MP4."""
-        layout = getattr(problem.state, "plan", problem.state)  # the 2-D replay draws the floor plan
-        saved: Path = self.module("replay").save_movie(path, world.frames, layout,
+        saved: Path = self.module("replay").save_movie(path, world.frames, problem.state,
                                                        max_frames=max_frames or self.movie_frames)
         return saved
 
