@@ -10,15 +10,15 @@ ones.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-
-import numpy as np
+from typing import ClassVar
 
 from hpn.checks import check_real
-from hpn.errors import InvalidConfig, InvalidProblem
-from hpn.geometry.line import swept_volume
+from hpn.errors import InvalidProblem
+from hpn.geometry.line import Interval, swept_volume
 from hpn.numbers import CLEAR, EPS, TOL, snap
-from hpn.world.commands import Command, Outcome, RunCook, RunWash, Transfer
-from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled, pick
+from hpn.world.commands import Command, Outcome, Transfer
+from hpn.world.kitchen import kinematic
+from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled
 from hpn.world.kitchen_1d.state import ObjectState, State
 
 #: Every coordinate of a layout lies within ±MAX_COORD (m): beyond, a float's resolution
@@ -68,6 +68,11 @@ class Nudge(Scheduled):
         Scheduled.__post_init__(self)
         check_real("Nudge.dx", self.dx, lo=-float("inf"))
 
+    @property
+    def delta(self) -> tuple[float]:
+        """The displacement, as the kinematic world applies it."""
+        return (self.dx,)
+
 
 @dataclass(frozen=True, slots=True)
 class Faults(DisturbanceConfig):
@@ -102,7 +107,7 @@ class TraceEntry:
 
 
 @dataclass
-class KinematicWorld:
+class KinematicWorld(kinematic.KinematicWorld[State]):
     """An idealised kitchen world implementing the :class:`~hpn.world.base.World` protocol.
 
     >>> from hpn.problems import kitchen_1d as problems
@@ -115,81 +120,39 @@ class KinematicWorld:
     faults: Faults = field(default_factory=Faults)
     trace: list[TraceEntry] = field(default_factory=list)
 
-    def __post_init__(self) -> None:
-        check_layout(self.initial)
-        if not isinstance(self.faults, Faults):
-            raise InvalidConfig(f"KinematicWorld faults must be a Faults, got {self.faults!r}")
-        if not isinstance(self.trace, list):
-            raise InvalidConfig(f"KinematicWorld trace must be a list, got {self.trace!r}")
-        self.faults.check_objects(self.initial.names)
-        if self.faults.nudge_rate > 0 and not self.initial.objects:
-            raise InvalidConfig("Faults.nudge_rate > 0 needs an object to nudge; the kitchen has none")
-        self._state = self.initial
-        self._rng = np.random.default_rng(self.faults.seed)
-        self._steps = 0
+    FAULTS: ClassVar[type[Faults]] = Faults
+    ENTRY: ClassVar[type[TraceEntry]] = TraceEntry
 
-    def observe(self) -> State:
-        return self._state
+    def _check_layout(self, state: State) -> None:
+        check_layout(state)
 
-    def execute(self, command: Command) -> Outcome:
-        self._steps += 1
-        outcome = self._run(command)
-        disturbed = self._disturb()
-        self.trace.append(TraceEntry(self._steps, command, outcome, self._state, disturbed))
-        return outcome
-
-    def _run(self, command: Command) -> Outcome:
+    def _act(self, command: Command) -> Outcome:
         s = self._state
-        if isinstance(command, Transfer):
-            if command.obj not in s:
-                return Outcome(False, "unknown object", command.obj)
-            o = s[command.obj]
-            if not s.counter.contains(command.target, command.target + o.width):
-                return Outcome(False, "off counter", f"{o.name} would leave the counter")
-            sweep = swept_volume(o.x, command.target, o.width)
-            # The same contact tolerance as ClearX (what the planner may count as a clear path);
-            # the generators never *choose* a place that grazes a neighbour within it.
-            hit = tuple(p.name for p in s.objects if p.name != o.name and sweep.overlap(p.x, p.hi) > CLEAR + EPS)
-            if hit:
-                return Outcome(False, "collision", f"{o.name} would hit {', '.join(hit)}", hit)
-            self._state = s.with_object(ObjectState(o.name, command.target, o.width, o.clean, o.cooked))
-            return Outcome(True)
-        if isinstance(command, (RunWash, RunCook)):
-            where = "sink" if isinstance(command, RunWash) else "stove"
-            if where not in s.region_names:
-                return Outcome(False, f"no {where}", f"this kitchen has no region named {where!r}")
-            region = s.region(where)
-            inside = [o for o in s.objects if region.contains(o.x, o.hi, tol=TOL + EPS)]
-            new = s
-            for o in inside:
-                if isinstance(command, RunWash):
-                    new = new.with_object(ObjectState(o.name, o.x, o.width, True, o.cooked))
-                elif o.clean:
-                    new = new.with_object(ObjectState(o.name, o.x, o.width, o.clean, True))
-            self._state = new
-            target = s[command.obj] if command.obj in s else None
-            if target is None or target not in inside:
-                return Outcome(False, f"not in {region.name}", f"{command.obj} is not in the {region.name}")
-            if isinstance(command, RunCook) and not target.clean:
-                return Outcome(False, "not clean", f"{command.obj} is not clean; only clean objects cook")
-            return Outcome(True)
-        raise TypeError(f"unknown command {command!r}")
+        if not isinstance(command, Transfer):
+            raise TypeError(f"unknown command {command!r}")
+        if command.obj not in s:
+            return Outcome(False, "unknown object", command.obj)
+        o = s[command.obj]
+        if not s.counter.contains(command.target, command.target + o.width):
+            return Outcome(False, "off counter", f"{o.name} would leave the counter")
+        sweep = swept_volume(o.x, command.target, o.width)
+        # The same contact tolerance as ClearX (what the planner may count as a clear path);
+        # the generators never *choose* a place that grazes a neighbour within it.
+        hit = tuple(p.name for p in s.objects if p.name != o.name and sweep.overlap(p.x, p.hi) > CLEAR + EPS)
+        if hit:
+            return Outcome(False, "collision", f"{o.name} would hit {', '.join(hit)}", hit)
+        self._state = s.with_object(ObjectState(o.name, command.target, o.width, o.clean, o.cooked))
+        return Outcome(True)
 
-    def _disturb(self) -> tuple[str, ...]:
-        moved = []
-        for n in self.faults.nudges:
-            if n.after_step == self._steps and n.obj in self._state:
-                self._push(n.obj, n.dx)
-                moved.append(n.obj)
-        name = pick(self._rng, self.faults.nudge_rate, self._state.names)
-        if name is not None:
-            dx = float(self._rng.normal(0.0, self.faults.nudge_scale))
-            self._push(name, dx)
-            moved.append(name)
-        return tuple(moved)
+    def _inside(self, region: Interval, obj: ObjectState, tol: float) -> bool:
+        return region.contains(obj.x, obj.hi, tol=tol)
 
-    def _push(self, name: str, dx: float) -> None:
+    def _random_delta(self) -> tuple[float]:
+        return (float(self._rng.normal(0.0, self.faults.nudge_scale)),)
+
+    def _push(self, name: str, delta: tuple[float, ...]) -> None:
         """Slide an object by ``dx``, stopping at its neighbour or the counter's end."""
+        (dx,) = delta
         s = self._state
         o = s[name]
         order = s.in_counter_order()

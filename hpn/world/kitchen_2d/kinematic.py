@@ -8,16 +8,16 @@ boxes in the sink, cooking cooks only clean boxes on the stove (same semantics a
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, ClassVar
 
-import numpy as np
+import shapely
 
 from hpn.checks import check_real
-from hpn.errors import InvalidConfig
-from hpn.geometry.plane import PLANE, Pose, snap_pose, sweep
+from hpn.geometry.plane import PLANE, Area, Pose, snap_pose, sweep
 from hpn.numbers import CLEAR, EPS, TOL, snap
-from hpn.world.commands import Outcome, RunCook, RunWash
-from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled, pick
+from hpn.world.commands import Outcome
+from hpn.world.kitchen import kinematic
+from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled
 from hpn.world.kitchen_2d.state import ROBOT_RADIUS, Carry, Drive, State, Thing, check_layout
 
 
@@ -32,6 +32,11 @@ class Nudge(Scheduled):
         Scheduled.__post_init__(self)
         check_real("Nudge.dx", self.dx, lo=-float("inf"))
         check_real("Nudge.dy", self.dy, lo=-float("inf"))
+
+    @property
+    def delta(self) -> tuple[float, float]:
+        """The displacement, as the kinematic world applies it."""
+        return (self.dx, self.dy)
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,7 +79,7 @@ def collisions(state: State, name: str, path: tuple[Pose, ...]) -> tuple[str, ..
 
 
 @dataclass
-class KinematicWorld:
+class KinematicWorld(kinematic.KinematicWorld[State]):
     """An idealised 2-D kitchen implementing the :class:`~hpn.world.base.World` protocol.
 
     >>> from hpn.problems import kitchen_2d as problems_2d
@@ -87,26 +92,13 @@ class KinematicWorld:
     faults: Faults = field(default_factory=Faults)
     trace: list[TraceEntry] = field(default_factory=list)
 
-    def __post_init__(self) -> None:
-        check_layout(self.initial)
-        if not isinstance(self.faults, Faults):
-            raise InvalidConfig(f"KinematicWorld faults must be a Faults, got {self.faults!r}")
-        self.faults.check_objects(self.initial.names)
-        self._state = self.initial
-        self._rng = np.random.default_rng(self.faults.seed)
-        self._steps = 0
+    FAULTS: ClassVar[type[Faults]] = Faults
+    ENTRY: ClassVar[type[TraceEntry]] = TraceEntry
 
-    def observe(self) -> State:
-        return self._state
+    def _check_layout(self, state: State) -> None:
+        check_layout(state)
 
-    def execute(self, command: Any) -> Outcome:
-        self._steps += 1
-        outcome = self._run(command)
-        disturbed = self._disturb()
-        self.trace.append(TraceEntry(self._steps, command, outcome, self._state, disturbed))
-        return outcome
-
-    def _run(self, command: Any) -> Outcome:
+    def _act(self, command: Any) -> Outcome:
         s = self._state
         if isinstance(command, Carry):
             if command.obj not in s:
@@ -116,7 +108,6 @@ class KinematicWorld:
             if len(path) < 2 or PLANE.pose_gap(path[0], o.pose) > TOL + EPS:
                 return Outcome(False, "not at start", f"{o.name} is at ({o.x:g}, {o.y:g}), not at the path's start")
             vol = sweep(o.w, o.h, path)
-            x0, y0, x1, y1 = vol.bounds
             # The same contact tolerance as ClearX, against walls too.
             if not s.plan.free().covers(vol.geom.buffer(-CLEAR, join_style="mitre")):
                 return Outcome(False, "collision", f"{o.name} would hit a wall or fixed furniture")
@@ -128,48 +119,22 @@ class KinematicWorld:
             return Outcome(True)
         if isinstance(command, Drive):
             target = snap_pose(command.target, "Drive target")
-            import shapely as _sh
-
-            if not s.plan.free().covers(_sh.Point(target).buffer(ROBOT_RADIUS - EPS)):
+            if not s.plan.free().covers(shapely.Point(target).buffer(ROBOT_RADIUS - EPS)):
                 return Outcome(False, "off the floor", f"the base cannot stand at {target}")
             self._state = replace(s, robot=target)
             return Outcome(True)
-        if isinstance(command, (RunWash, RunCook)):
-            where = "sink" if isinstance(command, RunWash) else "stove"
-            if where not in s.region_names:
-                return Outcome(False, f"no {where}", f"this kitchen has no region named {where!r}")
-            region = s.region(where)
-            inside = [o for o in s.objects if PLANE.inside(region, o.rect, TOL + EPS)]
-            new = s
-            for o in inside:
-                if isinstance(command, RunWash):
-                    new = new.with_object(replace(o, clean=True))
-                elif o.clean:
-                    new = new.with_object(replace(o, cooked=True))
-            self._state = new
-            subject = s[command.obj] if command.obj in s else None
-            if subject is None or subject not in inside:
-                return Outcome(False, f"not in {where}", f"{command.obj} is not in the {where}")
-            if isinstance(command, RunCook) and not subject.clean:
-                return Outcome(False, "not clean", f"{command.obj} is not clean; only clean objects cook")
-            return Outcome(True)
         raise TypeError(f"unknown command {command!r}")
 
-    def _disturb(self) -> tuple[str, ...]:
-        moved = []
-        for n in self.faults.nudges:
-            if n.after_step == self._steps and n.obj in self._state:
-                self._push(n.obj, n.dx, n.dy)
-                moved.append(n.obj)
-        name = pick(self._rng, self.faults.nudge_rate, self._state.names)
-        if name is not None:
-            dx, dy = (float(v) for v in self._rng.normal(0.0, self.faults.nudge_scale, size=2))
-            self._push(name, dx, dy)
-            moved.append(name)
-        return tuple(moved)
+    def _inside(self, region: Area, obj: Thing, tol: float) -> bool:
+        return PLANE.inside(region, obj.rect, tol)
 
-    def _push(self, name: str, dx: float, dy: float) -> None:
+    def _random_delta(self) -> tuple[float, float]:
+        dx, dy = (float(v) for v in self._rng.normal(0.0, self.faults.nudge_scale, size=2))
+        return dx, dy
+
+    def _push(self, name: str, delta: tuple[float, ...]) -> None:
         """Slide a box by ``(dx, dy)``, stopping short of the first box or wall in the way."""
+        dx, dy = delta
         s = self._state
         o = s[name]
         lo, hi = 0.0, 1.0
