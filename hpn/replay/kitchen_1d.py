@@ -156,10 +156,7 @@ def draw_frame(frame: Frame, state: State) -> Figure:
 
 def render(frame: Frame, state: State) -> np.ndarray:
     """Return one frame as an RGB image array (height × width × 3)."""
-    fig = draw_frame(frame, state)
-    canvas: FigureCanvasAgg = fig.canvas  # type: ignore[assignment]
-    canvas.draw()
-    return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+    return movie.pixels(draw_frame(frame, state))
 
 
 def save_png(path: str | Path, frame: Frame, state: State) -> Path:

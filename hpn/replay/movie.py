@@ -59,6 +59,13 @@ def pick(count: int, max_frames: int) -> list[int]:
     return [int(i) for i in np.unique(np.linspace(0, count - 1, max_frames).round().astype(int))]
 
 
+def pixels(fig: Any) -> np.ndarray:
+    """A drawn matplotlib figure (with an Agg canvas) as an RGB image array (height × width × 3)."""
+    canvas = fig.canvas
+    canvas.draw()
+    return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+
+
 def ffmpeg_exe() -> str | None:
     """Return the ffmpeg binary: imageio-ffmpeg's (the ``video`` extra) if installed, else one on the PATH."""
     try:
