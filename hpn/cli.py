@@ -20,7 +20,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from hpn import kitchens
 from hpn.arguments import add_kitchen_argument, add_problem_arguments, settle_problem
@@ -143,10 +143,11 @@ def demo(args: argparse.Namespace) -> int:
         if obj not in p.state:
             return _refuse(f"--nudge {step}:{obj}:{dx:g}: problem {p.name!r} has no object {obj!r} "
                            f"(objects: {', '.join(p.state.names)})")
-    faults = kitchen.disturbances("kinematic", args.seed, args.disturb) if args.world == "kinematic" else None
-    if args.nudge:  # along x, in either kitchen: each kinematic world's Nudge takes (after_step, obj, dx, ...)
+    faults: Any = None  # the world's default(seed) with --disturb, else none
+    if args.nudge:  # kinematic only (checked above); along x, in either kitchen
         nudge = kitchen.module("kinematic").Nudge
-        faults = replace(faults, nudges=tuple(nudge(step, obj, dx) for step, obj, dx in args.nudge))
+        faults = replace(kitchen.disturbances("kinematic", args.seed, args.disturb),
+                         nudges=tuple(nudge(step, obj, dx) for step, obj, dx in args.nudge))
     try:
         r = run(p, world=args.world, disturb=args.disturb, seed=args.seed, faults=faults)
     except InvalidInput as e:

@@ -58,10 +58,10 @@ class Row:
 GRASP_RETRIES = 3
 
 
-def bounds(kitchen: kitchens.Kitchen, p: Problem) -> dict[str, int]:
+def bounds(kitchen: kitchens.Kitchen, p: Problem) -> tuple[int, int]:
     """The row's ``bound`` and ``np_bound`` (0 where the kitchen proves none): see its problems module."""
     no_passing = getattr(kitchen.module("problems"), "no_passing_bound", None)
-    return {"bound": kitchen.lower_bound(p) or 0, "np_bound": no_passing(p) if no_passing is not None else 0}
+    return kitchen.lower_bound(p) or 0, int(no_passing(p)) if no_passing is not None else 0
 
 
 def run_one(name: str, objects: int | None, cook: int | None, seed: int, mode: str,
@@ -82,8 +82,9 @@ def run_one(name: str, objects: int | None, cook: int | None, seed: int, mode: s
         cfg = HPNConfig(planner=PlannerConfig(max_seconds=budget))
     w = kitchen.make_world(p.state, world, disturb=disturb, seed=seed)
     t0 = time.perf_counter()
+    bound, np_bound = bounds(kitchen, p)
     base = dict(world=world, disturb=disturb, open_loop=open_loop, retry_grasp=retry_grasp, domain=domain,
-                **bounds(kitchen, p))
+                bound=bound, np_bound=np_bound)
     try:
         if open_loop:
             r, ok, steps = _open_loop(p, w, cfg, GRASP_RETRIES if retry_grasp else 0)

@@ -98,8 +98,9 @@ def _peer_row(ep: Episode, custom: Any) -> Row:
     p = custom if custom is not None else kitchen.make_problem(ep.problem, objects=ep.objects, cook=ep.cook,
                                                                seed=ep.seed)
     r = kitchen.module("peer").solve(p.state, p.goal, ep.budget)
+    bound, np_bound = episode.bounds(kitchen, p)
     return Row(ep.problem, ep.objects, ep.cook, ep.seed, PEER, r.solved, 1 if r.solved else 0, r.steps, r.steps,
-               0, r.seconds, world="kinematic", **episode.bounds(kitchen, p),
+               0, r.seconds, world="kinematic", bound=bound, np_bound=np_bound,
                note="" if r.solved else f"not solved: {r.note}")
 
 

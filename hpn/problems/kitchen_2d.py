@@ -80,7 +80,8 @@ class Problem(problems.Problem):
 
     def obj(self, name: str) -> Box:
         """Return the :class:`~hpn.geometry.plane.Box` called ``name`` (InvalidProblem if unknown)."""
-        return super().obj(name)  # type: ignore[no-any-return]
+        box: Box = super().obj(name)
+        return box
 
 
 def kitchen_plan(width: float = 7.0, height: float = 4.5, pantry_cols: int = 2) -> FloorPlan:

@@ -20,7 +20,7 @@ import numpy as np
 from hpn.errors import InvalidConfig
 from hpn.numbers import EPS, TOL
 from hpn.world.commands import Outcome, RunCook, RunWash
-from hpn.world.kitchen.disturbances import DisturbanceConfig, pick
+from hpn.world.kitchen.disturbances import pick
 
 __all__ = ["KinematicWorld"]
 
@@ -37,21 +37,22 @@ class KinematicWorld(Generic[S]):
     trace: list[Any]
 
     #: The kitchen's disturbance config (its ``Faults``) and trace entry.
-    FAULTS: ClassVar[type[DisturbanceConfig]]
+    FAULTS: ClassVar[type[Any]]  # a DisturbanceConfig with nudges, nudge_rate, nudge_scale
     ENTRY: ClassVar[type]
 
     def __post_init__(self) -> None:
         self._check_layout(self.initial)
-        if not isinstance(self.faults, self.FAULTS):
-            raise InvalidConfig(f"KinematicWorld faults must be a Faults, got {self.faults!r}")
+        faults: Any = self.faults
+        if not isinstance(faults, self.FAULTS):
+            raise InvalidConfig(f"KinematicWorld faults must be a Faults, got {faults!r}")
         if not isinstance(self.trace, list):
             raise InvalidConfig(f"KinematicWorld trace must be a list, got {self.trace!r}")
         names = self.initial.names  # type: ignore[attr-defined]
-        self.faults.check_objects(names)
-        if self.faults.nudge_rate > 0 and not names:
+        faults.check_objects(names)
+        if faults.nudge_rate > 0 and not names:
             raise InvalidConfig("Faults.nudge_rate > 0 needs an object to nudge; the kitchen has none")
         self._state = self.initial
-        self._rng = np.random.default_rng(self.faults.seed)
+        self._rng = np.random.default_rng(faults.seed)
         self._steps = 0
 
     def observe(self) -> S:
