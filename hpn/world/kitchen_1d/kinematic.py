@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from hpn.checks import check_real
-from hpn.errors import InvalidProblem
+from hpn.errors import InvalidInput, InvalidProblem
 from hpn.geometry.line import Interval, swept_volume
 from hpn.numbers import CLEAR, EPS, TOL, snap
 from hpn.world.commands import Command, Outcome, Transfer
@@ -129,7 +129,7 @@ class KinematicWorld(kinematic.KinematicWorld[State]):
     def _act(self, command: Command) -> Outcome:
         s = self._state
         if not isinstance(command, Transfer):
-            raise TypeError(f"unknown command {command!r}")
+            raise InvalidInput(f"the 1-D kinematic world runs Transfer, RunWash and RunCook, not {command!r}")
         if command.obj not in s:
             return Outcome(False, "unknown object", command.obj)
         o = s[command.obj]

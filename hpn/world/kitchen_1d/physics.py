@@ -34,7 +34,7 @@ from typing import Any
 import pymunk
 
 from hpn.checks import check_real
-from hpn.errors import InvalidConfig, InvalidProblem
+from hpn.errors import InvalidConfig, InvalidInput, InvalidProblem
 from hpn.numbers import CLEAR, TOL, is_real
 from hpn.world.commands import Outcome, Transfer
 from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled
@@ -362,7 +362,7 @@ class PhysicsWorld(RigidBodyWorld):
     def _act(self, command: Any) -> Outcome:
         if isinstance(command, Transfer):
             return self._transfer(command)
-        raise TypeError(f"unknown command {command!r}")
+        raise InvalidInput(f"the 1-D physics world runs Transfer, RunWash and RunCook, not {command!r}")
 
     # ------------------------------------------------------------ primitives
     def _transfer(self, cmd: Transfer) -> Outcome:

@@ -13,6 +13,7 @@ from typing import Any, ClassVar
 import shapely
 
 from hpn.checks import check_real
+from hpn.errors import InvalidInput
 from hpn.geometry.plane import PLANE, Area, Pose, snap_pose, sweep
 from hpn.numbers import CLEAR, EPS, TOL, snap
 from hpn.world.commands import Outcome
@@ -123,7 +124,7 @@ class KinematicWorld(kinematic.KinematicWorld[State]):
                 return Outcome(False, "off the floor", f"the base cannot stand at {target}")
             self._state = replace(s, robot=target)
             return Outcome(True)
-        raise TypeError(f"unknown command {command!r}")
+        raise InvalidInput(f"the 2-D kinematic world runs Carry, Drive, RunWash and RunCook, not {command!r}")
 
     def _inside(self, region: Area, obj: Thing, tol: float) -> bool:
         return PLANE.inside(region, obj.rect, tol)

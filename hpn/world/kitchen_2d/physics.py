@@ -33,6 +33,7 @@ from typing import Any
 import pymunk
 
 from hpn.checks import check_real
+from hpn.errors import InvalidInput
 from hpn.geometry.plane import PLANE, sweep
 from hpn.numbers import CLEAR, EPS, TOL, snap
 from hpn.world.commands import Outcome
@@ -251,7 +252,7 @@ class PhysicsWorld(RigidBodyWorld):
             return self._carry(command)
         if isinstance(command, Drive):
             return self._drive_to(command.target)
-        raise TypeError(f"unknown command {command!r}")
+        raise InvalidInput(f"the 2-D physics world runs Carry, Drive, RunWash and RunCook, not {command!r}")
 
     # ------------------------------------------------------------------ primitives
     def _base_route(self, goal: tuple[float, float]) -> list[tuple[float, float]]:
