@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from hpn import ClearX, Goal, In, InconsistentGoal, Interval, ObjLoc, Overlaps, hpn
 from hpn.fluents.kitchen import Clean, Cooked
+from hpn.operators.kitchen_1d import domain as kitchen_1d_domain
 from hpn.problems import kitchen_1d as problems
 from hpn.world.commands import RunCook, RunWash, Transfer
 from hpn.world.kitchen_1d.kinematic import KinematicWorld, check_layout
@@ -24,7 +25,7 @@ def _worlds(state: State):  # type: ignore[no-untyped-def]
 def _solve_in_both(state: State, goal: Goal) -> list[int]:
     """Solve in the kinematic and the physics world; return the primitive counts."""
     steps = []
-    domain = problems.kitchen_domain(state)
+    domain = kitchen_1d_domain(state)
     for world in _worlds(state):
         r = hpn(world, goal, domain)
         assert r.solved, f"{type(world).__name__}: {r.failure}"
@@ -61,7 +62,7 @@ def test_zero_slack_packing_plans_no_overlap() -> None:
     tight = State(s.counter, tuple(wh if r.name == "warehouse" else r for r in s.regions), s.objects)
     world = KinematicWorld(tight)
     goal = Goal(frozenset(In(o.obj, wh) for o in tight.objects))
-    assert hpn(world, goal, problems.kitchen_domain(tight)).solved
+    assert hpn(world, goal, kitchen_1d_domain(tight)).solved
     order = world.observe().in_counter_order()
     assert max(a.hi - b.x for a, b in zip(order, order[1:])) <= 1e-9  # abutting, never overlapping
     _solve_in_both(tight, goal)
@@ -99,7 +100,7 @@ def test_work_that_can_never_be_done_is_refused_before_any_primitive() -> None:
     wide = State(s.counter, s.regions, (ObjectState("t0", 0.1, 0.5), ObjectState("t1", 0.8, 0.6)))
     world = KinematicWorld(wide)
     with pytest.raises(InconsistentGoal, match="Cooked\\(t0\\) can never hold: t0 must be in the stove") as e:
-        hpn(world, Goal.of(Cooked(wide["t0"].obj), Cooked(wide["t1"].obj)), problems.kitchen_domain(wide))
+        hpn(world, Goal.of(Cooked(wide["t0"].obj), Cooked(wide["t1"].obj)), kitchen_1d_domain(wide))
     assert "no room is left for t1" in str(e.value) and "need 0.096 m more" in str(e.value)
     assert world.trace == []
 
@@ -120,7 +121,7 @@ def test_scarce_parking_is_solved_down_to_the_limit() -> None:
 def test_scarce_parking_past_the_limit_says_how_much_is_missing() -> None:
     state, goal = _short_counter(1.2)
     with pytest.raises(InconsistentGoal, match="no room is left for c0 .* need 0.023 m more"):
-        hpn(KinematicWorld(state), goal, problems.kitchen_domain(state))
+        hpn(KinematicWorld(state), goal, kitchen_1d_domain(state))
 
 
 # --- random solvable layouts: a witness plan is executed first, the goal is what it achieved ---
@@ -194,7 +195,7 @@ def witnessed(draw: st.DrawFn) -> tuple[State, Goal]:
 def test_random_solvable_layouts_are_solved(case: tuple[State, Goal]) -> None:
     start, goal = case
     world = KinematicWorld(start)
-    r = hpn(world, goal, problems.kitchen_domain(start))
+    r = hpn(world, goal, kitchen_1d_domain(start))
     assert r.solved, f"{goal} from {start.objects}: {r.failure}"
     assert goal.holds(world.observe())
     assert all(e.outcome.ok for e in world.trace)

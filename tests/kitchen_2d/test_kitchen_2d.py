@@ -17,13 +17,13 @@ from hpn.world.kitchen_2d.roadmap import _sweep_hits_rect, roadmap
 from hpn.world.kitchen_2d.state import Carry, State, Thing
 
 
-def solve(p: problems_2d.Problem2D, faults: Faults | None = None, flat: bool = False):  # noqa: ANN201
+def solve(p: problems_2d.Problem, faults: Faults | None = None, flat: bool = False):  # noqa: ANN201
     w = KinematicWorld(p.state, faults or Faults())
     r = hpn(w, p.goal, p.domain(), HPNConfig(flat=flat))
     return r, w
 
 
-def check_solved(p: problems_2d.Problem2D, faults: Faults | None = None, flat: bool = False):  # noqa: ANN201
+def check_solved(p: problems_2d.Problem, faults: Faults | None = None, flat: bool = False):  # noqa: ANN201
     """Solve, execute in the kinematic 2-D world, and check the goal holds there at the end."""
     r, w = solve(p, faults, flat)
     assert r.solved, r.failure

@@ -18,7 +18,7 @@ from hpn.world.kitchen_2d.state import Carry, Frame
 from hpn.world.trace import load_frames, save_frames
 
 
-def run(p: problems_2d.Problem2D, disturb: Disturbances | None = None):  # noqa: ANN201
+def run(p: problems_2d.Problem, disturb: Disturbances | None = None):  # noqa: ANN201
     w = PhysicsWorld(p.state, disturb=disturb or Disturbances())
     r = hpn(w, p.goal, p.domain(), HPNConfig())
     return r, w
