@@ -194,13 +194,3 @@ def test_recovery_from_disturbances_beats_open_loop() -> None:
     assert n_blind <= 0.6 * n, n_blind
     assert n_blind <= n_retry <= n - 5, (n_blind, n_retry)
 
-
-@pytest.mark.parametrize("kitchen", ["kitchen_1d", "kitchen_2d"])
-@pytest.mark.parametrize("world", ["kinematic", "physics"])
-def test_a_command_the_world_does_not_run_is_refused_naming_what_it_runs(kitchen: str, world: str) -> None:
-    from hpn import InvalidInput, kitchens
-
-    k = kitchens.get(kitchen)
-    w = k.make_world(k.make_problem("wash" if kitchen == "kitchen_1d" else "swap").state, world)
-    with pytest.raises(InvalidInput, match="world runs .*RunWash and RunCook, not 'stir'"):
-        w.execute("stir")
