@@ -190,12 +190,12 @@ class _Executive:
         self.memory = Memory(failures=self.tree.failures)
         self.stack: list[_Frame] = []
         self.steps_run = 0
-        self.state: Any = world.observe()
-        # Bad goals are refused before any work (and outside run(): there is no partial result).
-        if domain.validate_goal is not None:
-            domain.call("validate_goal", goal, self.state)
-        check_evaluable(goal, self.state)
+        self.state: Any = None
+        self._state_type: type | None = None  # the first observation's: every later one must match
+        self.state = self._observed("at the start")
+        self._state_type = type(self.state)
         self._values = Evaluations(self.state)  # fluent values on self.state (new on observing)
+        self._read_first_state()
         # Per goal, the fluent found false last time: usually still false, so a monitored
         # pre-image that does not hold is usually answered by one lookup (a watched literal).
         self._witness: dict[Goal, Fluent] = {}
@@ -203,9 +203,68 @@ class _Executive:
         self.annotate = getattr(world, "annotate", None)
 
     def observe(self) -> None:
-        """Read the world's state (a world may reuse and mutate its state object: forget all values)."""
-        self.state = self.world.observe()
+        """Read the world's state after a primitive (a world may reuse and mutate its state object:
+        forget all values), and check that the domain can still read it."""
+        when = f"after primitive {self.steps_run}"
+        self.state = self._observed(when)
         self._values = Evaluations(self.state)
+        # The goal's fluents read the first observation; one that cannot read this one (of the same
+        # type) was handed a state missing parts it had: the world's fault, not the domain's.
+        truth = self._values.holds
+        f: Fluent | None = None
+        try:
+            for f in self.goal:
+                truth[f] = bool(f.holds(self.state))
+        except _UNREADABLE as e:
+            raise self.fault(f"{self._world_returned(when)}, which the domain cannot read: goal fluent {f} "
+                             f"raised {type(e).__name__}: {e} (it read the first observation)") from e
+        except Exception as e:
+            raise _holds_raised(f, e) from e
+
+    def _observed(self, when: str) -> Any:
+        """``world.observe()``; a raise, None, or a state of another type than the first is a fault."""
+        try:
+            state = self.world.observe()
+        except Exception as e:
+            raise self.fault(f"{type(self.world).__name__}.observe() raised {type(e).__name__} {when}: {e}") from e
+        if state is None:
+            self.state = None
+            raise self.fault(f"{type(self.world).__name__}.observe() returned None {when}; "
+                             "a World must return its state")
+        if self._state_type is not None and type(state) is not self._state_type:
+            self.state = state
+            raise self.fault(f"{self._world_returned(when)}, but its first observation was a "
+                             f"{_qualified(self._state_type)}: a World must observe one type of state")
+        return state
+
+    def _world_returned(self, when: str) -> str:
+        return (f"{type(self.world).__name__}.observe() returned a {_qualified(type(self.state))} {when} "
+                f"({_clip(repr(self.state))})")
+
+    def _read_first_state(self) -> None:
+        """Refuse bad goals before any work; a first state the domain cannot read is the world's fault.
+
+        An attribute or type error while ``validate_goal`` and the goal's
+        fluents read the state means it has another shape than the one they
+        read (a dict for the kitchen, the other kitchen's ``State``): an
+        :class:`ExecutionFault` naming the world and what it returned, not an
+        ``InvalidDomain`` blaming the domain. A ``KeyError`` keeps its old
+        meaning here (the goal names a key the state lacks: an
+        :class:`InvalidProblem`, or a broken ``validate_goal``): on the first
+        state nothing tells it from a world that lost the key. After a
+        primitive it does: the goal's fluents read the first state (see
+        :meth:`observe`).
+        """
+        try:
+            if self.domain.validate_goal is not None:
+                self.domain.call("validate_goal", self.goal, self.state)
+            check_evaluable(self.goal, self.state, self._values.holds)
+        except (InvalidDomain, InvalidProblem) as e:
+            cause = e.__cause__
+            if not isinstance(cause, (AttributeError, TypeError)) or type(e) not in (InvalidDomain, InvalidProblem):
+                raise
+            raise self.fault(f"{self._world_returned('at the start')}, which the domain cannot read: {e} "
+                             "(the state has another shape than the domain reads)") from cause
 
     def holds(self, goal: Goal) -> bool:
         """Evaluate ``goal`` on the observed state, each fluent once per observation.
@@ -214,21 +273,47 @@ class _Executive:
         each primitive; the frames share most of their fluents.
         """
         truth = self._values.holds
-        w = self._witness.get(goal)
-        if w is not None:
-            v = truth.get(w)
-            if v is None:
-                v = truth[w] = bool(w.holds(self.state))
-            if not v:
-                return False
-        for f in goal.fluents:  # any order: the answer is the same, and no sorting is needed
-            v = truth.get(f)
-            if v is None:
-                v = truth[f] = bool(f.holds(self.state))
-            if not v:
-                self._witness[goal] = f
-                return False
+        f = self._witness.get(goal)
+        try:  # one handler around both loops: free unless a user's holds() raises
+            if f is not None:
+                v = truth.get(f)
+                if v is None:
+                    v = truth[f] = bool(f.holds(self.state))
+                if not v:
+                    return False
+            for f in goal.fluents:  # any order: the answer is the same, and no sorting is needed
+                v = truth.get(f)
+                if v is None:
+                    v = truth[f] = bool(f.holds(self.state))
+                if not v:
+                    self._witness[goal] = f
+                    return False
+        except HPNError:
+            raise
+        except Exception as e:
+            raise _holds_raised(f, e) from e
         return True
+
+    def false_in(self, goal: Goal) -> tuple[Fluent, ...]:
+        """``goal.false_in(state)`` from the observation's values; a raising holds() is named."""
+        truth = self._values.holds
+        out: list[Fluent] = []
+        f: Fluent | None = None
+        try:
+            for f in goal:
+                v = truth.get(f)
+                if v is None:
+                    made = f.holds(self.state)
+                    if not isinstance(made, (bool, int)):  # as plan() checks its goal's fluents
+                        raise InvalidDomain(f"{type(f).__name__}.holds returned {made!r}; expected a bool")
+                    v = truth[f] = bool(made)
+                if not v:
+                    out.append(f)
+        except HPNError:
+            raise
+        except Exception as e:
+            raise _holds_raised(f, e) from e
+        return tuple(out)
 
     # ------------------------------------------------------------ results
     def result(self, solved: bool, msg: str = "") -> HPNResult:
@@ -238,8 +323,15 @@ class _Executive:
             msg += f"; the world last refused {world.instance} (step {world.step + 1} of plan {world.plan}): {world.reason}"
         if msg and failures and failures[-1] is not world:
             msg += f"; last failure: {failures[-1]}"
-        unachieved = () if solved else self.goal.false_in(self.state)
+        unachieved = () if solved else self._unachieved()
         return HPNResult(solved, self.goal, self.state, self.tree, self.steps_run, msg, unachieved)
+
+    def _unachieved(self) -> tuple[Fluent, ...]:
+        """The goal fluents false in the last observed state (all of them if it cannot be read)."""
+        try:
+            return self.goal.false_in(self.state)
+        except Exception:  # noqa: BLE001 - a state the domain cannot read: the fault says so already
+            return tuple(self.goal)
 
     def run(self) -> HPNResult:
         try:
@@ -283,7 +375,7 @@ class _Executive:
                 step = steps[j]
                 if step.op.is_concrete:
                     # A concrete step keeps being chosen and its subgoal stays false: it does not work.
-                    pending = step.goal.false_in(self.state)
+                    pending = self.false_in(step.goal)
                     self.learn(frame, j, f"started {frame.attempts[j]} times, its subgoal still needs "
                                          f"{_short(pending)}", exclude=True, kind="no progress")
                     err = self.replan(k, None)
@@ -309,7 +401,7 @@ class _Executive:
                 return self.result(False, str(err))
             if (why := _faults(self.state)) is not None:
                 return self.result(False, why)
-        if not self.goal.holds(self.state):
+        if not self.holds(self.goal):
             return self.result(False, "HPN finished its plans but the goal does not hold")
         return self.result(True)
 
@@ -318,7 +410,7 @@ class _Executive:
         """Run primitive step ``j`` of ``frame``, observe; return True if the frame must be replanned."""
         step = frame.plan.steps[j]
         if self.annotate is not None:
-            pending = step.goal.false_in(self.state) or tuple(step.goal)
+            pending = self.false_in(step.goal) or tuple(step.goal)
             self.annotate(f"{step.op!r}  [plan {frame.record}, step {j + 1}/{len(frame.plan.steps)}, "
                           f"depth {frame.depth}]\nsubgoal: {', '.join(map(repr, pending[:3]))}"
                           f"{' ...' if len(pending) > 3 else ''}")
@@ -332,13 +424,16 @@ class _Executive:
             outcome = self.world.execute(command)
         except Exception as e:
             self.steps_run += 1
-            self.observe()
+            try:
+                self.observe()
+            except ExecutionFault:
+                pass  # the raise of execute() is the fault to report; the result keeps what observe() gave
             raise self.fault(f"world.execute({command!r}) raised {type(e).__name__}: {e}") from e
         self.steps_run += 1
         self.observe()
         if not isinstance(outcome, Outcome):
             raise self.fault(f"world.execute({command!r}) returned {outcome!r}; a World must return an Outcome")
-        if outcome.ok and step.op.target.holds(self.state):
+        if outcome.ok and self._values.is_true(step.op.target):
             return False
         reason = (f"refused by the world: {outcome.fault}" + (f" ({outcome.detail})" if outcome.detail else "")
                   if not outcome.ok else f"ran, but {step.op.target} is false afterwards")
@@ -373,12 +468,15 @@ class _Executive:
         summary = _levels_summary(levels)
         if left <= 0:
             e = PlanningFailure(f"no time left in the run's budget ({self.config.max_seconds:g} s)",
-                                unachieved=g.false_in(self.state), reason="time budget")
+                                unachieved=self.false_in(g), reason="time budget")
             self.tree.add(PlanRecord(len(self.tree), parent, parent_step, depth, kind, g, summary,
                                      (), 0, 0.0, False, str(e)))
             return e
         if left < cfg.max_seconds:
             cfg = replace(cfg, max_seconds=left)
+        # Evaluated here, as plan() would: there a raising holds() is a goal that cannot be
+        # evaluated (InvalidProblem); mid-run, on a subgoal the domain made, it is the domain's.
+        self.false_in(g)
         try:
             try:
                 p = plan(self.state, g, self.domain, levels, cfg, self.memory, self._values)
@@ -387,7 +485,7 @@ class _Executive:
                     raise  # the user's goal itself: refused before any work
                 # A subgoal (or the goal, after the world moved on) that can no longer hold is a
                 # failed PLAN call like any other: the frame above replans.
-                raise PlanningFailure(str(bad), unachieved=g.false_in(self.state), reason="inconsistent") from bad
+                raise PlanningFailure(str(bad), unachieved=self.false_in(g), reason="inconsistent") from bad
         except PlanningFailure as e:
             self.tree.add(PlanRecord(len(self.tree), parent, parent_step, depth, kind, g, summary,
                                      (), e.expansions, time.perf_counter() - t0, False, str(e)))
@@ -445,6 +543,24 @@ class _Executive:
             self.learn(parent, frame.parent_step, f"its refinement could not be replanned: {err.reason}",
                        exclude=True, kind="refinement")
             k, raise_step = k - 1, frame.parent_step
+
+
+#: What reading a state of the wrong shape raises (a missing attribute, key or method).
+_UNREADABLE = (AttributeError, KeyError, TypeError)
+
+
+def _qualified(t: type) -> str:
+    """``module.Name``: both kitchens call their state ``State``."""
+    return f"{t.__module__}.{t.__qualname__}"
+
+
+def _clip(text: str, n: int = 80) -> str:
+    return text if len(text) <= n else text[: n - 3] + "..."
+
+
+def _holds_raised(f: Fluent | None, e: Exception) -> InvalidDomain:
+    """The error for a fluent's holds() that raised while the executive monitored the run."""
+    return InvalidDomain(f"{type(f).__name__}.holds raised {type(e).__name__} on {f}: {e}")
 
 
 def _faults(state: Any) -> str | None:

@@ -81,7 +81,13 @@ class Evaluations:
         """Return ``f.violations(state)``, computed once."""
         v = self.violations.get(f)
         if v is None:
-            v = self.violations[f] = self._evaluate(f, "violations")
+            v = self._evaluate(f, "violations")
+            # Checked once per fluent and state (the value is cached): a string or None would fail
+            # later inside the heuristic's sums, naming nothing.
+            if not (type(v) is int and v >= 0) and not _is_count(v):
+                raise InvalidDomain(f"{type(f).__name__}.violations returned {v!r} on {f}; "
+                                    "expected a number >= 0 (an int: how many steps at least)")
+            self.violations[f] = v
         return v
 
     def _evaluate(self, f: Fluent, method: str) -> Any:
@@ -92,6 +98,11 @@ class Evaluations:
             raise
         except Exception as e:
             raise InvalidDomain(f"{type(f).__name__}.{method} raised {type(e).__name__} on {f}: {e}") from e
+
+
+def _is_count(v: Any) -> bool:
+    """A value ``Fluent.violations`` may return: a finite real number >= 0."""
+    return isinstance(v, numbers.Real) and math.isfinite(v) and v >= 0
 
 
 @dataclass(slots=True)

@@ -23,12 +23,12 @@ from typing import Any
 
 from hpn.checks import check_int, check_real
 from hpn.domain import Domain
-from hpn.errors import InconsistentGoal, InvalidConfig, InvalidDomain, PlanningFailure
-from hpn.fluents.base import Fluent, Goal, as_goal, check_evaluable
+from hpn.errors import HPNError, InconsistentGoal, InvalidConfig, InvalidDomain, PlanningFailure
+from hpn.fluents.base import Fluent, Goal, as_goal, check_evaluable, inference_raised
 from hpn.heuristic import Evaluations, HeuristicFactory, HeuristicInputs, SearchNode, make_heuristic
 from hpn.hierarchy import Levels
 from hpn.memory import Memory
-from hpn.operators.base import Operator, OperatorInstance
+from hpn.operators.base import Operator, OperatorInstance, unhashable_made
 from hpn.regression import Checker, Rejected, inconsistency, pre_image
 
 
@@ -146,6 +146,13 @@ def plan(
     except TimeoutError as e:  # raised by the quadratic goal checks when the budget runs out
         raise PlanningFailure(f"no plan for {_short(goal.false_in(state))} (time budget ran out while {e})",
                               unachieved=goal.false_in(state), reason="time budget") from None
+    except HPNError:
+        raise
+    except Exception as e:  # a fluent's _entails / _contradicts, called unguarded on the hot path
+        bad = inference_raised(e)
+        if bad is None:
+            raise
+        raise bad from e
 
 
 def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: PlannerConfig,
@@ -348,7 +355,13 @@ class _Search:
                 self.dead_ends["excluded after a failure"] += 1
                 return None
             learned = self.memory.extra(inst)
-        r = pre_image(node.goal, inst, canonical=True, extra=learned)
+        try:
+            r = pre_image(node.goal, inst, canonical=True, extra=learned)
+        except TypeError as e:  # hashing the new fluents: a precondition that is not hashable
+            bad = unhashable_made(inst)
+            if bad is None:
+                raise
+            raise bad from e
         if isinstance(r, Rejected):
             self.dead_ends[str(r)] += 1
             return None

@@ -7,7 +7,7 @@ from typing import Any
 
 from hpn.errors import HPNError, InvalidDomain
 from hpn.fluents.base import Fluent, Goal, may_contradict, simplify
-from hpn.operators.base import REJECT, OperatorInstance, raised
+from hpn.operators.base import REJECT, OperatorInstance, raised, unhashable_made
 
 Checker = Callable[[Iterable[Fluent]], "str | None"]
 
@@ -25,7 +25,13 @@ def regress(goal: Goal, step: OperatorInstance, checker: Checker | None = None) 
     add the preconditions at or below the instance's level; reject the result
     if it is inconsistent (pairwise, then the domain's whole-goal ``checker``).
     """
-    r = pre_image(goal, step)
+    try:
+        r = pre_image(goal, step)
+    except TypeError as e:  # hashing the new fluents: a precondition or side effect that is not hashable
+        bad = unhashable_made(step)
+        if bad is None:
+            raise
+        raise bad from e
     if isinstance(r, Rejected):
         return r
     pre, new = r

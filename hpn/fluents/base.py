@@ -18,7 +18,7 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar, TypeVar, dataclass_transform
 
-from hpn.errors import InconsistentGoal, InvalidDomain, InvalidProblem
+from hpn.errors import HPNError, InconsistentGoal, InvalidDomain, InvalidProblem
 from hpn.numbers import snap
 
 
@@ -63,12 +63,28 @@ class Fluent:
         return False
 
     def entails(self, other: Fluent) -> bool:
-        """Return True if every state where ``self`` holds also satisfies ``other``."""
-        return self == other or self._entails(other)
+        """Return True if every state where ``self`` holds also satisfies ``other``.
+
+        A raising ``_entails`` is an :class:`~hpn.errors.InvalidDomain` naming the fluents.
+        """
+        try:  # free unless it raises (the planner calls this for every pair it tests)
+            return self == other or self._entails(other)
+        except HPNError:
+            raise
+        except Exception as e:
+            raise inference_raised(e) or fluent_raised(self, "_entails", other, e) from e
 
     def contradicts(self, other: Fluent) -> bool:
-        """Return True if no state satisfies both ``self`` and ``other`` (symmetric)."""
-        return self._contradicts(other) or other._contradicts(self)
+        """Return True if no state satisfies both ``self`` and ``other`` (symmetric).
+
+        A raising ``_contradicts`` is an :class:`~hpn.errors.InvalidDomain` naming the fluents.
+        """
+        try:
+            return self._contradicts(other) or other._contradicts(self)
+        except HPNError:
+            raise
+        except Exception as e:
+            raise inference_raised(e) or fluent_raised(self, "_contradicts", other, e) from e
 
     @property
     def subject(self) -> Any:
@@ -88,6 +104,36 @@ class Fluent:
     def sort_key(self) -> tuple[str, str]:
         """Return a deterministic sort key (set order must never decide a plan)."""
         return _sort_key(self)
+
+
+def fluent_raised(f: Fluent, part: str, other: Any, e: Exception) -> InvalidDomain:
+    """The error for a fluent's inference hook (``_entails``, ``_contradicts``) that raised."""
+    return InvalidDomain(f"fluent {type(f).__name__}: {part} raised {type(e).__name__} "
+                         f"on {f!r} and {other!r}: {e}")
+
+
+#: The inference hooks a domain's fluents override.
+_HOOKS = ("_entails", "_contradicts")
+
+
+def inference_raised(e: BaseException) -> InvalidDomain | None:
+    """If ``e`` came out of a fluent's ``_entails`` or ``_contradicts``: the InvalidDomain naming it, else None.
+
+    Read from the traceback (the outermost hook's frame: the call the planner
+    made), so the planner's and regression's direct calls of the hooks need no
+    handler of their own on the hot path: :func:`~hpn.planner.plan` translates
+    at its boundary, and only when something raised.
+    """
+    tb = e.__traceback__
+    while tb is not None:
+        code = tb.tb_frame.f_code
+        if code.co_name in _HOOKS and code.co_argcount >= 2:
+            local = tb.tb_frame.f_locals
+            me = local.get(code.co_varnames[0])
+            if isinstance(me, Fluent):
+                return fluent_raised(me, code.co_name, local.get(code.co_varnames[1]), e)  # type: ignore[arg-type]
+        tb = tb.tb_next
+    return None
 
 
 @functools.lru_cache(maxsize=4096)

@@ -111,6 +111,12 @@ class Choose:
     limit: int = 6
     level: int = 0
 
+    def __post_init__(self) -> None:
+        # The name becomes a keyword of the bindings (``b.<name>``): anything else fails deep in the search.
+        if not isinstance(self.name, str) or not self.name.isidentifier():
+            raise InvalidDomain(f"Choose: the variable's name must be a string that is an identifier "
+                                f"(it is read as b.<name>), got {self.name!r}")
+
 
 @dataclass(frozen=True, slots=True)
 class Pre:
@@ -290,7 +296,12 @@ class Operator:
             return False
         if isinstance(d, tuple):
             return isinstance(f, d)
-        return bool(d(b, f))
+        try:  # free unless it raises; the heuristic and regression both ask
+            return bool(d(b, f))
+        except HPNError:
+            raise
+        except Exception as e:
+            raise raised(self, "disturbs", e) from e
 
     @property
     def max_level(self) -> int:
@@ -299,7 +310,16 @@ class Operator:
 
     def achieves(self, f: Fluent) -> bool:
         """Return True if ``f`` is of this operator's target kind (and passes ``applies``)."""
-        return isinstance(f, self.target) and (self.applies is None or bool(self.applies(f)))
+        if not isinstance(f, self.target):
+            return False
+        if self.applies is None:
+            return True
+        try:
+            return bool(self.applies(f))
+        except HPNError:
+            raise
+        except Exception as e:
+            raise raised(self, f"applies({f!r})", e) from e
 
     def instances(self, target: Fluent, state: Any, goal: Goal, level: int,
                   deadline: float = math.inf) -> Iterator[OperatorInstance]:
@@ -361,6 +381,34 @@ class Operator:
 def raised(op: Operator, part: str, e: Exception) -> InvalidDomain:
     """The error for a user callback of ``op`` that raised: names the operator and the part."""
     return InvalidDomain(f"operator {op.name!r}: {part} raised {type(e).__name__}: {e}")
+
+
+def unhashable_made(inst: OperatorInstance) -> InvalidDomain | None:
+    """After a ``TypeError`` while regressing through ``inst``: the precondition or side effect of it that
+    made an unhashable fluent, as an InvalidDomain naming the operator and the part (None if none did).
+
+    Asked only once something raised: checking every fluent made would cost every successor a hash.
+    """
+    op = inst.op
+    parts: list[tuple[str, Callable[[Bindings], Any]]] = [
+        (f"precondition {p.name or i}", p.make) for i, p in enumerate(op.pre) if p.level <= inst.level]
+    if op.side_effects is not None:
+        parts.append(("side_effects", op.side_effects))
+    for part, make in parts:
+        for f in _as_fluents(op, part, make(inst.bindings)):
+            if not _hashable(f):
+                return InvalidDomain(
+                    f"operator {op.name!r}: {part} made {f!r}, which is not hashable (fluents are hashed: "
+                    "give them tuple or frozenset fields, not lists; @fluent_class names the field)")
+    return None
+
+
+def _hashable(v: Any) -> bool:
+    try:
+        hash(v)
+    except TypeError:
+        return False
+    return True
 
 
 def _as_fluents(op: Operator, what: str, made: Any) -> tuple[Fluent, ...]:

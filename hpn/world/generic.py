@@ -25,7 +25,7 @@ import copy
 from collections.abc import Callable, Mapping
 from typing import Any, Generic, TypeVar
 
-from hpn.errors import InvalidDomain
+from hpn.errors import InvalidDomain, InvalidProblem
 from hpn.world.commands import Outcome
 
 S = TypeVar("S")
@@ -42,6 +42,11 @@ class FunctionWorld(Generic[S]):
     - a string: the world refused, for that reason (the state is unchanged);
     - an :class:`~hpn.world.commands.Outcome`: as given (kept only if ``ok``).
 
+    ``copy_state`` copies a state (default :func:`copy.deepcopy`): give your
+    own when deep copies are slow, or impossible (a state holding a generator,
+    a lock, an open file); a start state it cannot copy raises
+    :class:`~hpn.errors.InvalidProblem` at construction, naming the state's type.
+
     ``observe()`` returns a copy, so nothing the planner does can change the
     world. ``trace`` records each command and its outcome. A command naming no
     primitive, or a function returning anything else, raises
@@ -57,7 +62,17 @@ class FunctionWorld(Generic[S]):
         for name, fn in primitives.items():
             if not isinstance(name, str) or not callable(fn):
                 raise InvalidDomain(f"FunctionWorld primitive {name!r} must map a name to a function, got {fn!r}")
-        self._state = copy_state(state)
+        if not callable(copy_state):
+            raise InvalidProblem(f"FunctionWorld copy_state must be a function state -> copy, got {copy_state!r}")
+        # Refused here, not at the first observe() deep inside a run: the world copies its state on
+        # every observe() and execute(), so a state that cannot be copied makes no world.
+        try:
+            self._state = copy_state(state)
+        except Exception as e:
+            how = "copy.deepcopy" if copy_state is copy.deepcopy else f"copy_state ({copy_state!r})"
+            raise InvalidProblem(f"FunctionWorld cannot copy its start state (a {type(state).__name__}) with "
+                                 f"{how}: {type(e).__name__}: {e}; pass copy_state=, a function returning "
+                                 "an independent copy of the state") from e
         self._copy = copy_state
         self.primitives = dict(primitives)
         self.trace: list[tuple[Any, Outcome]] = []

@@ -4,6 +4,7 @@ budgets hold, malformed user domains and goals are refused naming the part."""
 from __future__ import annotations
 
 import itertools
+import re
 import math
 import time
 from dataclasses import dataclass
@@ -416,3 +417,183 @@ def test_a_goal_that_becomes_impossible_mid_run_ends_the_run_not_the_program() -
     r = hpn(world, Goal.of(Unlocked(), Open()), Domain("door", DOOR_OPS, checker=checker))
     assert not r.solved and "walled up" in r.failure
     assert r.primitive_steps >= 1
+
+
+# --- worlds whose observe() misbehaves: a fault naming the world and what it returned ---
+class Blind(KinematicWorld):
+    """A kitchen whose ``observe()`` misbehaves (``how``) from observation ``after + 1`` on."""
+
+    how = "raise"
+    after = 0
+    seen = 0
+
+    def observe(self):  # type: ignore[no-untyped-def]
+        state = super().observe()
+        self.seen += 1
+        if self.seen <= self.after:
+            return state
+        if self.how == "raise":
+            raise RuntimeError("camera unplugged")
+        from hpn.problems import kitchen_2d
+
+        return {"None": None, "dict": {"t0": 1.0}, "2-D": kitchen_2d.make("wash", seed=0).state}[self.how]
+
+
+@pytest.mark.parametrize("after", [0, 1], ids=["at the start", "after a primitive"])
+@pytest.mark.parametrize(("how", "start", "later"), [
+    ("raise", "observe\\(\\) raised RuntimeError at the start: camera unplugged",
+     "observe\\(\\) raised RuntimeError after primitive 1: camera unplugged"),
+    ("None", "observe\\(\\) returned None at the start", "observe\\(\\) returned None after primitive 1"),
+    ("dict", "Blind.observe\\(\\) returned a builtins.dict at the start .* which the domain cannot read: "
+             "domain 'kitchen_1d': validate_goal raised AttributeError",
+     "returned a builtins.dict after primitive 1 .* its first observation was a hpn.world.kitchen_1d.state.State"),
+    ("2-D", "returned a hpn.world.kitchen_2d.state.State at the start .* cannot read",
+     "returned a hpn.world.kitchen_2d.state.State after primitive 1 .* first observation was a "
+     "hpn.world.kitchen_1d.state.State"),
+])
+def test_a_world_observing_what_the_domain_cannot_read_is_a_fault_naming_it(
+        how: str, start: str, later: str, after: int) -> None:
+    """Before: the raw RuntimeError, an InvalidDomain blaming validate_goal, or an AttributeError /
+    KeyError deep in the fluents."""
+    p = problems.make("wash", seed=0)
+    world = Blind(p.state)
+    world.how, world.after = how, after
+    with pytest.raises(ExecutionFault, match=later if after else start) as e:
+        hpn(world, p.goal, p.domain())
+    r = e.value.result
+    assert isinstance(r, H.HPNResult) and not r.solved and r.primitive_steps == after
+    assert r.unachieved and set(r.unachieved) <= set(p.goal)
+
+
+class Forgetful(Door):
+    """Observes a dict that has lost ``unlocked`` after the first primitive: same type, unreadable."""
+
+    def observe(self) -> dict:
+        s = super().observe()
+        if self.log:
+            del s["unlocked"]
+        return s
+
+
+def test_a_state_of_the_right_type_the_goal_cannot_read_is_the_worlds_fault() -> None:
+    with pytest.raises(ExecutionFault, match="Forgetful.observe\\(\\) returned a builtins.dict after primitive 1 "
+                                             ".* goal fluent Unlocked\\(\\) raised KeyError: 'unlocked'") as e:
+        hpn(Forgetful(), Goal.of(Unlocked(), Open()), Domain("door", DOOR_OPS))
+    assert e.value.result.primitive_steps == 1 and isinstance(e.value.__cause__, KeyError)
+
+
+class BlindAfterRaising(Door):
+    def execute(self, command: str) -> Outcome:
+        raise RuntimeError("motor driver crashed")
+
+    def observe(self) -> dict:
+        if self.log or getattr(self, "started", False):
+            raise OSError("camera gone too")
+        self.started = True
+        return super().observe()
+
+
+def test_an_execute_that_raises_is_the_fault_reported_even_if_observe_then_raises() -> None:
+    with pytest.raises(ExecutionFault, match="execute\\('unlock'\\) raised RuntimeError") as e:
+        hpn(BlindAfterRaising(), Goal.of(Unlocked()), Domain("door", DOOR_OPS))
+    assert e.value.result.primitive_steps == 1 and e.value.result.state == {"open": False, "unlocked": False}
+
+
+# --- user callbacks that raise or return the wrong thing: an InvalidDomain naming the part ---
+@dataclass(frozen=True, slots=True)
+class Shaky(Fluent):
+    """temp >= t, whose inference hooks or violation count misbehave (``how``)."""
+
+    t: float
+    how: str = ""
+
+    def holds(self, state: dict) -> bool:
+        return bool(state["temp"] >= self.t)
+
+    def violations(self, state: dict) -> int:
+        return "3" if self.how == "violations" else int(not self.holds(state))  # type: ignore[return-value]
+
+    def _entails(self, other: Fluent) -> bool:
+        if self.how == "_entails":
+            raise ValueError("no idea")
+        return False
+
+    def _contradicts(self, other: Fluent) -> bool:
+        if self.how == "_contradicts":
+            raise LookupError("no idea")
+        return False
+
+
+@dataclass(frozen=True)
+class Listed(Fluent):
+    """A plain frozen dataclass with a list field: not hashable."""
+
+    xs: list
+
+    def holds(self, state: dict) -> bool:
+        return True
+
+
+def _shaky_domain(how: str, **kw) -> Domain:  # type: ignore[no-untyped-def]
+    parts = {"pre": (Pre(1, lambda b: AtLeast(0.0), "on"),), **kw}
+    heat = Operator(name="Warm", target=Shaky, primitive=lambda b: ("heat",), **parts)
+    return Domain("d", (heat, _op()), goal_order=lambda s: lambda f: 0 if isinstance(f, Shaky) else 1)
+
+
+def _raise(*args: object) -> bool:
+    raise ZeroDivisionError("division by zero")
+
+
+@pytest.mark.parametrize(("how", "kw", "message"), [
+    ("_entails", {}, "fluent Shaky: _entails raised ValueError on Shaky\\(t=1.0, how='_entails'\\) and AtLeast\\(t=3.0\\): no idea"),
+    ("_contradicts", {}, "fluent Shaky: _contradicts raised LookupError on Shaky\\(t=.*, how='_contradicts'\\)"),
+    ("violations", {}, "Shaky.violations returned '3' on Shaky\\(t=.*\\); expected a number >= 0"),
+    ("", {"applies": _raise}, "operator 'Warm': applies\\(Shaky\\(t=.*\\)\\) raised ZeroDivisionError"),
+    ("", {"disturbs": _raise}, "operator 'Warm': disturbs raised ZeroDivisionError"),
+    ("", {"pre": (Pre(0, lambda b: Listed([1]), "listed"),)},
+     "operator 'Warm': precondition listed made Listed\\(xs=\\[1\\]\\), which is not hashable"),
+])
+def test_user_callbacks_that_raise_are_named(how: str, kw: dict, message: str) -> None:
+    """Before: the raw ValueError, LookupError, TypeError (summing '3'; hashing a list) or ZeroDivisionError."""
+    goal = Goal.of(Shaky(2.0, how), Shaky(1.0, how), AtLeast(3.0))
+    with pytest.raises(InvalidDomain, match=message):
+        plan({"temp": 0.0}, goal, _shaky_domain(how, **kw))
+    world = H.FunctionWorld({"temp": 0.0}, {"heat": lambda s: s.update(temp=s["temp"] + 1.0)})
+    with pytest.raises(InvalidDomain, match=message):
+        hpn(world, goal, _shaky_domain(how, **kw))
+
+
+@pytest.mark.parametrize("name", [3, None, ("start",), "", "two words"])
+def test_a_choose_name_that_is_no_identifier_is_refused_at_construction(name: object) -> None:
+    """Before: accepted, then a TypeError ("keywords must be strings") deep in the search."""
+    with pytest.raises(InvalidDomain, match=f"Choose: the variable's name .* got {re.escape(repr(name))}"):
+        _op(choose=(Choose(name, lambda b, s, g: [1.0]),))  # type: ignore[arg-type]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("end", ["slow", "fast"])
+def test_a_2d_physics_config_at_either_end_of_its_ranges_keeps_the_run_budget(end: str) -> None:
+    """At the old slow end (0.1 ms steps, 1 cm/s, minute-long waits) a 2 s run took 28 s: a primitive
+    cannot be interrupted. The ranges now bound a primitive to about a second."""
+    from hpn.problems import kitchen_2d
+    from hpn.world.kitchen_2d import physics as physics_2d
+
+    lo = {name: low for name, low, _ in physics_2d._CONFIG_RANGES}
+    hi = {name: high for name, _, high in physics_2d._CONFIG_RANGES}
+    slow = dict(dt=lo["dt"], carry_speed=lo["carry_speed"], drive_speed=lo["drive_speed"], accel=lo["accel"],
+                settle_speed=lo["settle_speed"], max_settle=hi["max_settle"], wash_seconds=hi["wash_seconds"],
+                cook_seconds=hi["cook_seconds"])
+    fast = dict(dt=hi["dt"], carry_speed=hi["carry_speed"], drive_speed=hi["drive_speed"], accel=hi["accel"],
+                settle_speed=hi["settle_speed"], max_settle=lo["max_settle"], wash_seconds=lo["wash_seconds"],
+                cook_seconds=lo["cook_seconds"])
+    config = physics_2d.PhysicsConfig(frame_rate=0.0, **(slow if end == "slow" else fast))
+    p = kitchen_2d.make("wash", seed=0)
+    t0 = time.perf_counter()
+    r = hpn(physics_2d.PhysicsWorld(p.state, config), p.goal, p.domain(), HPNConfig(max_seconds=2.0))
+    assert time.perf_counter() - t0 < 2.0 + 4.0  # the budget, plus at most one primitive (and a loaded CI)
+    if end == "fast":
+        assert r.solved and p.goal.holds(r.state)
+    else:
+        assert r.solved or "time budget" in r.failure
+    with pytest.raises(InvalidConfig, match="PhysicsConfig.dt"):
+        physics_2d.PhysicsConfig(dt=lo["dt"] / 2)

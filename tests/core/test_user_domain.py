@@ -94,6 +94,33 @@ def test_function_world_holds_dataclass_states_and_an_unknown_primitive_is_a_fau
     assert e.value.result.primitive_steps == 2 and e.value.result.state["d0"]["at"] == "sink"
 
 
+def test_a_state_deepcopy_cannot_copy_is_refused_at_construction_pointing_at_copy_state() -> None:
+    """Before: ``TypeError: cannot pickle 'generator' object`` out of the constructor, naming nothing."""
+    from hpn import InvalidProblem
+
+    def feed():  # type: ignore[no-untyped-def]
+        yield from range(3)
+
+    with pytest.raises(InvalidProblem, match="FunctionWorld cannot copy its start state \\(a Hopper\\) with "
+                                             "copy.deepcopy: TypeError: cannot pickle 'generator' object; "
+                                             "pass copy_state="):
+        FunctionWorld(Hopper(feed()), {"take": lambda s: None})
+    with pytest.raises(InvalidProblem, match="copy_state must be a function"):
+        FunctionWorld({"n": 0}, {"inc": lambda s: None}, copy_state="deep")  # type: ignore[arg-type]
+    # With a copy_state that shares the generator the world works.
+    w = FunctionWorld(Hopper(feed()), {"take": lambda s: Hopper(s.source, s.taken + 1)},
+                      copy_state=lambda s: Hopper(s.source, s.taken))
+    assert w.execute(("take",)).ok and w.observe().taken == 1
+
+
+@dataclass
+class Hopper:
+    """A state holding a generator (which copy.deepcopy cannot copy)."""
+
+    source: object
+    taken: int = 0
+
+
 def test_disturbs_is_charged_only_for_abstract_instances() -> None:
     """``disturbs`` describes what refining an abstract instance may do; a concrete one is exact."""
     from hpn import Bindings, Operator, Pre

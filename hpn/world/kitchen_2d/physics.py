@@ -62,6 +62,27 @@ _G = 9.81
 _MAX_SHOVE_SPEED = 5.0
 
 
+#: Ranges of the PhysicsConfig fields: (name, lowest, highest). The slow ends bound one primitive's
+#: simulation steps (the longest route at the lowest speed, the longest waits, all over ``dt``) to
+#: what runs in about a second: the executive cannot interrupt a primitive, so this is what a run
+#: may overrun its ``max_seconds`` by (a 0.1 ms step at 1 cm/s with minute-long waits ran 28 s
+#: on a 2 s budget).
+_CONFIG_RANGES = (
+    ("dt", 1e-3, 0.05),
+    ("density", 1e-3, 1e4),
+    ("mu", 0.01, 5.0),
+    ("carry_speed", 0.1, 10.0),
+    ("drive_speed", 0.1, 10.0),
+    ("accel", 0.1, 100.0),
+    ("settle_speed", 1e-6, 1.0),
+    ("max_settle", 0.01, 10.0),
+    ("wash_seconds", 0.0, 10.0),
+    ("cook_seconds", 0.0, 10.0),
+    ("frame_rate", 0.0, 240.0),
+    ("start_tol", 0.0, 1.0),
+)
+
+
 @dataclass(frozen=True, slots=True)
 class PhysicsConfig:
     """Simulation and controller parameters (m, s, kg).
@@ -90,11 +111,7 @@ class PhysicsConfig:
     start_tol: float = 0.05
 
     def __post_init__(self) -> None:
-        for name, lo, hi in (("dt", 1e-4, 0.05), ("density", 1e-3, 1e4), ("mu", 0.01, 5.0),
-                             ("carry_speed", 0.01, 10.0), ("drive_speed", 0.01, 10.0), ("accel", 0.01, 100.0),
-                             ("settle_speed", 1e-6, 1.0), ("max_settle", 0.01, 60.0),
-                             ("wash_seconds", 0.0, 60.0), ("cook_seconds", 0.0, 60.0),
-                             ("frame_rate", 0.0, 240.0), ("start_tol", 0.0, 1.0)):
+        for name, lo, hi in _CONFIG_RANGES:
             check_real(f"PhysicsConfig.{name}", getattr(self, name), lo=lo, hi=hi)
 
 
