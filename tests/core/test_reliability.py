@@ -554,8 +554,10 @@ def _raise(*args: object) -> bool:
      "operator 'Warm': precondition listed made Listed\\(xs=\\[1\\]\\), which is not hashable"),
 ])
 def test_user_callbacks_that_raise_are_named(how: str, kw: dict, message: str) -> None:
-    """Before: the raw ValueError, LookupError, TypeError (summing '3'; hashing a list) or ZeroDivisionError."""
-    goal = Goal.of(Shaky(2.0, how), Shaky(1.0, how), AtLeast(3.0))
+    """Before: the raw ValueError, LookupError, TypeError (summing '3'; hashing a list) or ZeroDivisionError
+    (disturbs: from the heuristic; regression named it already)."""
+    # Shaky(-1.0) holds: the heuristic asks disturbs whether achieving the others dooms it.
+    goal = Goal.of(Shaky(2.0, how), Shaky(1.0, how), AtLeast(3.0), Shaky(-1.0))
     with pytest.raises(InvalidDomain, match=message):
         plan({"temp": 0.0}, goal, _shaky_domain(how, **kw))
     world = H.FunctionWorld({"temp": 0.0}, {"heat": lambda s: s.update(temp=s["temp"] + 1.0)})
