@@ -20,10 +20,13 @@ abstract step). Two things the 2011 pseudo-code leaves out are added:
   is left the run ends quoting the world's reason and naming the step.
 
 Budgets hold: the whole run stops at ``max_seconds`` (each PLAN call gets at
-most the time left), ``max_plan_calls`` or ``max_primitive_steps``. A world
+most the time left), ``max_plan_calls`` or ``max_primitive_steps``; a
+primitive cannot be interrupted, so the run may overrun ``max_seconds`` by one
+primitive's duration. A world
 whose ``execute`` raises or returns something other than an
-:class:`~hpn.world.commands.Outcome` ends the run with an
-:class:`~hpn.errors.ExecutionFault` that carries the partial result.
+:class:`~hpn.world.commands.Outcome`, or whose ``observe`` raises or returns a
+state the domain cannot read (see :class:`~hpn.world.base.World`), ends the
+run with an :class:`~hpn.errors.ExecutionFault` that carries the partial result.
 """
 
 from __future__ import annotations
@@ -156,8 +159,12 @@ def hpn(world: World, goal: Goal | Fluent, domain: Domain, config: HPNConfig = H
     :class:`~hpn.errors.InconsistentGoal`) for goals that name unknown things
     or can never hold, and :class:`~hpn.errors.ExecutionFault` when the world
     breaks its protocol (``execute`` raises, or returns something other than
-    an ``Outcome``); the fault's ``result`` is the partial :class:`HPNResult`
-    (plan tree, primitives run, last observed state). Any other failure is
+    an ``Outcome``; ``observe`` raises, or returns None, a state of another
+    type than its first, or one the domain cannot read); the fault's
+    ``result`` is the partial :class:`HPNResult` (plan tree, primitives run,
+    last observed state; ``unachieved`` is the whole goal when that state
+    cannot be read). A user callback that raises is an
+    :class:`~hpn.errors.InvalidDomain` naming the part. Any other failure is
     returned as an unsolved result whose ``failure`` says why, quoting the
     world's last refusal, and ``unachieved`` which fluents.
 

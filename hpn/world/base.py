@@ -39,11 +39,25 @@ class World(Protocol[S]):
     :class:`RunWash`, :class:`RunCook`).
 
     Contract the executive relies on: ``observe()`` returns the state as it is
-    now (a copy, or a new object, if the world goes on changing it);
-    ``execute(command)`` runs the primitive to completion and returns an
-    :class:`Outcome` (``ok=False`` with a ``fault`` when it refused or failed;
-    HPN retries once, then excludes the instance). Raising, or returning
-    anything else, stops the run with an :class:`~hpn.errors.ExecutionFault`.
+    now (a copy, or a new object, if the world goes on changing it), of one
+    type for the whole run; ``execute(command)`` runs the primitive to
+    completion and returns an :class:`Outcome` (``ok=False`` with a ``fault``
+    when it refused or failed; HPN retries once, then excludes the instance).
+    Each of these stops the run with an :class:`~hpn.errors.ExecutionFault`
+    naming the world and what it returned (its ``result`` is the partial run):
+    ``execute`` raising or returning anything else; ``observe`` raising,
+    returning None, or, after a primitive, a state of another type than its
+    first; a state the domain cannot read (after a primitive: a goal fluent,
+    which read the first state, raising ``AttributeError``, ``KeyError`` or
+    ``TypeError`` on it; at the start: ``validate_goal`` or a goal fluent
+    raising ``AttributeError`` or ``TypeError``).
+
+    The executive cannot interrupt a primitive: it reads the clock between
+    primitives, so ``HPNConfig.max_seconds`` is overrun by as long as the
+    primitive running when it expires takes. A world must bound its own
+    primitives (the kitchens' physics worlds do, through the ranges of their
+    configs); an ``execute()`` that sleeps or blocks past the budget delays
+    the end of the run by that long.
 
     Optional: ``faults`` on an observed state (:class:`ReportsFaults`). A
     state may carry a sequence of messages ``faults`` saying what the world
