@@ -225,6 +225,8 @@ class _Executive:
         except _UNREADABLE as e:
             raise self.fault(f"{self._world_returned(when)}, which the domain cannot read: goal fluent {f} "
                              f"raised {type(e).__name__}: {e} (it read the first observation)") from e
+        except HPNError:
+            raise
         except Exception as e:
             raise _holds_raised(f, e) from e
 
@@ -267,6 +269,8 @@ class _Executive:
                 self.domain.call("validate_goal", self.goal, self.state)
             check_evaluable(self.goal, self.state, self._values.holds)
         except (InvalidDomain, InvalidProblem) as e:
+            # Only the wrappers of a raise (domain.call, check_evaluable); a subclass (InconsistentGoal)
+            # is the domain's own verdict.
             cause = e.__cause__
             if not isinstance(cause, (AttributeError, TypeError)) or type(e) not in (InvalidDomain, InvalidProblem):
                 raise

@@ -102,7 +102,7 @@ class Evaluations:
 
 def _is_count(v: Any) -> bool:
     """A value ``Fluent.violations`` may return: a finite real number >= 0."""
-    return isinstance(v, numbers.Real) and math.isfinite(v) and v >= 0
+    return isinstance(v, numbers.Real) and math.isfinite(v) and float(v) >= 0
 
 
 @dataclass(slots=True)

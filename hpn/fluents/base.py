@@ -106,7 +106,7 @@ class Fluent:
         return _sort_key(self)
 
 
-def fluent_raised(f: Fluent, part: str, other: Any, e: Exception) -> InvalidDomain:
+def fluent_raised(f: Fluent, part: str, other: Any, e: BaseException) -> InvalidDomain:
     """The error for a fluent's inference hook (``_entails``, ``_contradicts``) that raised."""
     return InvalidDomain(f"fluent {type(f).__name__}: {part} raised {type(e).__name__} "
                          f"on {f!r} and {other!r}: {e}")
@@ -131,7 +131,7 @@ def inference_raised(e: BaseException) -> InvalidDomain | None:
             local = tb.tb_frame.f_locals
             me = local.get(code.co_varnames[0])
             if isinstance(me, Fluent):
-                return fluent_raised(me, code.co_name, local.get(code.co_varnames[1]), e)  # type: ignore[arg-type]
+                return fluent_raised(me, code.co_name, local.get(code.co_varnames[1]), e)
         tb = tb.tb_next
     return None
 

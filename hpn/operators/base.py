@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from hpn.errors import HPNError, InvalidDomain
-from hpn.fluents.base import Fluent, Goal, check_fluent_class, fluent_fields
+from hpn.fluents.base import Fluent, Goal, _hashable, check_fluent_class, fluent_fields
 
 
 class Reject:
@@ -401,14 +401,6 @@ def unhashable_made(inst: OperatorInstance) -> InvalidDomain | None:
                     f"operator {op.name!r}: {part} made {f!r}, which is not hashable (fluents are hashed: "
                     "give them tuple or frozenset fields, not lists; @fluent_class names the field)")
     return None
-
-
-def _hashable(v: Any) -> bool:
-    try:
-        hash(v)
-    except TypeError:
-        return False
-    return True
 
 
 def _as_fluents(op: Operator, what: str, made: Any) -> tuple[Fluent, ...]:

@@ -276,7 +276,7 @@ def test_misbehaving_user_code_is_refused_naming_the_part(part: str, raise_: boo
         tally.fired += 1
         tally.named += 1
         return
-    except Exception as e:  # noqa: BLE001 - the point: nothing else may escape
+    except Exception as e:  # the point: nothing else may escape
         raise AssertionError(f"raw {type(e).__name__} from a misbehaving {part}: {e}") from e
     SAB = Sabotage("", "raise", 0)  # disarmed: the check below reads the fluents too
     tally.fired += sab.fired

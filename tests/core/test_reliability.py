@@ -4,8 +4,8 @@ budgets hold, malformed user domains and goals are refused naming the part."""
 from __future__ import annotations
 
 import itertools
-import re
 import math
+import re
 import time
 from dataclasses import dataclass
 
@@ -444,12 +444,12 @@ class Blind(KinematicWorld):
     ("raise", "observe\\(\\) raised RuntimeError at the start: camera unplugged",
      "observe\\(\\) raised RuntimeError after primitive 1: camera unplugged"),
     ("None", "observe\\(\\) returned None at the start", "observe\\(\\) returned None after primitive 1"),
-    ("dict", "Blind.observe\\(\\) returned a builtins.dict at the start .* which the domain cannot read: "
-             "domain 'kitchen_1d': validate_goal raised AttributeError",
+    ("dict", ("Blind.observe\\(\\) returned a builtins.dict at the start .* which the domain cannot read: "
+              "domain 'kitchen_1d': validate_goal raised AttributeError"),
      "returned a builtins.dict after primitive 1 .* its first observation was a hpn.world.kitchen_1d.state.State"),
     ("2-D", "returned a hpn.world.kitchen_2d.state.State at the start .* cannot read",
-     "returned a hpn.world.kitchen_2d.state.State after primitive 1 .* first observation was a "
-     "hpn.world.kitchen_1d.state.State"),
+     ("returned a hpn.world.kitchen_2d.state.State after primitive 1 .* first observation was a "
+      "hpn.world.kitchen_1d.state.State")),
 ])
 def test_a_world_observing_what_the_domain_cannot_read_is_a_fault_naming_it(
         how: str, start: str, later: str, after: int) -> None:
@@ -582,12 +582,11 @@ def test_a_2d_physics_config_at_either_end_of_its_ranges_keeps_the_run_budget(en
 
     lo = {name: low for name, low, _ in physics_2d._CONFIG_RANGES}
     hi = {name: high for name, _, high in physics_2d._CONFIG_RANGES}
-    slow = dict(dt=lo["dt"], carry_speed=lo["carry_speed"], drive_speed=lo["drive_speed"], accel=lo["accel"],
-                settle_speed=lo["settle_speed"], max_settle=hi["max_settle"], wash_seconds=hi["wash_seconds"],
-                cook_seconds=hi["cook_seconds"])
-    fast = dict(dt=hi["dt"], carry_speed=hi["carry_speed"], drive_speed=hi["drive_speed"], accel=hi["accel"],
-                settle_speed=hi["settle_speed"], max_settle=lo["max_settle"], wash_seconds=lo["wash_seconds"],
-                cook_seconds=lo["cook_seconds"])
+    # Slow: the shortest step, the lowest speeds, the longest waits; fast: the other way round.
+    low_is_slow = ("dt", "carry_speed", "drive_speed", "accel", "settle_speed")
+    high_is_slow = ("max_settle", "wash_seconds", "cook_seconds")
+    slow = {**{n: lo[n] for n in low_is_slow}, **{n: hi[n] for n in high_is_slow}}
+    fast = {**{n: hi[n] for n in low_is_slow}, **{n: lo[n] for n in high_is_slow}}
     config = physics_2d.PhysicsConfig(frame_rate=0.0, **(slow if end == "slow" else fast))
     p = kitchen_2d.make("wash", seed=0)
     t0 = time.perf_counter()
