@@ -12,7 +12,7 @@
     │   │                        a movie's file name, fps or frame count)
     │   └── InvalidTrace         a frames file that is not what :func:`~hpn.world.trace.save_frames` writes
     ├── PlanningFailure      PLAN found no plan within its budget (carries the unachieved fluents)
-    ├── ExecutionFault       a primitive could not be executed as commanded, or raised
+    ├── ExecutionFault       the world broke its protocol: execute or observe raised, or returned what the domain cannot read
     └── ReplayError (also a RuntimeError)   a movie could not be encoded: no ffmpeg, or ffmpeg failed
 
 The rule: malformed input raises an :class:`InvalidInput` subclass naming the
@@ -102,11 +102,14 @@ class PlanningFailure(HPNError):
 
 
 class ExecutionFault(HPNError):
-    """The world broke its protocol while a primitive ran.
+    """The world broke its protocol.
 
     Raised by :func:`~hpn.hpn` when a primitive's command cannot be built,
     when ``World.execute`` raises (the original exception is the
-    ``__cause__``), or when it returns something other than an ``Outcome``.
+    ``__cause__``) or returns something other than an ``Outcome``, and when
+    ``World.observe`` raises, returns None, or returns a state the domain
+    cannot read (of another type than its first observation, or one the goal's
+    fluents fail on).
     A refusal (``Outcome(ok=False)``) is not a fault: HPN learns from it.
     ``result`` carries the partial run.
     """
