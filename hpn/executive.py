@@ -47,6 +47,7 @@ from hpn.errors import (
     PlanningFailure,
 )
 from hpn.fluents.base import Fluent, Goal, as_goal, check_evaluable
+from hpn.fluents.base import truth as truth_of
 from hpn.hierarchy import Levels, next_level
 from hpn.memory import Failure, Memory
 from hpn.operators.base import OperatorInstance
@@ -221,7 +222,7 @@ class _Executive:
         f: Fluent | None = None
         try:
             for f in self.goal:
-                truth[f] = bool(f.holds(self.state))
+                truth[f] = truth_of(f, self.state)
         except _UNREADABLE as e:
             raise self.fault(f"{self._world_returned(when)}, which the domain cannot read: goal fluent {f} "
                              f"raised {type(e).__name__}: {e} (it read the first observation)") from e
@@ -289,13 +290,13 @@ class _Executive:
             if f is not None:
                 v = truth.get(f)
                 if v is None:
-                    v = truth[f] = bool(f.holds(self.state))
+                    v = truth[f] = truth_of(f, self.state)
                 if not v:
                     return False
             for f in goal.fluents:  # any order: the answer is the same, and no sorting is needed
                 v = truth.get(f)
                 if v is None:
-                    v = truth[f] = bool(f.holds(self.state))
+                    v = truth[f] = truth_of(f, self.state)
                 if not v:
                     self._witness[goal] = f
                     return False
@@ -314,10 +315,7 @@ class _Executive:
             for f in goal:
                 v = truth.get(f)
                 if v is None:
-                    made = f.holds(self.state)
-                    if not isinstance(made, (bool, int)):  # as plan() checks its goal's fluents
-                        raise InvalidDomain(f"{type(f).__name__}.holds returned {made!r}; expected a bool")
-                    v = truth[f] = bool(made)
+                    v = truth[f] = truth_of(f, self.state)
                 if not v:
                     out.append(f)
         except HPNError:

@@ -51,7 +51,7 @@ from typing import Any
 
 from hpn.domain import Domain
 from hpn.errors import HPNError, InvalidDomain
-from hpn.fluents.base import Fluent, Goal, fluent_fields
+from hpn.fluents.base import Fluent, Goal, as_truth, fluent_fields
 from hpn.hierarchy import Levels
 from hpn.memory import Memory
 from hpn.operators.base import REJECT, Bindings, Operator, OperatorInstance
@@ -74,7 +74,8 @@ class Evaluations:
         """Return ``f.holds(state)``, computed once."""
         v = self.holds.get(f)
         if v is None:
-            v = self.holds[f] = bool(self._evaluate(f, "holds"))
+            # Checked once per fluent and state (the value is cached): a string "no" would read as true.
+            v = self.holds[f] = as_truth(f, self._evaluate(f, "holds"))
         return v
 
     def violations_of(self, f: Fluent) -> int:

@@ -571,6 +571,24 @@ def as_goal(goal: Any) -> Goal:
     return Goal(frozenset(members))
 
 
+def truth(f: Fluent, state: Any) -> bool:
+    """``f.holds(state)``, refused unless it is a bool (or an int, as 0 and 1): a string ``"no"`` would read as true.
+
+    Raises :class:`~hpn.errors.InvalidDomain` naming the fluent's class. Callers cache the
+    value per state, so the check runs once per fluent and observation.
+    """
+    return as_truth(f, f.holds(state))
+
+
+def as_truth(f: Fluent, made: Any) -> bool:
+    """What ``f.holds`` returned, as a bool (see :func:`truth`)."""
+    if made.__class__ is bool:
+        return made  # type: ignore[no-any-return]
+    if not isinstance(made, int):
+        raise InvalidDomain(f"{type(f).__name__}.holds returned {made!r}; expected a bool")
+    return bool(made)
+
+
 def check_evaluable(goal: Goal, state: Any, known: dict[Fluent, bool] | None = None) -> dict[Fluent, bool]:
     """Raise :class:`~hpn.errors.InvalidProblem` if a goal fluent cannot be evaluated on ``state``.
 

@@ -598,3 +598,26 @@ def test_a_2d_physics_config_at_either_end_of_its_ranges_keeps_the_run_budget(en
         assert r.solved or "time budget" in r.failure
     with pytest.raises(InvalidConfig, match="PhysicsConfig.dt"):
         physics_2d.PhysicsConfig(dt=lo["dt"] / 2)
+
+
+def test_a_holds_that_returns_a_string_is_refused_whenever_it_is_first_read() -> None:
+    """Not only on the start state: a fluent first evaluated on a later state must not read "no" as true."""
+    from hpn import Domain, FunctionWorld, Goal, HPNConfig, Operator, Pre, fluent_class, hpn
+    from hpn.fluents.base import Fluent
+
+    @fluent_class
+    class Sloppy(Fluent):  # first read while planning Done's precondition, on a state where it says "no"
+        def holds(self, state: dict) -> bool:
+            return "no"  # type: ignore[return-value]
+
+    @fluent_class
+    class Done(Fluent):
+        def holds(self, state: dict) -> bool:
+            return state["done"]
+
+    prep = Operator("Prep", Sloppy, primitive=lambda b: "prep")
+    finish = Operator("Finish", Done, pre=(Pre(0, lambda b: Sloppy(), "sloppy"),), primitive=lambda b: "finish")
+    world = FunctionWorld({"done": False},
+                          {"prep": lambda s, c: None, "finish": lambda s, c: s.update(done=True)})
+    with pytest.raises(H.InvalidDomain, match=r"Sloppy.holds returned 'no'; expected a bool"):
+        hpn(world, Goal.of(Done()), Domain("sloppy", (prep, finish)), HPNConfig())
