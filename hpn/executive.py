@@ -44,6 +44,7 @@ from hpn.errors import (
     PlanningFailure,
 )
 from hpn.fluents.base import Fluent, Goal, as_goal, check_evaluable
+from hpn.heuristic import CountFalse
 from hpn.hierarchy import Levels, next_level
 from hpn.memory import Failure, Memory
 from hpn.operators.base import OperatorInstance
@@ -64,7 +65,13 @@ class HPNConfig:
     fallback:
         Budgets of the flat re-solve after a failed refinement (small: it rarely rescues).
     flat:
-        Plan every operator at its most concrete level from the start (no hierarchy).
+        Plan every operator at its most concrete level from the start (no
+        hierarchy). Flat PLAN calls use :class:`~hpn.heuristic.CountFalse`
+        unless ``planner.heuristic`` names a heuristic (:attr:`search`): the
+        default's offender counts and re-achievement charges steer the
+        hierarchy's short abstract plans well, but in one long flat search
+        they cost about five times the expansions (cook(4, 1): 73756 against
+        14471; see the README's flat figures).
     max_plan_calls, max_primitive_steps:
         Bounds on the whole run; exceeding one ends it as unsolved.
     max_seconds:
@@ -94,6 +101,18 @@ class HPNConfig:
         check_int("HPNConfig.max_primitive_steps", self.max_primitive_steps, 0)
         check_int("HPNConfig.max_attempts", self.max_attempts, 1)
         check_real("HPNConfig.max_seconds", self.max_seconds, positive=True)
+
+    @property
+    def search(self) -> PlannerConfig:
+        """The config of the run's PLAN calls: ``planner``, with flat mode's heuristic filled in.
+
+        Only a flat run changes it; the serializability fallback of a
+        hierarchical run keeps ``fallback`` as given, so hierarchical
+        planning is untouched.
+        """
+        if self.flat and self.planner.heuristic is None:
+            return replace(self.planner, heuristic=CountFalse)
+        return self.planner
 
 
 @dataclass
@@ -404,7 +423,7 @@ class _Executive:
         """
         depth = 0 if parent is None else parent.depth + 1
         pid = None if parent is None else parent.record
-        p = self.call_plan(g, levels, pid, parent_step, depth, kind, self.config.planner, why)
+        p = self.call_plan(g, levels, pid, parent_step, depth, kind, self.config.search, why)
         if isinstance(p, PlanningFailure) and not levels.flat and p.reason != "time budget":
             flat = Levels(flat=True)
             q = self.call_plan(g, flat, pid, parent_step, depth, "fallback", self.config.fallback,

@@ -6,7 +6,7 @@ bound (say "<= 150 steps") lets a regression in plan quality pass unseen
 (without the ``disturbs`` check on abstract Wash/Cook, cook(8, 4) takes 41
 steps instead of 27 and every bound in the suite still holds).
 
-A CHANGE OF ANY NUMBER IN ``PINNED`` MUST BE DELIBERATE: when the planner,
+A CHANGE OF ANY NUMBER IN ``PINNED`` OR ``FLAT`` MUST BE DELIBERATE: when the planner,
 the heuristic, a generator or an operator changes on purpose, re-run
 ``python -m pytest tests/core/test_pinned_counts.py``, check that the new counts
 are what the change is meant to do (and say so in the commit message), then
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import pytest
 
-from hpn import hpn
+from hpn import HPNConfig, PlannerConfig, hpn
 from hpn.problems import kitchen_1d as problems
 from hpn.world.kitchen_1d.kinematic import KinematicWorld
 
@@ -34,6 +34,24 @@ PINNED: dict[tuple[str, tuple[tuple[str, int], ...]], tuple[int, int, int, int]]
     ("wash_all", ()): (11, 46, 23, 6),
     ("pack", (("objects", 4), ("seed", 1))): (4, 21, 10, 4),
 }
+
+#: The same for flat mode (``HPNConfig(flat=True)``: one PLAN call, every precondition at once, the
+#: CountFalse heuristic flat mode defaults to), under the node budget of ``FLAT_CONFIG``. Measured at
+#: the commit that made CountFalse flat mode's heuristic (the default heuristic took 73756 expansions
+#: on cook(4, 1) seed 0, 292 on wash, 21 on pack(seed=0); the first release's flat planner 2120 on
+#: cook(4, 1)). Pinned so that the baseline the README compares HPN against cannot weaken unseen.
+FLAT: dict[tuple[str, tuple[tuple[str, int], ...]], tuple[int, int, int, int]] = {
+    ("cook", (("objects", 4), ("cook", 1), ("seed", 0))): (8, 14471, 1, 15),
+    ("cook", (("objects", 4), ("cook", 1), ("seed", 1))): (8, 14384, 1, 15),
+    ("wash", ()): (6, 345, 1, 14),
+    ("wash", (("objects", 5), ("seed", 3))): (7, 561, 1, 17),
+    ("pack", (("objects", 4), ("seed", 1))): (4, 80, 1, 11),
+    ("pack", (("seed", 0),)): (3, 36, 1, 8),
+}
+
+#: The bench's flat budget (``--flat-nodes 20000``); the time budget is generous so that the node
+#: budget, which is deterministic, is the one that binds.
+FLAT_CONFIG = HPNConfig(flat=True, planner=PlannerConfig(max_expansions=20000, max_seconds=300.0))
 
 
 def _id(key: tuple) -> str:
@@ -54,6 +72,32 @@ def test_pinned_counts_of_undisturbed_kinematic_runs(key: tuple, expected: tuple
         f"{name}{dict(params)}: (steps, expansions, plan calls, longest plan) = {got}, pinned {expected}; "
         "if the change is deliberate, update PINNED (see the module docstring)"
     )
+
+
+@pytest.mark.parametrize(("key", "expected"), list(FLAT.items()), ids=[_id(k) for k in FLAT])
+def test_pinned_counts_of_flat_runs(key: tuple, expected: tuple[int, int, int, int]) -> None:
+    """Flat mode's plan is executed in the kinematic world and its goal checked there, not only found."""
+    name, params = key
+    p = problems.make(name, **dict(params))
+    world = KinematicWorld(p.state)
+    r = hpn(world, p.goal, p.domain(), FLAT_CONFIG)
+    assert r.solved, r.failure
+    assert p.goal.holds(world.observe())
+    got = (r.primitive_steps, r.expansions, r.plan_calls, r.longest_plan)
+    assert got == expected, (
+        f"flat {name}{dict(params)}: (steps, expansions, plan calls, longest plan) = {got}, pinned {expected}; "
+        "if the change is deliberate, update FLAT (see the module docstring)"
+    )
+
+
+def test_flat_mode_defaults_to_count_false_and_leaves_a_chosen_heuristic_alone() -> None:
+    """Only a flat run's PLAN calls switch heuristic, and only when none is named."""
+    from hpn.heuristic import CountFalse, GoalRegressionHeuristic
+
+    assert FLAT_CONFIG.search.heuristic is CountFalse
+    assert HPNConfig().search == HPNConfig().planner
+    chosen = HPNConfig(flat=True, planner=PlannerConfig(heuristic=GoalRegressionHeuristic))
+    assert chosen.search.heuristic is GoalRegressionHeuristic
 
 
 def test_counts_do_not_depend_on_string_hashing() -> None:
