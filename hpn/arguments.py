@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
+from pathlib import Path
 
 from hpn import kitchens
 
@@ -48,4 +51,32 @@ def settle_problem(args: argparse.Namespace) -> str | None:
     if args.problem not in kitchen.problem_names():
         return (f"unknown {kitchen.name} problem {args.problem!r}; choose from {', '.join(kitchen.problem_names())}"
                 + (" (or pose your own with --problem-file)" if kitchen.problem_file else ""))
+    return None
+
+
+def unwritable(path: str) -> str | None:
+    """Say why a run could not write the file ``path`` at its end (None: it can).
+
+    Opens it the way the run will, so that what permissions, a read-only
+    mount or a missing folder forbid is found before any work; ``os.access``
+    alone says yes to root on a read-only file. An existing file is opened
+    to append and left as it was; a new one is created and removed again. A
+    full disk only shows when the bytes are written: the caller still
+    handles a failed write.
+    """
+    target = Path(path)
+    if target.is_dir():
+        return f"{path}: is a folder; give a file name"
+    folder = target.parent
+    if not folder.is_dir():
+        return f"{path}: the folder {str(folder)!r} does not exist"
+    existed = target.exists()
+    try:
+        # Not blocking: a FIFO with no reader is refused (ENXIO) rather than waited on for ever.
+        os.close(os.open(target, os.O_WRONLY | os.O_APPEND | os.O_CREAT | getattr(os, "O_NONBLOCK", 0), 0o666))
+    except OSError as e:
+        return f"{path}: cannot write it ({e.strerror or e})"
+    if not existed:
+        with contextlib.suppress(OSError):  # a folder that lets us create but not remove: the run overwrites it
+            target.unlink()
     return None

@@ -14,16 +14,14 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import replace
-from pathlib import Path
 from typing import Any, NoReturn
 
 from hpn import kitchens
-from hpn.arguments import add_kitchen_argument, add_problem_arguments, settle_problem
+from hpn.arguments import add_kitchen_argument, add_problem_arguments, settle_problem, unwritable
 from hpn.errors import HPNError, InvalidInput
 from hpn.problems import MAX_OBJECTS
 from hpn.run import report, run, save_replay
@@ -100,14 +98,9 @@ def _check_flags(args: argparse.Namespace) -> str | None:
     elif args.nudge:
         return "--nudge is for the kinematic world; use --disturb in physics"
     if args.out is not None:
-        out = Path(args.out)
-        folder = out.parent
-        if out.is_dir():
-            return f"--out {args.out}: is a folder; give a file name ending in .gif or .mp4"
-        if not folder.is_dir():
-            return f"--out {args.out}: the folder {str(folder)!r} does not exist"
-        if not os.access(folder, os.W_OK):
-            return f"--out {args.out}: the folder {str(folder)!r} is not writable"
+        bad = unwritable(args.out)  # tried now: a movie that cannot be written is refused before the run
+        if bad is not None:
+            return f"--out {bad}"
     return None
 
 

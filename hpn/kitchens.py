@@ -27,7 +27,12 @@ from hpn.errors import InvalidInput, InvalidProblem
 from hpn.problems import Problem
 from hpn.world.base import World
 
-__all__ = ["Kitchen", "KITCHENS", "WORLDS", "get", "load_problem", "of"]
+__all__ = ["KITCHENS", "MAX_PROBLEM_BYTES", "WORLDS", "Kitchen", "get", "load_problem", "of"]
+
+#: The largest problem file :func:`load_problem` reads (1 MiB; a layout of 100 objects is a few KiB).
+MAX_PROBLEM_BYTES = 2**20
+#: How deeply a problem file's tables, lists and values may nest (the format itself needs 4).
+MAX_PROBLEM_DEPTH = 32
 
 #: The worlds every kitchen has: the exact kinematic twin and the pymunk simulation.
 WORLDS = ("kinematic", "physics")
@@ -171,26 +176,53 @@ def load_problem(path: str | Path) -> Problem:
     The file's top-level ``kitchen`` names the kitchen (default ``kitchen_1d``);
     the rest is that kitchen's problem-file format (for the 1-D kitchen,
     :mod:`hpn.problems.kitchen_1d_file`). Every mistake is an
-    :class:`~hpn.errors.InvalidProblem` naming the file.
+    :class:`~hpn.errors.InvalidProblem` naming the file: also a file that is
+    not a regular file (a FIFO, a device, a folder; symbolic links are
+    followed), is larger than :data:`MAX_PROBLEM_BYTES` (1 MiB), is not UTF-8
+    (a UTF-8 byte-order mark is allowed), is nested too deeply, or gives a JSON
+    key twice.
     """
     import json
     import tomllib
 
+    from hpn.world.trace import read_text_file, unique_keys
+
+    if not isinstance(path, (str, Path)):
+        raise InvalidProblem(f"a problem file is a file path, got {type(path).__name__}")
     path = Path(path)
-    if path.suffix.lower() not in (".toml", ".json"):
+    suffix = path.suffix.lower()
+    if suffix not in (".toml", ".json"):
         raise InvalidProblem(f"{path}: a problem file ends in .toml or .json")
+    text = read_text_file(path, limit=MAX_PROBLEM_BYTES, what="problem file", error=InvalidProblem)
+    if not text.strip():
+        raise InvalidProblem(f"{path}: the file is empty")
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as e:
-        raise InvalidProblem(f"{path}: cannot read it ({e.strerror or e})") from None
-    except UnicodeDecodeError as e:
-        raise InvalidProblem(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
-    try:
-        data = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
+        data = json.loads(text, object_pairs_hook=unique_keys) if suffix == ".json" else tomllib.loads(text)
     except (tomllib.TOMLDecodeError, json.JSONDecodeError) as e:
-        raise InvalidProblem(f"{path}: not valid {path.suffix[1:].upper()}: {e}") from None
+        hint = ""
+        if suffix == ".json" and text.lstrip()[:1] not in ("{", "[", ""):
+            hint = " (is it TOML? a TOML file's name ends in .toml)"
+        elif suffix == ".toml" and text.lstrip()[:1] == "{":
+            hint = " (is it JSON? a JSON file's name ends in .json)"
+        raise InvalidProblem(f"{path}: not valid {suffix[1:].upper()}: {e}{hint}") from None
     except RecursionError:
         raise InvalidProblem(f"{path}: nested too deeply to be a problem file") from None
+    except InvalidInput as e:  # a JSON key given twice
+        raise InvalidProblem(f"{path}: {e}") from None
+    except ValueError as e:  # an integer of more than 4300 digits (both parsers refuse to convert it)
+        raise InvalidProblem(f"{path}: not valid {suffix[1:].upper()}: {str(e).split(':')[0]}") from None
+    # A parser's own stack allows ~1000 levels; walking that deep later (repr in a message) would not.
+    depth, stack = 0, [(data, 1)]
+    while stack:
+        value, level = stack.pop()
+        depth = max(depth, level)
+        if depth > MAX_PROBLEM_DEPTH:
+            raise InvalidProblem(f"{path}: nested more than {MAX_PROBLEM_DEPTH} levels deep (a problem file "
+                                 "needs 4: the file, goal, goal.in, a name)")
+        if isinstance(value, dict):
+            stack.extend((v, level + 1) for v in value.values())
+        elif isinstance(value, list):
+            stack.extend((v, level + 1) for v in value)
     name = data.pop("kitchen", "kitchen_1d") if isinstance(data, dict) else "kitchen_1d"
     try:
         kitchen = get(name)

@@ -41,6 +41,7 @@ Baselines without monitoring (for ``--world physics --disturb``):
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import signal
@@ -53,7 +54,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from hpn import kitchens
-from hpn.arguments import add_kitchen_argument, add_problem_arguments, settle_problem
+from hpn.arguments import add_kitchen_argument, add_problem_arguments, settle_problem, unwritable
 from hpn.bench.episode import GRASP_RETRIES, Row
 from hpn.errors import InvalidConfig, InvalidInput
 from hpn.kitchens import load_problem
@@ -66,8 +67,15 @@ class _Parser(argparse.ArgumentParser):
         raise InvalidConfig(message)
 
 
+#: The most seeds one sweep runs (``--seeds``): 10 000 (a larger range is a typo, and its job list alone
+#: would fill the memory).
+MAX_SEEDS = 10_000
+#: The most runs of each job (``--repeat``): 100.
+MAX_REPEAT = 100
+
+
 def _seeds(spec: str) -> list[int]:
-    """``0-4`` or ``0,3,7`` (or a mix) as a list of seeds >= 0."""
+    """Parse ``0-4`` or ``0,3,7`` (or a mix) as a list of seeds >= 0, at most :data:`MAX_SEEDS` of them."""
     out: list[int] = []
     for part in spec.split(","):
         a, dash, b = part.strip().partition("-")
@@ -76,11 +84,20 @@ def _seeds(spec: str) -> list[int]:
             hi = int(b) if dash else lo
         except ValueError:
             raise argparse.ArgumentTypeError(
-                f"{spec!r}: want seeds >= 0 as a range or a list, e.g. 0-4 or 0,3,7") from None
+                f"{_short(spec)}: want seeds >= 0 as a range or a list, e.g. 0-4 or 0,3,7") from None
         if hi < lo:
-            raise argparse.ArgumentTypeError(f"{spec!r}: range {lo}-{hi} is empty (its end is below its start)")
+            raise argparse.ArgumentTypeError(f"{_short(spec)}: range {lo}-{hi} is empty (its end is below its start)")
+        if len(out) + (hi - lo + 1) > MAX_SEEDS:  # counted before the range is built: 0-10**12 is not
+            raise argparse.ArgumentTypeError(f"{_short(spec)}: more than {MAX_SEEDS} seeds (at most {MAX_SEEDS} "
+                                             "per sweep; split a longer one and --resume)")
         out.extend(range(lo, hi + 1))
     return out
+
+
+def _short(text: str) -> str:
+    """``repr(text)``, cut to 60 characters (a flag's value quoted in a one-line error)."""
+    shown = repr(text)
+    return shown if len(shown) <= 60 else shown[:57] + "..."
 
 
 def _count(text: str) -> int:
@@ -99,6 +116,14 @@ def _cook(text: str) -> str | int:
     return "half" if text == "half" else _count_or(text, "an integer or 'half'")
 
 
+def _repeat(text: str) -> int:
+    """A count of runs per job in [1, MAX_REPEAT]."""
+    n = _count(text)
+    if n > MAX_REPEAT:
+        raise argparse.ArgumentTypeError(f"{text!r}: at most {MAX_REPEAT} runs per job")
+    return n
+
+
 def _count_or(text: str, what: str) -> int:
     try:
         return _count(text)
@@ -107,13 +132,12 @@ def _count_or(text: str, what: str) -> int:
 
 
 def _plot_path(text: str) -> str:
-    """A .png/.pdf/.svg path in an existing, writable folder (checked before any run)."""
-    path = Path(text)
-    if path.suffix.lower() not in (".png", ".pdf", ".svg"):
+    """A .png/.pdf/.svg path that can be written (tried before any run: see :func:`unwritable`)."""
+    if Path(text).suffix.lower() not in (".png", ".pdf", ".svg"):
         raise argparse.ArgumentTypeError(f"{text!r}: use a .png, .pdf or .svg file name")
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir() or not os.access(folder, os.W_OK):
-        raise argparse.ArgumentTypeError(f"{text!r}: folder {str(folder)!r} does not exist or is not writable")
+    bad = unwritable(text)
+    if bad is not None:
+        raise argparse.ArgumentTypeError(bad)
     return text
 
 
@@ -122,11 +146,10 @@ def _stop(signum: int, frame: object) -> None:
 
 
 def _results_path(text: str) -> str:
-    folder = Path(text).parent
-    if Path(text).is_dir():
-        raise argparse.ArgumentTypeError(f"{text!r} is a folder; give a file name")
-    if not folder.is_dir():
-        raise argparse.ArgumentTypeError(f"the folder {str(folder)!r} does not exist")
+    """A results file that can be written (tried before any run: see :func:`unwritable`)."""
+    bad = unwritable(text)
+    if bad is not None:
+        raise argparse.ArgumentTypeError(bad)
     return text
 
 
@@ -250,6 +273,7 @@ def _main(argv: Sequence[str] | None) -> int:
                               a.retry_grasp, a.repeat, a.problem_file, a.domain) for n, k, seed, mode in jobs]
     rows: list[Row] = []
     results_file = a.resume or a.out
+    flag = "--resume" if a.resume is not None else "--out"
     others = 0
     try:
         if a.resume is not None and Path(a.resume).exists():
@@ -278,7 +302,10 @@ def _main(argv: Sequence[str] | None) -> int:
     sink = None
     try:
         if results_file is not None:
-            sink = open(results_file, "a" if a.resume is not None else "w", encoding="utf-8")  # noqa: SIM115
+            try:
+                sink = open(results_file, "a" if a.resume is not None else "w", encoding="utf-8")  # noqa: SIM115
+            except OSError as e:  # it could be written when the flags were read: something changed since
+                raise _WriteFailed(flag, results_file, e) from None
         if not a.json:
             out(format_header(widths))
             for row in rows:
@@ -301,25 +328,40 @@ def _main(argv: Sequence[str] | None) -> int:
             if progress is not None:
                 progress.update(1)
             if sink is not None:
-                sink.write(sweep.to_json(row) + "\n")
-                sink.flush()
+                try:
+                    sink.write(sweep.to_json(row) + "\n")
+                    sink.flush()
+                except OSError as e:  # a full disk, a file system gone read-only: the sweep stops here
+                    raise _WriteFailed(flag, results_file, e) from None
             if a.json:
                 print(sweep.to_json(row), flush=True)
             else:
                 out(format_row(row, widths))
                 sys.stdout.flush()
-    except InvalidInput as e:
+    except (InvalidInput, _WriteFailed) as e:
         print(f"python -m hpn.bench: error: {e}", file=sys.stderr)
         return 2
     finally:
         if progress is not None:
             progress.close()
         if sink is not None:
-            sink.close()
+            with contextlib.suppress(OSError):  # every row was flushed (or its failure reported) already
+                sink.close()
         if scheduler is not None and scheduler is not a.scheduler:
             scheduler.close()
-    _print_tables(a, rows)
+    try:
+        _print_tables(a, rows)
+    except _WriteFailed as e:
+        print(f"python -m hpn.bench: error: {e}", file=sys.stderr)
+        return 2
     return 0
+
+
+class _WriteFailed(Exception):
+    """A file the run writes (the --out or --resume rows, the --plot) could not be written: one line, exit 2."""
+
+    def __init__(self, flag: str, path: str, error: OSError) -> None:
+        super().__init__(f"{flag} {path}: cannot write it ({error.strerror or error})")
 
 
 def _print_tables(a: argparse.Namespace, rows: Sequence[Row]) -> None:
@@ -340,7 +382,10 @@ def _print_tables(a: argparse.Namespace, rows: Sequence[Row]) -> None:
             print(table, file=sys.stderr if a.json else sys.stdout)
     if a.plot is not None:
         if any(r.objects is not None for r in rows):
-            plot(rows, a.plot)
+            try:
+                plot(rows, a.plot)
+            except OSError as e:  # e.g. a full disk: the flag was checked before the sweep
+                raise _WriteFailed("--plot", a.plot, e) from None
             print(f"wrote {a.plot}", file=sys.stderr if a.json else sys.stdout)
         else:
             print(f"--plot {a.plot}: not written: the plot is against the number of objects, and this "
@@ -357,7 +402,7 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--cook", type=_cook, default=None, help="objects to cook: an int, or 'half' (n//2)")
     ap.add_argument("--mode", default="hierarchical", choices=("hierarchical", "flat", "both"),
                     help="HPN with its abstraction levels, flat planning (every precondition at once), or both")
-    ap.add_argument("--seeds", type=_seeds, default=[0], help="e.g. 0-4 or 0,3,7")
+    ap.add_argument("--seeds", type=_seeds, default=[0], help=f"e.g. 0-4 or 0,3,7 (at most {MAX_SEEDS})")
     ap.add_argument("--budget", type=_seconds, default=30.0, help="seconds per PLAN call")
     ap.add_argument("--flat-nodes", type=_count, default=20000, help="node budget per PLAN call in flat mode")
     ap.add_argument("--world", default="kinematic", choices=("kinematic", "physics"),
@@ -374,8 +419,9 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--plot", type=_plot_path, default=None, metavar="FILE.png",
                     help="draw the success rate, nodes expanded and planning seconds against n, per mode "
                          "(matplotlib, headless)")
-    ap.add_argument("--repeat", type=_count, default=1, metavar="N",
-                    help="run each job N times and report the fastest planning time (the runs must agree on "
+    ap.add_argument("--repeat", type=_repeat, default=1, metavar="N",
+                    help=f"run each job N times (at most {MAX_REPEAT}) and report the fastest planning time "
+                         "(the runs must agree on "
                          "everything else: a row whose repeats differ says so); damps timing noise. The runs "
                          "go in rounds (every job once per round), so rows print with the last round")
     ap.add_argument("--peer", choices=("fast-downward",), default=None,

@@ -20,18 +20,21 @@ note says so: a sweep never loses its other rows.
 
 from __future__ import annotations
 
+import asyncio
 import json
+import math
 from collections import Counter
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, fields, replace
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
+from dataclasses import MISSING, dataclass, fields, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, get_args, get_type_hints
 
 from hpn import kitchens
 from hpn.bench import episode
 from hpn.bench.episode import Row, fastest
 from hpn.errors import HPNError, InvalidConfig
+from hpn.world.trace import read_text_file, unique_keys
 
 #: The fields that identify an episode in a results file (``--resume`` skips those already there).
 KEY_FIELDS = ("problem", "objects", "cook", "seed", "mode", "world", "disturb", "open_loop", "retry_grasp", "domain")
@@ -191,16 +194,47 @@ def _on_dask(episodes: Sequence[Episode], scheduler: Any) -> Iterator[tuple[int,
 
 
 def connect(address: str, timeout: float = 10.0) -> Any:
-    """A ``distributed.Client`` of the Dask scheduler at ``address``; InvalidConfig if it cannot be reached."""
+    """Return a ``distributed.Client`` of the Dask scheduler at ``address``.
+
+    Every failure is one :class:`~hpn.errors.InvalidConfig` line naming the
+    address, within about ``timeout`` seconds: nothing listening there, a
+    service that is not Dask (whose bytes Dask would read as a message of
+    any length, e.g. 3 EiB), or one that accepts the connection and never
+    answers (Dask's own handshake waits for it without a time limit, so it
+    is tried first here, bounded).
+    """
     try:
         from distributed import Client
+        from distributed.comm.addressing import resolve_address
     except ImportError:
         raise InvalidConfig("--scheduler needs Dask: pip install -e '.[cluster]'") from None
     try:
-        return Client(address, timeout=timeout)
-    except (OSError, TimeoutError, ValueError, TypeError) as e:
+        resolve_address(address)
+    except ValueError as e:
+        raise InvalidConfig(f"--scheduler {address}: not a scheduler address ({e}; e.g. tcp://10.0.0.5:8786)") from None
+    except Exception as e:  # noqa: BLE001 - e.g. a host name that does not resolve (socket.gaierror)
         raise InvalidConfig(f"--scheduler {address}: cannot reach a Dask scheduler there "
-                            f"({type(e).__name__}: {str(e).splitlines()[0] if str(e) else 'no answer'})") from None
+                            f"({type(e).__name__}: {e})") from None
+    try:
+        # In a thread of its own: asyncio.run needs a thread with no running loop (a notebook's has one).
+        with ThreadPoolExecutor(1) as pool:
+            pool.submit(asyncio.run, _handshake(address, timeout)).result()
+        return Client(address, timeout=timeout)
+    except TimeoutError:  # also asyncio's: the same class since Python 3.11
+        raise InvalidConfig(f"--scheduler {address}: no Dask scheduler answered within {timeout:g} s") from None
+    except Exception as e:  # noqa: BLE001 - whatever the far end did, the flag is what is wrong
+        first = str(e).splitlines()[0][:160] if str(e) else "no detail"
+        why = "" if isinstance(e, OSError) else ": what answers does not speak Dask's protocol"
+        raise InvalidConfig(f"--scheduler {address}: cannot reach a Dask scheduler there{why} "
+                            f"({type(e).__name__}: {first})") from None
+
+
+async def _handshake(address: str, timeout: float) -> None:
+    """Open a Dask connection to ``address`` and close it; TimeoutError if that takes over ``timeout`` s."""
+    from distributed.comm import connect as dask_connect
+
+    comm = await asyncio.wait_for(dask_connect(address, timeout=timeout), timeout)
+    comm.abort()
 
 
 def in_order(results: Iterable[tuple[int, Row]], total: int) -> Iterator[tuple[int, Row]]:
@@ -221,23 +255,77 @@ def to_json(row: Row) -> str:
     return json.dumps({**row.__dict__, "run": row.run_kind})
 
 
+#: The largest results file ``--resume`` reads (256 MiB: some 400 000 rows).
+MAX_RESULTS_BYTES = 256 * 2**20
+
+
+def _field_kinds() -> dict[str, tuple[type, ...]]:
+    """The JSON types each field of a :class:`Row` may have in a results file (from its type hints)."""
+    kinds: dict[str, tuple[type, ...]] = {}
+    for name, hint in get_type_hints(Row).items():
+        options = get_args(hint) or (hint,)  # ``int | None`` -> (int, NoneType)
+        kinds[name] = tuple(options)
+    return kinds
+
+
+def _check_field(name: str, value: Any, kinds: tuple[type, ...]) -> Any:
+    """``value`` as field ``name`` of a Row (a float field also takes an int); TypeError saying why not."""
+    if value is None and type(None) in kinds:
+        return None
+    if isinstance(value, bool):  # a JSON true is not the integer 1, nor the float 1.0
+        if bool in kinds:
+            return value
+    elif isinstance(value, int) and int in kinds:
+        return value
+    elif isinstance(value, (int, float)) and float in kinds:
+        try:
+            if math.isfinite(value):
+                return float(value)
+        except OverflowError:  # an integer too large for a float
+            pass
+        raise TypeError(f"field {name!r}: expected a finite number, got {_show(value)}")
+    elif isinstance(value, str) and str in kinds:
+        return value
+    names = " or ".join({bool: "true or false", int: "an integer", float: "a number", str: "a string",
+                         type(None): "null"}[k] for k in kinds)
+    raise TypeError(f"field {name!r}: expected {names}, got {_show(value)}")
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, int) and value.bit_length() > 200:
+        return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
+    text = json.dumps(value) if isinstance(value, (str, list, dict)) else repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
 def read_rows(path: str | Path) -> list[Row]:
-    """The rows of a results file (JSON lines); a line that is not a row is an InvalidConfig naming it."""
-    names = {f.name for f in fields(Row)}
+    """Read the rows of a results file (JSON lines, as :func:`to_json` writes them).
+
+    Every field of a row must have its :class:`Row` type (``true`` is not an
+    integer, ``null`` only where a field may be None, a float finite); keys
+    that are not fields (``run``) are ignored. Anything else is an
+    :class:`~hpn.errors.InvalidConfig` naming the file (and the line and
+    field): a file that is not a regular file or is larger than
+    :data:`MAX_RESULTS_BYTES`, text that is not UTF-8, a line that is not a
+    JSON object, is nested too deeply or gives a key twice.
+    """
+    kinds = _field_kinds()
+    required = {f.name for f in fields(Row) if f.default is MISSING}
+    text = read_text_file(path, limit=MAX_RESULTS_BYTES, what="results file", error=InvalidConfig)
     rows = []
-    for n, line in enumerate(Path(path).read_text(encoding="utf-8").splitlines(), 1):
+    for n, line in enumerate(text.splitlines(), 1):
         if not line.strip():
             continue
         try:
-            d = json.loads(line)
+            d = json.loads(line, object_pairs_hook=unique_keys)
             if not isinstance(d, dict):
                 raise TypeError(f"a JSON {type(d).__name__}, not an object")
-            row = Row(**{k: v for k, v in d.items() if k in names})
-            for f, kinds in (("problem", str), ("mode", str), ("seed", int), ("objects", (int, type(None))),
-                             ("cook", (int, type(None))), ("solved", bool)):
-                if not isinstance(getattr(row, f), kinds):
-                    raise TypeError(f"field {f!r} is {getattr(row, f)!r}")
-            rows.append(row)
-        except (json.JSONDecodeError, TypeError) as e:
+            missing = sorted(required - set(d))
+            if missing:
+                raise TypeError(f"field {missing[0]!r} is missing")
+            rows.append(Row(**{k: _check_field(k, v, kinds[k]) for k, v in d.items() if k in kinds}))
+        except RecursionError:
+            raise InvalidConfig(f"{path}:{n}: not a benchmark row (nested too deeply)") from None
+        except (ValueError, TypeError) as e:  # JSONDecodeError, a duplicate key, an int of 4300+ digits
             raise InvalidConfig(f"{path}:{n}: not a benchmark row ({e})") from None
     return rows

@@ -38,7 +38,7 @@ Run it with ``hpn demo --problem-file breakfast.toml`` or
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, NoReturn
 
 from hpn.errors import InconsistentGoal, InvalidProblem
 from hpn.fluents.base import Fluent, Goal
@@ -58,14 +58,15 @@ def problem_from_dict(data: Any, where: str = "problem", default_name: str = "cu
     ctx = _Context(where)
     ctx.mapping(data, "", TOP_KEYS, required={"counter", "objects", "goal"})
     name = ctx.text(data.get("name", default_name), "name")
-    description = ctx.text(data.get("description", ""), "description", empty=True)
+    description = ctx.text(data.get("description", ""), "description", empty=True, lines=True)
     counter = ctx.span(data["counter"], "counter")
     regions = []
     raw_regions = data.get("regions", {})
     ctx.mapping(raw_regions, "regions")
     for rname, value in raw_regions.items():
+        ctx.text(rname, "regions (a name)")
         span = ctx.span(value, f"regions.{rname}")
-        regions.append(Interval(span.lo, span.hi, ctx.text(rname, "regions (a name)")))
+        regions.append(Interval(span.lo, span.hi, rname))
     objs = []
     raw_objects = data["objects"]
     if not isinstance(raw_objects, list) or not raw_objects:
@@ -157,15 +158,36 @@ def _goal(raw: Any, state: State, ctx: _Context) -> Goal:
     return Goal(frozenset(fl))
 
 
+def _show(value: Any) -> str:
+    """``repr(value)``, at most 80 characters; also for values whose repr fails or would be huge."""
+    if isinstance(value, int) and value.bit_length() > 300:
+        # repr raises past 4300 digits and is cut at 80 characters anyway: say how long it is
+        return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
+    try:
+        text = repr(value)
+    except RecursionError:  # a value nested a thousand deep, passed to problem_from_dict from Python
+        return "a value nested too deeply to show"
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _finite(value: float) -> bool:
+    """Whether a number is finite as a float (an int too large for one, e.g. 401 digits, is not)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # math.isfinite converts an int to a float first
+        return False
+
+
 class _Context:
     """Checks of one file's values; every failure names the file and the field."""
 
     def __init__(self, where: str) -> None:
         self.where = where
 
-    def fail(self, field: str, what: str, value: Any) -> None:
-        shown = repr(value) if len(repr(value)) <= 80 else repr(value)[:77] + "..."
-        raise InvalidProblem(f"{self.where}: {field or 'the file'}: {what}, got {shown}")
+    def fail(self, field: str, what: str, value: Any) -> NoReturn:
+        # A field path holds the file's own keys: a key that cannot be printed is shown escaped.
+        shown = "".join(c if c.isprintable() else repr(c)[1:-1] for c in field)
+        raise InvalidProblem(f"{self.where}: {shown or 'the file'}: {what}, got {_show(value)}")
 
     def mapping(self, value: Any, field: str, allowed: set[str] | None = None,
                 required: frozenset[str] | set[str] = frozenset()) -> None:
@@ -179,13 +201,22 @@ class _Context:
         for key in sorted(required - set(value)):
             raise InvalidProblem(f"{self.where}: {field + '.' if field else ''}{key}: missing")
 
-    def text(self, value: Any, field: str, empty: bool = False) -> str:
+    def text(self, value: Any, field: str, empty: bool = False, lines: bool = False) -> str:
+        """``value`` if it is a string (non-empty unless ``empty``) of printable characters.
+
+        Control characters and lone surrogates (``"\\ud800"`` in JSON) are refused: the
+        name is printed later (a lone surrogate cannot be). ``lines`` allows newlines and tabs.
+        """
         if not isinstance(value, str) or (not empty and not value.strip()):
             self.fail(field, "expected a non-empty string" if not empty else "expected a string", value)
+        bad = next((c for c in value if not (c.isprintable() or (lines and c in "\n\t"))), None)
+        if bad is not None:
+            self.fail(field, f"expected printable text, but character {value.index(bad)} is "
+                             f"U+{ord(bad):04X}, which cannot be printed", value)
         return value
 
     def number(self, value: Any, field: str, positive: bool = False) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
             self.fail(field, "expected a finite number", value)
         if positive and value <= 0:
             self.fail(field, "expected a number > 0", value)

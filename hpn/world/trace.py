@@ -18,10 +18,13 @@ absent from a file.
 
 from __future__ import annotations
 
+import codecs
 import dataclasses
 import functools
 import json
 import math
+import os
+import stat
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -29,7 +32,11 @@ from typing import Any, ClassVar, TypeVar, get_type_hints, overload
 
 from hpn.errors import InvalidInput, InvalidTrace
 
-__all__ = ["BodyPose", "Frame", "load_frames", "save_frames"]
+__all__ = ["MAX_FRAMES_BYTES", "BodyPose", "Frame", "load_frames", "read_text_file", "save_frames",
+           "unique_keys"]
+
+#: The largest frames file :func:`load_frames` reads (256 MiB; a long physics run writes a few MiB).
+MAX_FRAMES_BYTES = 256 * 2**20
 
 
 @dataclass(frozen=True, slots=True)
@@ -157,8 +164,91 @@ def save_frames(path: str | Path, frames: Sequence[Any], meta: dict | None = Non
 
 
 def _show(value: Any) -> str:
+    if isinstance(value, int) and value.bit_length() > 200:
+        # Its repr would be cut anyway, and raises past 4300 digits: say how long it is instead.
+        return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _finite(value: float) -> bool:
+    """Whether a number is finite as a float (an int too large for one, e.g. 401 digits, is not)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # math.isfinite converts an int to float first
+        return False
+
+
+def _size(n: int) -> str:
+    return f"{n // 2**20} MiB" if n % 2**20 == 0 else f"{n} bytes"
+
+
+def read_text_file(path: str | os.PathLike[str], *, limit: int, what: str,
+                   error: type[InvalidInput] = InvalidInput) -> str:
+    """Return the text of a regular UTF-8 file of at most ``limit`` bytes; ``error`` naming ``path`` otherwise.
+
+    Symbolic links are followed; what they end at must be a regular file, so a
+    FIFO (which would block until a writer comes), a device (``/dev/zero``
+    never ends) or a folder is refused without reading it. The file is opened
+    without blocking and checked through its open descriptor, so it cannot be
+    swapped for a FIFO between the check and the read. A UTF-8 byte-order
+    mark (Windows editors write one) is dropped; UTF-16 or Latin-1 text is
+    refused, saying what it looks like. ``what`` names the file in messages
+    (``"problem file"``).
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise error(f"a {what} is a file path, got {_show(path)}")
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except FileNotFoundError:
+        raise error(f"{path}: no such {what}") from None
+    except OSError as e:
+        raise error(f"{path}: cannot read the {what} ({e.strerror or e})") from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            kind = ("a folder" if stat.S_ISDIR(info.st_mode) else "a FIFO" if stat.S_ISFIFO(info.st_mode)
+                    else "a device" if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode) else "a socket")
+            raise error(f"{path}: not a regular file ({kind}); a {what} is a regular file")
+        if info.st_size > limit:
+            raise error(f"{path}: larger than {_size(limit)}, the most a {what} may hold")
+        chunks: list[bytes] = []
+        size = 0
+        while size <= limit:  # one byte more than allowed tells a file that grew since fstat
+            chunk = os.read(fd, limit + 1 - size)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+    except OSError as e:
+        raise error(f"{path}: cannot read the {what} ({e.strerror or e})") from None
+    finally:
+        os.close(fd)
+    data = b"".join(chunks)
+    if len(data) > limit:
+        raise error(f"{path}: larger than {_size(limit)}, the most a {what} may hold")
+    if data.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+        raise error(f"{path}: UTF-16 text (it starts with a UTF-16 byte-order mark); save the {what} as UTF-8")
+    data = data.removeprefix(codecs.BOM_UTF8)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise error(f"{path}: not UTF-8 text (byte {e.start} is 0x{data[e.start]:02x}: {e.reason}); "
+                    f"save the {what} as UTF-8") from None
+
+
+def unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """Return the pairs of a JSON object as a dict; InvalidInput naming a key given twice.
+
+    The ``object_pairs_hook`` of :func:`json.loads`: plain JSON lets the last
+    of two equal keys win silently, TOML refuses them, and so do we.
+    """
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise InvalidInput(f"duplicate key {_show(key)} (each key may appear once in an object)")
+        out[key] = value
+    return out
 
 
 class _Checker:
@@ -195,7 +285,7 @@ class _Checker:
                 stack.extend((f"{at}[{i}]", x) for i, x in enumerate(v))
 
     def number(self, where: str, value: Any, *, positive: bool = False) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
             raise self.fail(where, f"expected a finite number, got {_show(value)}")
         if positive and value <= 0:
             raise self.fail(where, f"expected a positive number, got {_show(value)}")
@@ -324,8 +414,10 @@ def load_frames(path: str | Path, frame_type: type = Frame) -> tuple[list[Any], 
     kitchen, the default) or ``hpn.world.kitchen_2d.state.Frame``. Anything
     but such a file raises :class:`~hpn.errors.InvalidTrace` naming the file
     and the first bad field (``frames[3].bodies[0].x: expected a finite
-    number, got 'abc'``): a missing or unreadable file, text that is not JSON
-    (or is nested too deeply, or holds ``NaN``/``Infinity``), another
+    number, got 'abc'``): a missing or unreadable file, one that is not a
+    regular file (a FIFO, a device, a folder) or is larger than
+    :data:`MAX_FRAMES_BYTES` (256 MiB), text that is not UTF-8 or not JSON
+    (or is nested too deeply, holds a key twice, or holds ``NaN``/``Infinity``), another
     kitchen's trace, missing or unexpected keys, wrong types, non-finite
     numbers, time or step numbers going backwards, bodies that change name or
     size between frames, a held object that is not a body.
@@ -333,16 +425,12 @@ def load_frames(path: str | Path, frame_type: type = Frame) -> tuple[list[Any], 
     schema = _schema(frame_type)
     if not isinstance(path, (str, Path)):
         raise InvalidTrace(f"load_frames wants a file path, got {_show(path)}")
+    text = read_text_file(path, limit=MAX_FRAMES_BYTES, what="frames file", error=InvalidTrace)
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InvalidTrace(f"{path}: no such frames file") from None
-    except UnicodeDecodeError:
-        raise InvalidTrace(f"{path}: not a frames file (not UTF-8 text)") from None
-    except OSError as e:
-        raise InvalidTrace(f"{path}: cannot read the frames file ({e.strerror or e})") from None
-    try:
-        doc = json.loads(text)  # NaN and Infinity load as floats: the field checks name where they are
+        # NaN and Infinity load as floats: the field checks name where they are
+        doc = json.loads(text, object_pairs_hook=unique_keys)
+    except InvalidInput as e:  # a duplicate key
+        raise InvalidTrace(f"{path}: not a frames file: {e}") from None
     except json.JSONDecodeError as e:
         raise InvalidTrace(f"{path}: not a frames file: invalid JSON ({e.msg} at line {e.lineno}, "
                            f"column {e.colno})") from None

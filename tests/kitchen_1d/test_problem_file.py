@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -11,7 +12,7 @@ import pytest
 
 from hpn import Goal, InconsistentGoal, InvalidProblem, bench, cli, hpn
 from hpn.fluents.kitchen import Cooked
-from hpn.kitchens import load_problem
+from hpn.kitchens import MAX_PROBLEM_BYTES, load_problem
 from hpn.problems.kitchen_1d_file import problem_from_dict
 from hpn.world.kitchen_1d.kinematic import KinematicWorld
 from hpn.world.kitchen_1d.physics import PhysicsWorld
@@ -133,8 +134,99 @@ def test_unreadable_or_unparsable_files_are_refused(tmp_path: Path) -> None:
         load_problem(bad)
     with pytest.raises(InvalidProblem, match="ends in .toml or .json"):
         load_problem(tmp_path / "x.yaml")
-    with pytest.raises(InvalidProblem, match="cannot read it"):
+    with pytest.raises(InvalidProblem, match="no such problem file"):
         load_problem(tmp_path / "missing.toml")
+
+
+TOML = BREAKFAST.read_text(encoding="utf-8")
+JSON = json.dumps(GOOD)
+
+
+@pytest.mark.parametrize(("name", "content", "says"), [
+    ("ff.toml", TOML.encode() + b"\xff", "not UTF-8 text (byte"),
+    ("latin.toml", TOML.replace("breakfast", "caf\u00e9").encode("latin-1"), "not UTF-8 text"),
+    ("utf16.toml", TOML.encode("utf-16"), "UTF-16 text"),
+    ("utf16.json", JSON.encode("utf-16"), "UTF-16 text"),
+    ("deep.json", b"[" * 100_000 + b"]" * 100_000, "nested too deeply"),
+    ("deep.toml", b"a = " + b"[" * 100_000 + b"]" * 100_000, "nested too deeply"),
+    ("inline.toml", b"a = " + b"{b = " * 5000 + b"1" + b"}" * 5000, "nested too deeply"),
+    ("deep_value.json", JSON[:-1].encode() + b', "x": ' + b"[" * 900 + b"]" * 900 + b"}", "nested more than 32"),
+    ("big.json", JSON.replace('"x": 0.2', '"x": 1' + "0" * 400).encode(), "objects[0].x: expected a finite number"),
+    ("big.toml", TOML.replace("x = 0.2", "x = 1" + "0" * 400).encode(), "objects[0].x: expected a finite number"),
+    ("bigger.json", JSON.replace('"x": 0.2', '"x": 1' + "0" * 5000).encode(), "4300 digits"),
+    ("width.toml", TOML.replace("width = 0.4", "width = -1" + "0" * 400).encode(), "objects[0].width"),
+    ("dup.json", JSON[:-1].encode() + b', "counter": [0.0, 9.0]}', "duplicate key 'counter'"),
+    ("dup_inner.json", JSON.replace('"name": "cup"', '"name": "cup", "name": "mug"').encode(), "duplicate key 'name'"),
+    ("surrogate.json", JSON.replace('"cup"', '"\\ud800"', 1).encode(), "objects[0].name: expected printable text"),
+    ("region.json", JSON.replace('"sink"', '"\\udfff"', 1).encode(), "regions (a name): expected printable text"),
+    ("title.json", JSON[:-1].encode() + b', "name": "a\\u0007"}', "name: expected printable text"),
+    ("about.json", JSON[:-1].encode() + b', "description": "\\ud83d"}', "description: expected printable text"),
+    ("empty.toml", b"", "the file is empty"),
+    ("blank.json", b" \n\r\n", "the file is empty"),
+    ("toml_named.json", TOML.encode(), "is it TOML?"),
+    ("json_named.toml", JSON.encode(), "is it JSON?"),
+])
+def test_files_that_are_not_problem_text_are_refused_naming_the_file(tmp_path: Path, name: str, content: bytes,
+                                                                     says: str) -> None:
+    f = tmp_path / name
+    f.write_bytes(content)
+    with pytest.raises(InvalidProblem) as info:
+        load_problem(f)
+    message = str(info.value)
+    assert name in message and says in message and "\n" not in message, message
+    message.encode("utf-8")  # printable: no lone surrogate in the message itself
+
+
+@pytest.mark.parametrize(("name", "content"), [
+    ("bom.toml", b"\xef\xbb\xbf" + TOML.encode()),
+    ("bom.json", b"\xef\xbb\xbf" + JSON.encode()),
+    ("crlf.toml", TOML.replace("\n", "\r\n").encode()),
+    ("crlf.json", json.dumps(GOOD, indent=2).replace("\n", "\r\n").encode()),
+    ("UPPER.TOML", TOML.encode()),
+    ("caf\u00e9.toml", TOML.replace("wash the cup", "lave la tasse \u00e0 caf\u00e9").encode()),
+    ("lines.toml", TOML.replace('description = "', 'description = """line one\n\tline two ').replace(
+        'must end clear"', 'must end clear"""').encode()),
+])
+def test_what_editors_write_is_accepted(tmp_path: Path, name: str, content: bytes) -> None:
+    f = tmp_path / name
+    f.write_bytes(content)
+    assert load_problem(f).state.names == ("cup", "plate")
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo") or not Path("/dev/zero").exists(), reason="POSIX FIFOs, /dev/zero")
+def test_only_regular_files_are_read(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    fifo, zero, folder = tmp_path / "fifo.toml", tmp_path / "zero.toml", tmp_path / "folder.toml"
+    os.mkfifo(fifo)
+    zero.symlink_to("/dev/zero")
+    folder.mkdir()
+    for f, kind in ((fifo, "a FIFO"), (zero, "a device"), (folder, "a folder")):
+        with pytest.raises(InvalidProblem, match=f"not a regular file \\({kind}\\)"):
+            load_problem(f)  # a FIFO with no writer would block for ever; /dev/zero never ends
+    link = tmp_path / "link.toml"
+    link.symlink_to(BREAKFAST)
+    assert load_problem(link).name == "breakfast"  # a link to a regular file is read
+    for argv, rc in ((["demo", "--problem-file", str(fifo)], cli.main), (["--problem-file", str(zero)], bench.main)):
+        assert rc(argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "not a regular file" in err, err
+
+
+def test_a_problem_file_over_the_cap_is_refused(tmp_path: Path) -> None:
+    f = tmp_path / "padded.toml"
+    f.write_text(TOML + "#" * MAX_PROBLEM_BYTES)
+    with pytest.raises(InvalidProblem, match="larger than 1 MiB, the most a problem file may hold"):
+        load_problem(f)
+
+
+def test_a_lone_surrogate_passed_from_python_is_refused_too() -> None:
+    data = json.loads(JSON)
+    data["objects"][1]["name"] = "\udc80"
+    with pytest.raises(InvalidProblem, match="objects\\[1\\].name: expected printable text"):
+        problem_from_dict(data, "my.toml")
+    data = json.loads(JSON)
+    data["counter"] = [0.0, 10**400]
+    with pytest.raises(InvalidProblem, match="counter\\[1\\]: .* an integer of about 401 digits"):
+        problem_from_dict(data, "my.toml")
 
 
 def test_demo_and_bench_take_the_problem_the_same_ways(capsys: pytest.CaptureFixture[str]) -> None:

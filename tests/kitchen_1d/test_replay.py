@@ -344,3 +344,53 @@ def test_the_library_leaves_the_matplotlib_backend_alone() -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          env={k: v for k, v in __import__("os").environ.items() if k != "MPLBACKEND"})
     assert out.stdout.strip() == "svg"
+
+
+def _trace_text(**change: Any) -> str:
+    """The 1-D test trace as JSON text, with ``change`` applied to its first frame (``x`` to its first body)."""
+    _, frames, _ = TRACES["kitchen_1d"]
+    doc = {"kind": "kitchen_1d", "meta": {}, "frames": [asdict(f) for f in frames]}
+    for key, value in change.items():
+        (doc["frames"][0]["bodies"][0] if key == "x" else doc["frames"][0])[key] = value
+    return json.dumps(doc)
+
+
+@pytest.mark.parametrize(("text", "says"), [
+    (_trace_text(x=10**400), "frames[0].bodies[0].x: expected a finite number, got an integer of about 401 digits"),
+    (_trace_text(t=-(10**400)), "frames[0].t: expected a finite number"),
+    (_trace_text().replace('"meta": {}', '"meta": {}, "meta": {"a": 1}'), "duplicate key 'meta'"),
+    (_trace_text().replace('"label": ', '"label": "x", "label": ', 1), "duplicate key 'label'"),
+    ("\ufeff" + _trace_text(), None),  # a UTF-8 byte-order mark is read past
+])
+def test_frames_files_with_huge_numbers_or_duplicate_keys_are_refused(tmp_path: Path, text: str,
+                                                                    says: str | None) -> None:
+    path = tmp_path / "t.json"
+    path.write_text(text, encoding="utf-8")
+    if says is None:
+        assert trace.load_frames(path)[0] == TRACES["kitchen_1d"][1]
+        return
+    with pytest.raises(InvalidTrace) as info:
+        trace.load_frames(path)
+    assert str(info.value).startswith(f"{path}: ") and says in str(info.value), str(info.value)
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "mkfifo") or not Path("/dev/zero").exists(),
+                    reason="POSIX FIFOs, /dev/zero")
+def test_frames_are_read_from_regular_files_only(tmp_path: Path) -> None:
+    import os
+
+    fifo, zero = tmp_path / "fifo.json", tmp_path / "zero.json"
+    os.mkfifo(fifo)
+    zero.symlink_to("/dev/zero")
+    for path, kind in ((fifo, "a FIFO"), (zero, "a device"), (tmp_path, "a folder")):
+        with pytest.raises(InvalidTrace, match=f"not a regular file \\({kind}\\)"):
+            trace.load_frames(path)
+
+
+def test_a_frames_file_over_the_cap_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    assert trace.MAX_FRAMES_BYTES == 256 * 2**20
+    monkeypatch.setattr(trace, "MAX_FRAMES_BYTES", 2**10)
+    path = tmp_path / "t.json"
+    path.write_text(_trace_text() + " " * 2**10)
+    with pytest.raises(InvalidTrace, match="larger than 1024 bytes, the most a frames file may hold"):
+        trace.load_frames(path)

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import argparse
+import errno
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -32,6 +36,13 @@ from hpn.world.kitchen_1d.kinematic import KinematicWorld
         (["--retry-grasp"], "--retry-grasp"),
         (["--problem", "nope"], "--problem"),
         (["--repeat", "0"], "--repeat"),
+        (["--repeat", "1000000"], "--repeat"),
+        (["--seeds", "0-100000000"], "--seeds"),
+        (["--seeds", "0-9999,20000"], "--seeds"),
+        (["--seeds", "1" * 5000], "--seeds"),
+        (["--out", "/proc/hpn-bench.jsonl"], "--out"),
+        (["--plot", "/proc/hpn-bench.png"], "--plot"),
+        (["--out", "."], "--out"),
         (["--domain", "kitchen_3d"], "--domain"),
         (["--domain", "kitchen_2d", "--problem", "pack"], "pack"),
         (["--domain", "kitchen_2d", "--peer", "fast-downward"], "kitchen_2d"),
@@ -48,6 +59,55 @@ def test_bad_flags_are_one_line_naming_the_flag(args: list[str], flag: str, monk
     assert out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1 and flag in lines[0] and "Traceback" not in err, err
+
+
+def test_help_names_the_caps_of_seeds_and_repeat(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        bench.main(["--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"at most {bench.MAX_SEEDS}" in text and f"at most {bench.MAX_REPEAT}" in text
+
+
+def test_the_seed_cap_is_counted_before_the_range_is_built() -> None:
+    assert bench._seeds(f"0-{bench.MAX_SEEDS - 1}") == list(range(bench.MAX_SEEDS))
+    with pytest.raises(argparse.ArgumentTypeError, match="more than"):
+        bench._seeds("0-" + "9" * 30)  # building this range first would not end
+
+
+def test_an_unwritable_out_or_plot_file_is_refused_before_any_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setattr(episode, "run_one", lambda *a, **k: pytest.fail("ran"))
+    locked = tmp_path / "locked.jsonl"
+    locked.write_text("")
+    locked.chmod(0o444)
+    bad = [] if os.access(locked, os.W_OK) else [str(locked)]  # root may write it anyway
+    for path in ["/proc/hpn.jsonl", *bad]:
+        assert bench.main(["--out", path, "--objects", "3", "--cook", "1"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "--out" in err and "cannot write it" in err, err
+    assert bench.main(["--plot", "/proc/hpn.png", "--objects", "3", "--cook", "1"]) == 2
+    assert "--plot" in capsys.readouterr().err
+    fresh = tmp_path / "fresh.jsonl"
+    assert bench._results_path(str(fresh)) == str(fresh) and not fresh.exists()  # the probe leaves no file
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full (a device that is always full)")
+def test_a_write_failure_during_the_sweep_is_one_line_and_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
+    assert bench.main(["--out", "/dev/full", "--objects", "3", "--cook", "1", "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--out /dev/full: cannot write it (No space left on device)" in err, err
+
+
+def test_a_plot_that_fails_to_write_is_one_line_and_exit_2(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    def full(rows: object, path: str) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(bench, "plot", full)
+    assert bench.main(["--plot", str(tmp_path / "p.png"), "--objects", "3", "--cook", "1", "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.strip() == f"python -m hpn.bench: error: --plot {tmp_path / 'p.png'}: cannot write it " \
+                          "(No space left on device)", err
 
 
 @pytest.mark.parametrize("args", [["--cook", "5", "--objects", "3"], ["--problem", "wash", "--cook", "2"]])

@@ -2,15 +2,22 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
+import os
+import re
+import socket
+import threading
+import time
+from collections.abc import Iterator
 from dataclasses import asdict
 from pathlib import Path
 
 import pytest
 
 from hpn import bench
-from hpn.errors import HPNError
+from hpn.errors import HPNError, InvalidConfig
 from hpn.bench import episode, sweep
 
 #: Row fields that measure time (they differ between runs); every other field must be identical.
@@ -122,7 +129,123 @@ def test_an_unreachable_scheduler_is_refused_before_any_run(capsys: pytest.Captu
     pytest.importorskip("distributed")
     assert bench.main(["--scheduler", "not-an-address", "--objects", "4", "--cook", "2"]) == 2
     err = capsys.readouterr()
-    assert "cannot reach a Dask scheduler" in err.err and "problem" not in err.out
+    assert "not a scheduler address" in err.err and "problem" not in err.out
+
+
+@contextlib.contextmanager
+def _server(answer: bytes | None) -> Iterator[str]:
+    """A local TCP server that accepts and then sends ``answer`` (None: never says anything); yields its address."""
+    listener = socket.create_server(("127.0.0.1", 0))
+    held: list[socket.socket] = []
+
+    def serve() -> None:
+        with contextlib.suppress(OSError):  # the listener closed: the test is over
+            while True:
+                conn, _ = listener.accept()
+                held.append(conn)  # kept open: a server that hangs up would be a refusal, not silence
+                if answer is not None:
+                    conn.sendall(answer)
+
+    threading.Thread(target=serve, daemon=True).start()
+    try:
+        yield f"tcp://127.0.0.1:{listener.getsockname()[1]}"
+    finally:
+        listener.close()
+        for conn in held:
+            conn.close()
+
+
+@pytest.mark.parametrize(("answer", "says"), [
+    (None, "no Dask scheduler answered within 1 s"),
+    (b"HTTP/1.1 200 OK\r\nContent-Length: 5\r\n\r\nhello" * 10, "does not speak Dask's protocol"),
+    (b"\x01\x00\x00\x00\x00\x00\x00\x00" + b"\xff" * 64, "does not speak Dask's protocol"),
+])
+def test_a_scheduler_that_is_not_dask_is_one_invalid_config_within_the_timeout(answer: bytes | None,
+                                                                               says: str) -> None:
+    pytest.importorskip("distributed")
+    with _server(answer) as address:
+        start = time.monotonic()
+        with pytest.raises(InvalidConfig) as info:
+            sweep.connect(address, timeout=1.0)
+        took = time.monotonic() - start
+    message = str(info.value)
+    assert says in message and address in message and "\n" not in message, message
+    assert took < 5.0, took  # Dask's handshake alone would wait for ever on the silent one
+
+
+def test_bench_with_a_silent_scheduler_is_one_line_and_exit_2(monkeypatch: pytest.MonkeyPatch,
+                                                              capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("distributed")
+    real = sweep.connect
+    monkeypatch.setattr(sweep, "connect", lambda address: real(address, timeout=1.0))
+    monkeypatch.setattr(episode, "run_one", lambda *a, **k: pytest.fail("ran"))
+    with _server(None) as address:
+        assert bench.main(["--scheduler", address, "--objects", "4", "--cook", "2"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--scheduler" in err and "no Dask scheduler answered" in err, err
+
+
+GOOD_ROW = {"problem": "cook", "objects": 4, "cook": 2, "seed": 0, "mode": "hierarchical", "solved": True,
+            "plans": 3, "longest_plan": 4, "primitive_steps": 9, "expansions": 40, "plan_seconds": 0.1,
+            "note": "", "run": "hierarchical"}
+
+
+@pytest.mark.parametrize(("field", "value"), [
+    ("plan_seconds", "x"), ("plan_seconds", None), ("plan_seconds", True), ("plan_seconds", 10**400),
+    ("note", 3), ("note", None), ("seed", True), ("seed", 1.0), ("seed", "0"), ("objects", False),
+    ("solved", 1), ("solved", None), ("disturb", 0), ("shoves", 1.5), ("domain", None), ("sim_seconds", []),
+    ("real_time_factor", {"x": 1}), ("cook", "half"), ("problem", None), ("mode", 3),
+])
+def test_read_rows_checks_every_field_against_the_row_type(tmp_path: Path, field: str, value: object) -> None:
+    f = tmp_path / "rows.jsonl"
+    f.write_text(json.dumps(GOOD_ROW) + "\n" + json.dumps({**GOOD_ROW, field: value}) + "\n")
+    with pytest.raises(InvalidConfig, match=rf"rows.jsonl:2: not a benchmark row \(field '{field}': expected"):
+        sweep.read_rows(f)
+
+
+def test_read_rows_keeps_the_types_a_results_file_holds(tmp_path: Path) -> None:
+    f = tmp_path / "rows.jsonl"
+    f.write_text(json.dumps({**GOOD_ROW, "plan_seconds": 2, "objects": None, "cook": None}) + "\n\n")
+    (row,) = sweep.read_rows(f)
+    assert row.plan_seconds == 2.0 and isinstance(row.plan_seconds, float) and row.objects is None
+    assert bench.format_table([row])  # the table that crashed on a string or null time
+
+
+@pytest.mark.parametrize(("content", "says"), [
+    (b"\xff\xfe{}", "UTF-16"),
+    ('{"problem": "caf\u00e9"}'.encode("latin-1"), "not UTF-8"),
+    (b"[" * 100_000 + b"]" * 100_000, "nested too deeply"),
+    (json.dumps(GOOD_ROW)[:-1].encode() + b', "seed": 1}', "duplicate key 'seed'"),
+    (b'{"seed": ' + b"1" * 5000 + b"}", "digits"),
+    (json.dumps({k: v for k, v in GOOD_ROW.items() if k != "plan_seconds"}).encode(), "'plan_seconds' is missing"),
+])
+def test_read_rows_refuses_files_that_are_not_results(tmp_path: Path, content: bytes, says: str) -> None:
+    f = tmp_path / "rows.jsonl"
+    f.write_bytes(content)
+    with pytest.raises(InvalidConfig, match=re.escape(says)):
+        sweep.read_rows(f)
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo") or not Path("/dev/zero").exists(), reason="POSIX FIFOs, /dev/zero")
+def test_resume_reads_regular_files_only(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    fifo, zero = tmp_path / "fifo.jsonl", tmp_path / "zero.jsonl"
+    os.mkfifo(fifo)
+    zero.symlink_to("/dev/zero")
+    with pytest.raises(InvalidConfig, match="not a regular file"):
+        sweep.read_rows(fifo)  # no writer: it would block for ever
+    with pytest.raises(InvalidConfig, match="not a regular file"):
+        sweep.read_rows(zero)  # it never ends
+    assert bench.main(["--resume", str(zero), "--objects", "3", "--cook", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--resume" in err and "not a regular file" in err, err
+
+
+def test_a_results_file_over_the_cap_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(sweep, "MAX_RESULTS_BYTES", 1000)
+    f = tmp_path / "rows.jsonl"
+    f.write_text((json.dumps(GOOD_ROW) + "\n") * 10)
+    with pytest.raises(InvalidConfig, match="larger than 1000 bytes"):
+        sweep.read_rows(f)
 
 
 def test_repeats_run_in_rounds_and_keep_the_fastest(monkeypatch: pytest.MonkeyPatch) -> None:
