@@ -15,11 +15,16 @@ The examples are derandomized, so the counts are the same on every run.
 
 from __future__ import annotations
 
+import codecs
+import contextlib
 import json
 import math
+import os
+import socket
 import subprocess
 import sys
 import textwrap
+import threading
 from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
@@ -34,6 +39,7 @@ import hpn.cli
 import hpn.run
 from hpn.errors import InvalidConfig, InvalidInput, InvalidProblem, InvalidTrace
 from hpn.geometry.line import Interval
+from hpn.kitchens import load_problem
 from hpn.numbers import EPS, snap
 from hpn.problems import MAX_OBJECTS
 from hpn.problems import kitchen_1d as problems
@@ -672,6 +678,337 @@ def test_cli_out_into_a_missing_folder_is_refused_before_simulating(capsys: pyte
     tally.bad += 1
     assert rc == 2 and "--out" in err and "does not exist" in err and len(err.strip().splitlines()) == 1
     tally.bad_clear += 1
+
+
+# ----------------------------------------------------------------------------- problem files from anywhere
+BREAKFAST = Path(__file__).resolve().parents[2] / "examples" / "kitchen_1d" / "breakfast.toml"
+BREAKFAST_TOML = BREAKFAST.read_text(encoding="utf-8")
+BREAKFAST_DATA = __import__("tomllib").loads(BREAKFAST_TOML)
+BREAKFAST_JSON = json.dumps(BREAKFAST_DATA)
+
+
+def _nested(depth: int, suffix: str) -> bytes:
+    if suffix == ".json":
+        return ("[" * depth + "]" * depth).encode()
+    return ("a = " + "[" * depth + "]" * depth).encode()
+
+
+@st.composite
+def problem_file_bytes(draw: st.DrawFn) -> tuple[str, bytes | None, bool, str]:
+    """A problem file (name, bytes; None: a FIFO or a link to /dev/zero, made by the test), its label, what the
+    error must say. Encodings, nesting, huge numbers, duplicate keys and unprintable names, as the fuzz found."""
+    suffix = draw(st.sampled_from([".toml", ".json"]))
+    text = BREAKFAST_TOML if suffix == ".toml" else BREAKFAST_JSON
+    kind = draw(st.sampled_from(["good", "good", "bom", "latin-1", "byte", "utf-16", "nest", "nest_value",
+                                 "digits", "digits_4300", "duplicate", "surrogate", "control", "fifo", "zero",
+                                 "oversize"]))
+    if kind == "good":
+        return f"ok{suffix}", text.encode(), True, ""
+    if kind == "bom":  # what Notepad writes: accepted
+        return f"bom{suffix}", codecs.BOM_UTF8 + text.encode(), True, ""
+    if kind == "latin-1":
+        word = draw(st.sampled_from(["café", "crème", "Küche", "señal"]))
+        return f"latin{suffix}", text.replace("breakfast", word, 1).encode("latin-1"), False, "not UTF-8"
+    if kind == "byte":
+        at = draw(st.integers(0, len(text)))
+        raw = text.encode()
+        return f"byte{suffix}", raw[:at] + draw(st.sampled_from([b"\xff", b"\xfe", b"\xc0", b"\x80"])) + raw[at:], \
+            False, "not UTF-8"
+    if kind == "utf-16":
+        return f"wide{suffix}", text.encode(draw(st.sampled_from(["utf-16", "utf-16-le", "utf-16-be"]))
+                                            ) if draw(st.booleans()) else text.encode("utf-16"), False, ""
+    if kind == "nest":
+        return f"deep{suffix}", _nested(draw(st.integers(2000, 10**5)), suffix), False, "nested"
+    if kind == "nest_value":
+        depth = draw(st.integers(40, 990))
+        deep = "[" * depth + "]" * depth
+        raw = (BREAKFAST_JSON[:-1] + f', "x": {deep}}}' if suffix == ".json" else BREAKFAST_TOML.replace(
+            "counter = ", f"x = {deep}\ncounter = ", 1))
+        return f"deep{suffix}", raw.encode(), False, "nested"
+    if kind in ("digits", "digits_4300"):
+        digits = draw(st.integers(310, 4000) if kind == "digits" else st.integers(4301, 6000))
+        field = draw(st.sampled_from(["x = 0.2", "width = 0.4"]))
+        number = draw(st.sampled_from(["", "-"])) + "1" + "0" * (digits - 1)
+        if suffix == ".json":
+            key, value = field.split(" = ")
+            raw = BREAKFAST_JSON.replace(f'"{key}": {value}', f'"{key}": {number}', 1)
+        else:
+            raw = BREAKFAST_TOML.replace(field, field.split(" = ")[0] + " = " + number, 1)
+        return f"digits{suffix}", raw.encode(), False, "digits"
+    if kind == "duplicate":
+        if suffix == ".toml":  # tomllib refuses these itself
+            return "dup.toml", ('name = "again"\n' + BREAKFAST_TOML).encode(), False, "not valid TOML"
+        key = draw(st.sampled_from(["name", "counter", "description"]))
+        return "dup.json", (BREAKFAST_JSON[:-1] + f', "{key}": {json.dumps(BREAKFAST_DATA[key])}}}').encode(), \
+            False, f"duplicate key '{key}'"
+    if kind in ("surrogate", "control"):
+        bad = draw(st.sampled_from(["\\ud800", "\\udfff", "\\udc80"] if kind == "surrogate" else
+                                   ["\\u0000", "\\u0007", "\\u001b[31m", "\\u200b", "a\\nb"]))
+        which = draw(st.sampled_from(["cup", "sink", "breakfast"]))
+        if suffix == ".toml":  # TOML's escapes cannot write a lone surrogate; a control character it can
+            if kind == "surrogate":
+                return "ok.toml", BREAKFAST_TOML.encode(), True, ""
+            raw = BREAKFAST_TOML.replace(f'"{which}"', f'"{which}{bad}"', 1).replace(
+                f"{which} = [", f'"{which}{bad}" = [', 1)
+        else:
+            raw = BREAKFAST_JSON.replace(f'"{which}"', f'"{which}{bad}"', 1)
+        return f"names{suffix}", raw.encode(), False, "printable text"
+    if kind == "oversize":
+        pad = draw(st.integers(1, 4096))
+        filler = ("#" if suffix == ".toml" else " ") * (2**20 + pad)
+        return f"big{suffix}", (text + filler).encode(), False, "larger than 1 MiB"
+    return f"{kind}{suffix}", None, False, "not a regular file"
+
+
+@FEW
+@given(problem_file_bytes())
+def test_fuzz_problem_files_from_anywhere(tmp_path: Path, case: tuple[str, bytes | None, bool, str]) -> None:
+    name, content, valid, says = case
+    path = tmp_path / name
+    path.unlink(missing_ok=True)
+    if content is not None:
+        path.write_bytes(content)
+    elif name.startswith("fifo"):
+        if not hasattr(os, "mkfifo"):
+            pytest.skip("no FIFOs here")
+        os.mkfifo(path)  # with no writer: reading it would block for ever
+    else:
+        if not Path("/dev/zero").exists():
+            pytest.skip("no /dev/zero here")
+        path.symlink_to("/dev/zero")  # never ends: reading it all would fill the memory
+    loaded = outcome("files", valid, lambda: load_problem(path), error=InvalidProblem, names=(name,))
+    if valid:
+        assert loaded.state.names == ("cup", "plate")
+        return
+    with pytest.raises(InvalidProblem) as info:
+        load_problem(path)
+    assert says in str(info.value), (says, str(info.value))
+    str(info.value).encode("utf-8")  # the message itself prints: no lone surrogate copied into it
+
+
+# ----------------------------------------------------------------------------- results files (--resume)
+ROW = {"problem": "cook", "objects": 4, "cook": 2, "seed": 0, "mode": "hierarchical", "solved": True, "plans": 3,
+       "longest_plan": 4, "primitive_steps": 9, "expansions": 40, "plan_seconds": 0.25, "world": "kinematic",
+       "disturb": False, "open_loop": False, "retry_grasp": False, "replans": 0, "sim_seconds": 0.0,
+       "real_time_factor": 0.0, "shoves": 0, "slips": 0, "bound": 9, "np_bound": 9, "note": "",
+       "domain": "kitchen_1d", "run": "hierarchical"}
+#: A JSON value of each kind, by the Row field types that take it.
+ROW_VALUES: dict[str, list[Any]] = {"str": ["x", ""], "int": [0, 7], "float": [0.5, 3, 0.0], "bool": [True, False],
+                                    "none": [None]}
+ROW_KINDS = {"problem": {"str"}, "objects": {"int", "none"}, "cook": {"int", "none"}, "seed": {"int"},
+             "mode": {"str"}, "solved": {"bool"}, "plans": {"int"}, "longest_plan": {"int"},
+             "primitive_steps": {"int"}, "expansions": {"int"}, "plan_seconds": {"float"}, "world": {"str"},
+             "disturb": {"bool"}, "open_loop": {"bool"}, "retry_grasp": {"bool"}, "replans": {"int"},
+             "sim_seconds": {"float"}, "real_time_factor": {"float"}, "shoves": {"int"}, "slips": {"int"},
+             "bound": {"int"}, "np_bound": {"int"}, "note": {"str"}, "domain": {"str"}}
+#: Values of no Row type at all.
+ROW_JUNK: list[Any] = [[], [1], {}, {"a": 1}, 1e400, -1e400, 10**400]
+
+
+def _row_type_takes(kinds: set[str], value: Any) -> bool:
+    """Whether a Row field of these kinds takes this JSON value (true is no int; an int is a fine float)."""
+    if isinstance(value, bool):
+        return "bool" in kinds
+    if isinstance(value, int):
+        return "int" in kinds or ("float" in kinds and value < 10**300)
+    if isinstance(value, float):
+        return "float" in kinds and math.isfinite(value)
+    return {str: "str", type(None): "none"}.get(type(value)) in kinds
+
+
+@st.composite
+def results_lines(draw: st.DrawFn) -> tuple[str, bool, str]:
+    """A results file's text: good rows, then maybe one row with a field of the wrong type (the field named)."""
+    good = draw(st.integers(0, 3))
+    lines = [json.dumps({**ROW, "seed": i}) for i in range(good)]
+    kind = draw(st.sampled_from(["good", "field", "field", "field", "junk", "missing", "line"]))
+    if kind == "good":
+        field = draw(st.sampled_from(sorted(ROW_KINDS)))
+        value = draw(st.sampled_from([v for k in ROW_KINDS[field] for v in ROW_VALUES[k]]))
+        return "\n".join([*lines, json.dumps({**ROW, field: value})]) + "\n", True, ""
+    if kind in ("field", "junk"):
+        field = draw(st.sampled_from(sorted(ROW_KINDS)))
+        pool = [v for vs in ROW_VALUES.values() for v in vs] if kind == "field" else ROW_JUNK
+        value = draw(st.sampled_from([v for v in pool if not _row_type_takes(ROW_KINDS[field], v)]))
+        return "\n".join([*lines, json.dumps({**ROW, field: value})]) + "\n", False, repr(field)
+    if kind == "missing":
+        field = draw(st.sampled_from(["problem", "objects", "cook", "seed", "mode", "solved", "plan_seconds"]))
+        return "\n".join([*lines, json.dumps({k: v for k, v in ROW.items() if k != field})]), False, repr(field)
+    bad, says = draw(st.sampled_from([
+        ("[" * 50_000 + "]" * 50_000, "nested too deeply"), ('{"seed": ' + "9" * 5000 + "}", "digits"),
+        (json.dumps(ROW)[:-1] + ', "seed": 2}', "duplicate key 'seed'"), ("null", "not an object"),
+        (json.dumps(ROW)[:-3], "not a benchmark row"), ("NaN", "not an object")]))
+    return "\n".join([*lines, bad]) + "\n", False, says
+
+
+@FUZZ
+@given(results_lines(), st.sampled_from(["utf-8", "utf-8", "utf-8", "latin-1", "utf-16"]))
+def test_fuzz_results_files(tmp_path: Path, case: tuple[str, bool, str], encoding: str) -> None:
+    from hpn.bench import sweep
+
+    text, valid, says = case
+    path = tmp_path / "rows.jsonl"
+    if encoding == "latin-1":
+        text, valid, says = json.dumps({**ROW, "note": "café"}, ensure_ascii=False) + "\n" + text, False, "not UTF-8"
+    elif encoding == "utf-16":
+        valid, says = False, "UTF-16"
+    path.write_bytes(text.encode(encoding))
+    rows = outcome("results", valid, lambda: sweep.read_rows(path), error=InvalidConfig, names=(says,))
+    if valid:
+        from hpn import bench
+
+        assert len(rows) == text.count("\n") and bench.format_table(rows)  # the table that used to crash
+
+
+# ----------------------------------------------------------------------------- benchmark flags
+@st.composite
+def bench_flags(draw: st.DrawFn) -> tuple[list[str], bool, str]:
+    """``python -m hpn.bench`` flags, one of them possibly out of range or unwritable, and that flag."""
+    base = ["--objects", "3", "--cook", "1"]
+    flag = draw(st.sampled_from(["--seeds", "--repeat", "--out", "--plot", "--resume"]))
+    if flag == "--seeds":
+        value, ok = draw(st.one_of(
+            st.sampled_from(["0-4", "0,3,7", "0-9999", "5"]).map(lambda v: (v, True)),
+            st.sampled_from(["0-100000000", "0-10000", "0-9999,10000", "0-" + "9" * 40, "1" * 5000, "-1",
+                             "3-1", ""]).map(lambda v: (v, False))))
+    elif flag == "--repeat":
+        value, ok = draw(st.one_of(st.integers(1, 100).map(lambda v: (str(v), True)),
+                                   st.integers(101, 10**12).map(lambda v: (str(v), False)),
+                                   st.sampled_from(["0", "-1", "1.5", "x", ""]).map(lambda v: (v, False))))
+    else:
+        suffix = ".png" if flag == "--plot" else ".jsonl"
+        value, ok = draw(st.sampled_from([
+            (f"/tmp/hpn-fuzz-flags{suffix}", True), (f"/proc/hpn{suffix}", False), (f"/sys/hpn{suffix}", False),
+            (f"/nonexistent/dir/x{suffix}", False), ("/tmp", False), (f"/proc/self/x{suffix}", False)]))
+    return [*base, flag, value], ok, flag
+
+
+@FEW
+@given(bench_flags())
+def test_fuzz_bench_flags(case: tuple[list[str], bool, str]) -> None:
+    from hpn import bench
+
+    argv, valid, flag = case
+    outcome("flags", valid, lambda: bench._jobs(argv), error=InvalidConfig, names=(flag,))
+
+
+@contextlib.contextmanager
+def _tcp_server(answer: bytes | None) -> Iterator[str]:
+    """A local server that accepts and then sends ``answer`` (None: stays silent); yields its address."""
+    listener = socket.create_server(("127.0.0.1", 0))
+    held: list[socket.socket] = []
+
+    def serve() -> None:
+        with contextlib.suppress(OSError):  # the listener closed: done
+            while True:
+                conn, _ = listener.accept()
+                held.append(conn)
+                if answer is not None:
+                    conn.sendall(answer)
+
+    threading.Thread(target=serve, daemon=True).start()
+    try:
+        yield f"tcp://127.0.0.1:{listener.getsockname()[1]}"
+    finally:
+        listener.close()
+        for conn in held:
+            conn.close()
+
+
+@settings(FUZZ, max_examples=12)
+@given(st.one_of(st.none(), st.binary(min_size=1, max_size=64),
+                 st.sampled_from([b"HTTP/1.1 400 Bad Request\r\n\r\n", b"SSH-2.0-OpenSSH_9.6\r\n",
+                                  b"\xff" * 32])))
+def test_fuzz_schedulers_that_are_not_dask(answer: bytes | None) -> None:
+    pytest.importorskip("distributed")
+    from hpn.bench import sweep
+
+    with _tcp_server(answer) as address:
+        outcome("flags", False, lambda: sweep.connect(address, timeout=0.5), error=InvalidConfig,
+                names=(address,))
+
+
+# ----------------------------------------------------------------------------- mistakes a user makes with files
+@st.composite
+def file_mistakes(draw: st.DrawFn) -> tuple[str, Callable[[Path], Path | str], bool]:
+    """What a user might hand ``--problem-file`` by mistake, made in a folder; and whether it should load."""
+    kind = draw(st.sampled_from(["folder", "empty", "blank", "toml as json", "json as toml", "crlf", "cr", "tabs",
+                                 "windows path", "trailing comma", "comments", "array", "txt", "upper",
+                                 "kitchen", "nul", "link", "dangling"]))
+    toml, data = BREAKFAST_TOML, BREAKFAST_DATA
+
+    def write(name: str, content: str | bytes) -> Callable[[Path], Path]:
+        def make(folder: Path) -> Path:
+            path = folder / name
+            path.write_bytes(content if isinstance(content, bytes) else content.encode())
+            return path
+        return make
+
+    if kind == "folder":
+        def folder(d: Path) -> Path:
+            (d / "problem.toml").mkdir(exist_ok=True)
+            return d / "problem.toml"
+        return kind, folder, False
+    if kind == "empty":
+        return kind, write("empty" + draw(st.sampled_from([".toml", ".json"])), b""), False
+    if kind == "blank":
+        return kind, write("blank" + draw(st.sampled_from([".toml", ".json"])), " \n\t\r\n"), False
+    if kind == "toml as json":
+        return kind, write("breakfast.json", toml), False
+    if kind == "json as toml":
+        return kind, write("breakfast.toml", json.dumps(data, indent=draw(st.sampled_from([None, 2])))), False
+    if kind == "crlf":  # Windows line endings: fine in both formats
+        suffix = draw(st.sampled_from([".toml", ".json"]))
+        text = toml if suffix == ".toml" else json.dumps(data, indent=2)
+        return kind, write("crlf" + suffix, text.replace("\n", "\r\n")), True
+    if kind == "cr":  # classic Mac line endings: JSON whitespace, not a TOML newline
+        suffix = draw(st.sampled_from([".toml", ".json"]))
+        text = toml if suffix == ".toml" else json.dumps(data, indent=2)
+        return kind, write("cr" + suffix, text.replace("\n", "\r")), suffix == ".json"
+    if kind == "tabs":
+        return kind, write("tabs.toml", toml.replace(" = ", "\t=\t")), True
+    if kind == "windows path":
+        path = draw(st.sampled_from(["C:\\Users\\me\\breakfast.toml", "breakfast.toml ", ".\\breakfast.toml",
+                                     "~/breakfast.toml"]))
+        return kind, lambda d: str(d / path) if not path.startswith(("C:", "~")) else path, False
+    if kind == "trailing comma":
+        return kind, write("comma.json", json.dumps(data)[:-1] + ",}"), False
+    if kind == "comments":
+        return kind, write("comments.json", "// my breakfast\n" + json.dumps(data)), False
+    if kind == "array":
+        return kind, write("array.json", json.dumps([data])), False
+    if kind == "txt":
+        return kind, write("breakfast.toml.txt", toml), False
+    if kind == "upper":
+        return kind, write("BREAKFAST.TOML", toml), True
+    if kind == "kitchen":
+        value = draw(st.sampled_from(['"kitchen_3d"', '"kitchen_2d"', "3", "[1]", '""']))
+        return kind, write("kitchen.toml", f"kitchen = {value}\n" + toml), False
+    if kind == "nul":  # UTF-16 without a byte-order mark: valid UTF-8, full of NULs
+        return kind, write("nul.toml", toml.encode("utf-16-le")), False
+    if kind == "link":
+        def link(d: Path) -> Path:
+            (d / "link.toml").unlink(missing_ok=True)
+            (d / "link.toml").symlink_to(BREAKFAST)
+            return d / "link.toml"
+        return kind, link, True
+
+    def dangling(d: Path) -> Path:
+        (d / "dangling.toml").unlink(missing_ok=True)
+        (d / "dangling.toml").symlink_to(d / "gone.toml")
+        return d / "dangling.toml"
+    return kind, dangling, False
+
+
+@FEW
+@given(file_mistakes())
+def test_fuzz_file_mistakes(tmp_path: Path, case: tuple[str, Callable[[Path], Path | str], bool]) -> None:
+    kind, make, valid = case
+    path = make(tmp_path)
+    loaded = outcome("mistakes", valid, lambda: load_problem(path), error=InvalidProblem,
+                     names=(Path(path).name,))
+    if valid:
+        assert loaded.state.names == ("cup", "plate")
 
 
 # ----------------------------------------------------------------------------- goals
