@@ -924,14 +924,29 @@ def test_fuzz_schedulers_that_are_not_dask(answer: bytes | None) -> None:
     from hpn.bench import sweep
 
     with _tcp_server(answer) as address:
-        outcome("flags", False, lambda: sweep.connect(address, timeout=0.5), error=InvalidConfig,
-                names=(address,))
+        # In a thread, joined with a time limit: a connect that hangs fails the test instead of stalling CI.
+        failed: list[BaseException] = []
+
+        def attempt() -> None:
+            try:
+                outcome("flags", False, lambda: sweep.connect(address, timeout=0.5), error=InvalidConfig,
+                        names=(address,))
+            except BaseException as e:  # noqa: BLE001 - re-raised below, in the test's thread
+                failed.append(e)
+
+        worker = threading.Thread(target=attempt, daemon=True)
+        worker.start()
+        worker.join(10.0)
+        assert not worker.is_alive(), f"connect({address}) still running after 10 s"
+        if failed:
+            raise failed[0]
 
 
 # ----------------------------------------------------------------------------- mistakes a user makes with files
 @st.composite
-def file_mistakes(draw: st.DrawFn) -> tuple[str, Callable[[Path], Path | str], bool]:
-    """What a user might hand ``--problem-file`` by mistake, made in a folder; and whether it should load."""
+def file_mistakes(draw: st.DrawFn) -> tuple[str, Callable[[Path], Path | str], bool, str]:
+    """What a user might hand ``--problem-file`` by mistake (made in a folder), whether it should load, and
+    what the error must say if not."""
     kind = draw(st.sampled_from(["folder", "empty", "blank", "toml as json", "json as toml", "crlf", "cr", "tabs",
                                  "windows path", "trailing comma", "comments", "array", "txt", "upper",
                                  "kitchen", "nul", "link", "dangling"]))
@@ -948,67 +963,72 @@ def file_mistakes(draw: st.DrawFn) -> tuple[str, Callable[[Path], Path | str], b
         def folder(d: Path) -> Path:
             (d / "problem.toml").mkdir(exist_ok=True)
             return d / "problem.toml"
-        return kind, folder, False
+        return kind, folder, False, "not a regular file (a folder)"
     if kind == "empty":
-        return kind, write("empty" + draw(st.sampled_from([".toml", ".json"])), b""), False
+        return kind, write("empty" + draw(st.sampled_from([".toml", ".json"])), b""), False, "the file is empty"
     if kind == "blank":
-        return kind, write("blank" + draw(st.sampled_from([".toml", ".json"])), " \n\t\r\n"), False
+        return kind, write("blank" + draw(st.sampled_from([".toml", ".json"])), " \n\t\r\n"), False, "the file is empty"
     if kind == "toml as json":
-        return kind, write("breakfast.json", toml), False
+        return kind, write("breakfast.json", toml), False, "is it TOML?"
     if kind == "json as toml":
-        return kind, write("breakfast.toml", json.dumps(data, indent=draw(st.sampled_from([None, 2])))), False
+        return kind, write("breakfast.toml", json.dumps(data, indent=draw(st.sampled_from([None, 2])))), False, "is it JSON?"
     if kind == "crlf":  # Windows line endings: fine in both formats
         suffix = draw(st.sampled_from([".toml", ".json"]))
         text = toml if suffix == ".toml" else json.dumps(data, indent=2)
-        return kind, write("crlf" + suffix, text.replace("\n", "\r\n")), True
+        return kind, write("crlf" + suffix, text.replace("\n", "\r\n")), True, ""
     if kind == "cr":  # classic Mac line endings: JSON whitespace, not a TOML newline
         suffix = draw(st.sampled_from([".toml", ".json"]))
         text = toml if suffix == ".toml" else json.dumps(data, indent=2)
-        return kind, write("cr" + suffix, text.replace("\n", "\r")), suffix == ".json"
+        return kind, write("cr" + suffix, text.replace("\n", "\r")), suffix == ".json", "not valid TOML"
     if kind == "tabs":
-        return kind, write("tabs.toml", toml.replace(" = ", "\t=\t")), True
+        return kind, write("tabs.toml", toml.replace(" = ", "\t=\t")), True, ""
     if kind == "windows path":
         path = draw(st.sampled_from(["C:\\Users\\me\\breakfast.toml", "breakfast.toml ", ".\\breakfast.toml",
                                      "~/breakfast.toml"]))
-        return kind, lambda d: str(d / path) if not path.startswith(("C:", "~")) else path, False
+        return kind, lambda d: str(d / path) if not path.startswith(("C:", "~")) else path, False, \
+            "ends in .toml or .json" if path.endswith(" ") else "no such problem file"
     if kind == "trailing comma":
-        return kind, write("comma.json", json.dumps(data)[:-1] + ",}"), False
+        return kind, write("comma.json", json.dumps(data)[:-1] + ",}"), False, "not valid JSON"
     if kind == "comments":
-        return kind, write("comments.json", "// my breakfast\n" + json.dumps(data)), False
+        return kind, write("comments.json", "// my breakfast\n" + json.dumps(data)), False, "not valid JSON"
     if kind == "array":
-        return kind, write("array.json", json.dumps([data])), False
+        return kind, write("array.json", json.dumps([data])), False, "expected a table"
     if kind == "txt":
-        return kind, write("breakfast.toml.txt", toml), False
+        return kind, write("breakfast.toml.txt", toml), False, "ends in .toml or .json"
     if kind == "upper":
-        return kind, write("BREAKFAST.TOML", toml), True
+        return kind, write("BREAKFAST.TOML", toml), True, ""
     if kind == "kitchen":
         value = draw(st.sampled_from(['"kitchen_3d"', '"kitchen_2d"', "3", "[1]", '""']))
-        return kind, write("kitchen.toml", f"kitchen = {value}\n" + toml), False
+        return kind, write("kitchen.toml", f"kitchen = {value}\n" + toml), False, "kitchen"
     if kind == "nul":  # UTF-16 without a byte-order mark: valid UTF-8, full of NULs
-        return kind, write("nul.toml", toml.encode("utf-16-le")), False
+        return kind, write("nul.toml", toml.encode("utf-16-le")), False, "not valid TOML"
     if kind == "link":
         def link(d: Path) -> Path:
             (d / "link.toml").unlink(missing_ok=True)
             (d / "link.toml").symlink_to(BREAKFAST)
             return d / "link.toml"
-        return kind, link, True
+        return kind, link, True, ""
 
     def dangling(d: Path) -> Path:
         (d / "dangling.toml").unlink(missing_ok=True)
         (d / "dangling.toml").symlink_to(d / "gone.toml")
         return d / "dangling.toml"
-    return kind, dangling, False
+    return kind, dangling, False, "no such problem file"
 
 
 @FEW
 @given(file_mistakes())
-def test_fuzz_file_mistakes(tmp_path: Path, case: tuple[str, Callable[[Path], Path | str], bool]) -> None:
-    kind, make, valid = case
+def test_fuzz_file_mistakes(tmp_path: Path, case: tuple[str, Callable[[Path], Path | str], bool, str]) -> None:
+    kind, make, valid, says = case
     path = make(tmp_path)
     loaded = outcome("mistakes", valid, lambda: load_problem(path), error=InvalidProblem,
                      names=(Path(path).name,))
     if valid:
         assert loaded.state.names == ("cup", "plate")
+        return
+    with pytest.raises(InvalidProblem) as info:
+        load_problem(path)
+    assert says in str(info.value), (kind, says, str(info.value))
 
 
 # ----------------------------------------------------------------------------- goals

@@ -10,7 +10,7 @@ import re
 import socket
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import asdict
 from pathlib import Path
 
@@ -165,12 +165,30 @@ def test_a_scheduler_that_is_not_dask_is_one_invalid_config_within_the_timeout(a
     pytest.importorskip("distributed")
     with _server(answer) as address:
         start = time.monotonic()
-        with pytest.raises(InvalidConfig) as info:
-            sweep.connect(address, timeout=1.0)
+        error = _within(10.0, lambda: sweep.connect(address, timeout=1.0))
         took = time.monotonic() - start
-    message = str(info.value)
+    assert isinstance(error, InvalidConfig), repr(error)
+    message = str(error)
     assert says in message and address in message and "\n" not in message, message
     assert took < 5.0, took  # Dask's handshake alone would wait for ever on the silent one
+
+
+def _within(seconds: float, call: Callable[[], object]) -> BaseException | None:
+    """Run ``call`` in a thread; the exception it raised (None if none); fail if it is still running after
+    ``seconds`` (a hang must fail the test, not stall the suite)."""
+    raised: list[BaseException] = []
+
+    def attempt() -> None:
+        try:
+            call()
+        except BaseException as e:  # noqa: BLE001 - handed to the test to judge
+            raised.append(e)
+
+    worker = threading.Thread(target=attempt, daemon=True)
+    worker.start()
+    worker.join(seconds)
+    assert not worker.is_alive(), f"still running after {seconds:g} s"
+    return raised[0] if raised else None
 
 
 def test_bench_with_a_silent_scheduler_is_one_line_and_exit_2(monkeypatch: pytest.MonkeyPatch,
@@ -179,8 +197,11 @@ def test_bench_with_a_silent_scheduler_is_one_line_and_exit_2(monkeypatch: pytes
     real = sweep.connect
     monkeypatch.setattr(sweep, "connect", lambda address: real(address, timeout=1.0))
     monkeypatch.setattr(episode, "run_one", lambda *a, **k: pytest.fail("ran"))
+    status: list[int] = []
     with _server(None) as address:
-        assert bench.main(["--scheduler", address, "--objects", "4", "--cook", "2"]) == 2
+        assert _within(10.0, lambda: status.append(
+            bench.main(["--scheduler", address, "--objects", "4", "--cook", "2"]))) is None
+    assert status == [2]
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--scheduler" in err and "no Dask scheduler answered" in err, err
 
