@@ -204,6 +204,8 @@ def read_text_file(path: str | os.PathLike[str], *, limit: int, what: str,
         raise error(f"{path}: no such {what}") from None
     except OSError as e:
         raise error(f"{path}: cannot read the {what} ({e.strerror or e})") from None
+    except ValueError:  # a NUL character in the path
+        raise error(f"a {what} is a file path, got {_show(path)} (it holds a NUL character)") from None
     try:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):

@@ -136,6 +136,8 @@ def test_unreadable_or_unparsable_files_are_refused(tmp_path: Path) -> None:
         load_problem(tmp_path / "x.yaml")
     with pytest.raises(InvalidProblem, match="no such problem file"):
         load_problem(tmp_path / "missing.toml")
+    with pytest.raises(InvalidProblem, match="holds a NUL character"):
+        load_problem("a\x00.toml")  # os.open's ValueError, not an OSError
 
 
 TOML = BREAKFAST.read_text(encoding="utf-8")
