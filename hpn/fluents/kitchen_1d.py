@@ -26,9 +26,11 @@ from hpn.world.kitchen_1d.state import State
 
 Pieces = tuple[tuple[float, float], ...]
 
-#: Checkers by (counter, objects in order with their widths), least recently used first.
+#: Checkers by (counter, overlap, objects in order with their widths), least recently used first.
 _SHARED: OrderedDict[tuple, OrderingChecker] = OrderedDict()
-_MAX_SHARED = 2
+#: Two orders' worth: each order has the search's checker, the exact one of goal validation and
+#: the parking generator's (which asks whether the counter has room for its gaps).
+_MAX_SHARED = 6
 
 
 def _intersect(a: Pieces, lo: float, hi: float) -> Pieces:
@@ -65,7 +67,13 @@ class OrderingChecker:
 
     state: State
     _cache: dict[frozenset[Fluent], str | None]
-    # The order as arrays: names, widths, where each name is, and prefix sums of (width - CLEAR).
+    #: How far neighbours may overlap in the packing. CLEAR (as much as two ObjLoc fluents may
+    #: without contradicting) keeps the search's pruning a relaxation of observed positions, which
+    #: carry placement and contact error; 0 is what the generators can realise (they place
+    #: objects abutting at best), for the up-front check of work that must be done; a negative
+    #: overlap is a gap every neighbour keeps.
+    overlap: float = CLEAR
+    # The order as arrays: names, widths, where each name is, and prefix sums of (width - overlap).
     _names: tuple[str, ...] = field(init=False, repr=False)
     _widths: tuple[float, ...] = field(init=False, repr=False)
     _where: dict[str, int] = field(init=False, repr=False)
@@ -77,7 +85,7 @@ class OrderingChecker:
         order = self.state.in_counter_order()
         prefix = [0.0]
         for o in order:
-            prefix.append(prefix[-1] + o.width - CLEAR)
+            prefix.append(prefix[-1] + o.width - self.overlap)
         object.__setattr__(self, "_names", tuple(o.name for o in order))
         object.__setattr__(self, "_widths", tuple(o.width for o in order))
         object.__setattr__(self, "_where", {o.name: i for i, o in enumerate(order)})
@@ -87,12 +95,13 @@ class OrderingChecker:
     MAX_CACHED = 200_000
 
     @classmethod
-    def for_state(cls, state: State) -> OrderingChecker:
+    def for_state(cls, state: State, overlap: float = CLEAR) -> OrderingChecker:
         """The checker for ``state``'s order of objects (shared by all states with that order)."""
-        key = (state.counter.lo, state.counter.hi, tuple((o.name, o.width) for o in state.in_counter_order()))
+        key = (state.counter.lo, state.counter.hi, overlap,
+               tuple((o.name, o.width) for o in state.in_counter_order()))
         checker = _SHARED.get(key)
         if checker is None:
-            checker = _SHARED[key] = cls(state, {})
+            checker = _SHARED[key] = cls(state, {}, overlap)
             if len(_SHARED) > _MAX_SHARED:
                 _SHARED.popitem(last=False)
         else:
@@ -144,7 +153,7 @@ class OrderingChecker:
         span); only the others take the exact step of :meth:`_explain`.
         """
         c_lo, c_hi = self.state.counter.lo, self.state.counter.hi
-        names, widths, prefix, where = self._names, self._widths, self._prefix, self._where
+        names, widths, prefix, where, overlap = self._names, self._widths, self._prefix, self._where, self.overlap
         # Each span removes (span.lo - w + CLEAR, span.hi - CLEAR) from an object of width w.
         spans = [(c.span.lo + CLEAR, c.span.hi - CLEAR, c.excluded) for c in clears]
         events = sorted(where[n] for n in per_obj if n in where)
@@ -152,14 +161,14 @@ class OrderingChecker:
         prev_end, first, i = c_lo, True, 0
         for e in events:
             while i <= e and i < len(names):
-                lo = prev_end if first else prev_end - CLEAR
+                lo = prev_end if first else prev_end - overlap
                 x_i = lo if lo > c_lo else c_lo
                 # The stretch [i, m) of objects without fluents that no span comes near, at
                 # x_k = x_i + prefix[k] - prefix[i] (each right after its neighbour).
                 m = e
                 for s_lo, s_hi, _ in spans:
                     # First k >= i whose right end x_k + w_k passes s_lo - 2 EPS (it may be near).
-                    k = bisect_right(prefix, s_lo - 2 * EPS - x_i + prefix[i] - CLEAR, i + 1, m + 1) - 1
+                    k = bisect_right(prefix, s_lo - 2 * EPS - x_i + prefix[i] - overlap, i + 1, m + 1) - 1
                     if k < m and x_i + prefix[k] - prefix[i] < s_hi + 2 * EPS:
                         m = k
                 if m > i:
@@ -224,9 +233,7 @@ class OrderingChecker:
         for i, o in enumerate(order):
             w = o.width
             mine = per_obj.get(o.name, ())
-            # Neighbours may overlap as much as two ObjLoc fluents may without
-            # contradicting (CLEAR): observed positions carry placement and contact error.
-            lo = prev_end - CLEAR if left else prev_end
+            lo = prev_end - self.overlap if left else prev_end  # see the field ``overlap``
             x, allowed, relevant = _place(o.name, w, mine, clears, counter, lo)
             if not allowed:
                 names = " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))

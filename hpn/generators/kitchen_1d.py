@@ -312,6 +312,35 @@ def generate_park_locs(b: Bindings, state: State, goal: Goal) -> Iterable[float]
     return sorted(set(cands), key=preference)
 
 
+def park_gap(state: State) -> float:
+    """The clearance parking leaves between neighbours: ``PARK_GAP``, or 0 on a tight counter.
+
+    The counter is tight when some visit still to be made (an object not yet
+    clean to the sink, one not yet cooked to the stove) fits with the objects
+    packed abutting but not with ``PARK_GAP`` between neighbours. Gaps left by
+    earlier parkings cannot be closed later (closing one is a push by at most
+    the contact tolerance, a graze no ``ClearX`` asks for), so on a tight counter
+    they would use up the room the visit needs and HPN would act, then fail.
+    Problems with room for the gaps park exactly as before.
+    """
+    return state.memo("park_gap", _park_gap)
+
+
+def _park_gap(state: State) -> float:
+    """:func:`park_gap`, computed (once per state: the checkers memoise each visit's verdict)."""
+    exact = OrderingChecker.for_state(state, overlap=0.0)
+    gapped = OrderingChecker.for_state(state, overlap=-PARK_GAP)
+    names = state.region_names
+    for o in state.objects:
+        for region, done in (("sink", o.clean), ("stove", o.cooked)):
+            if done or region not in names:
+                continue
+            visit = [In(o.obj, state.region(region))]
+            if gapped(visit) is not None and exact(visit) is None:
+                return 0.0
+    return PARK_GAP
+
+
 def _park_points(pieces: Pieces, obj: Obj, here: float, state: State) -> list[float]:
     """Candidate parking spots of each piece: nearest to ``here``, and the far end less a reserve.
 
@@ -319,7 +348,7 @@ def _park_points(pieces: Pieces, obj: Obj, here: float, state: State) -> list[fl
     so if they must make way too (typically they are the other offenders of
     the same ``Clear``) they will be packed there beside it: the far spot
     leaves room for them (the no-passing bounds already do at the counter's
-    ends), with ``PARK_GAP`` clearance between neighbours. Without the reserve, two objects whose parking is
+    ends), with :func:`park_gap` clearance between neighbours. Without the reserve, two objects whose parking is
     planned independently (each in the other's regression past) would be
     sent to the same far spot.
     """
@@ -335,20 +364,21 @@ def _park_points(pieces: Pieces, obj: Obj, here: float, state: State) -> list[fl
     lo_bound = state.counter.lo + lay.width_between(0, l_)
     n_right = n - r
     n_left = n - 1 - n_right
+    gap = park_gap(state)
     for a, b in pieces:
         near = min(max(here, a), b)
         if a >= here:
             if b >= hi_bound - EPS:
-                far = b - PARK_GAP * n_right
+                far = b - gap * n_right
             else:
                 j = bisect.bisect_left(lay.xs, b + w)  # here < o.x < b + w
-                far = b - lay.width_between(r, j) - PARK_GAP * (max(j - r, 0) + 1)
+                far = b - lay.width_between(r, j) - gap * (max(j - r, 0) + 1)
         else:
             if a <= lo_bound + EPS:
-                far = a + PARK_GAP * n_left
+                far = a + gap * n_left
             else:
                 i = bisect.bisect_right(lay.his, a)  # a < o.hi and o.x < here
-                far = a + lay.width_between(i, l_) + PARK_GAP * (max(l_ - i, 0) + 1)
+                far = a + lay.width_between(i, l_) + gap * (max(l_ - i, 0) + 1)
         for p in (near, far):
             p = snap(p)
             if a - EPS <= p <= b + EPS and p not in pts:

@@ -170,7 +170,9 @@ def validate_kitchen_goal(goal: Goal, state: State) -> None:
     the no-passing order lets it be; if even that visit alone is impossible,
     no plan exists, and the goal is refused before any primitive runs.
     """
-    check = state.memo("ordering", OrderingChecker.for_state)
+    # Exact, not the search's relaxation: a visit packed only by letting neighbours overlap (CLEAR
+    # each) passed here, and HPN acted until the parking generators could not realise it.
+    check = state.memo("ordering_exact", lambda s: OrderingChecker.for_state(s, overlap=0.0))
     # A fluent that passed once passes again in this layout (fewer visits remain as work gets
     # done): each PLAN call checks only what is new, in canonical order.
     passed = check.validated.setdefault(state.regions, set())

@@ -101,7 +101,7 @@ def test_work_that_can_never_be_done_is_refused_before_any_primitive() -> None:
     world = KinematicWorld(wide)
     with pytest.raises(InconsistentGoal, match="Cooked\\(t0\\) can never hold: t0 must be in the stove") as e:
         hpn(world, Goal.of(Cooked(wide["t0"].obj), Cooked(wide["t1"].obj)), kitchen_1d_domain(wide))
-    assert "no room is left for t1" in str(e.value) and "need 0.096 m more" in str(e.value)
+    assert "no room is left for t1" in str(e.value) and "need 0.1 m more" in str(e.value)  # exact: abutting
     assert world.trace == []
 
 
@@ -120,8 +120,34 @@ def test_scarce_parking_is_solved_down_to_the_limit() -> None:
 
 def test_scarce_parking_past_the_limit_says_how_much_is_missing() -> None:
     state, goal = _short_counter(1.2)
-    with pytest.raises(InconsistentGoal, match="no room is left for c0 .* need 0.023 m more"):
+    # Exact: packed abutting (it read 0.023 while neighbours could overlap by the contact tolerance).
+    with pytest.raises(InconsistentGoal, match="no room is left for c0 .* need 0.043 m more"):
         hpn(KinematicWorld(state), goal, kitchen_1d_domain(state))
+
+
+def test_near_the_limit_each_width_is_refused_at_once_or_solved() -> None:
+    """Free counter swept in millimetre steps across the limit: never act and then give up.
+
+    cook(4, 1): t0 must be washed, then cooked, so the three clutter objects end packed right of
+    it on the stove. Below the limit the goal is refused before any primitive, naming the
+    shortfall; from the limit up (zero slack) it is solved and executed. (Once both a band that
+    packed neighbours overlapping by the contact tolerance, and one where the parking gaps used
+    up the last few millimetres, acted, then failed exhausted.)
+    """
+    p = problems.make("cook", objects=4, cook=1, seed=0)
+    s = p.state
+    packed = s.region("stove").lo + sum(o.width for o in s.objects)  # t0 at the stove's left end
+    for mm in range(-6, 8):
+        tight = State(Interval(s.counter.lo, round(packed + mm / 1000, 6)), s.regions, s.objects)
+        world = KinematicWorld(tight)
+        if mm < 0:
+            with pytest.raises(InconsistentGoal, match=f"no room is left for c0 .* need {-mm / 1000:.3g} m more"):
+                hpn(world, p.goal, kitchen_1d_domain(tight))
+            assert world.trace == [], mm
+        else:
+            r = hpn(world, p.goal, kitchen_1d_domain(tight))
+            assert r.solved, f"{mm} mm of slack: {r.failure} after {r.primitive_steps} primitives"
+            assert p.goal.holds(world.observe()) and all(e.outcome.ok for e in world.trace)
 
 
 # --- random solvable layouts: a witness plan is executed first, the goal is what it achieved ---
