@@ -11,6 +11,7 @@ object could only reach by passing another object.
 from __future__ import annotations
 
 import bisect
+from collections import OrderedDict
 from collections.abc import Iterable
 
 from hpn.fluents.base import Goal
@@ -326,17 +327,33 @@ def park_gap(state: State) -> float:
     return state.memo("park_gap", _park_gap)
 
 
+#: Per order of objects (counter, widths, regions): whether each object's visit to the sink or the
+#: stove fits abutting but not with parking gaps. A checker's verdict depends on the order only,
+#: never on positions or on what is clean, so a run computes each at most once (a few orders are kept).
+_TIGHT: OrderedDict[tuple, dict[tuple[str, str], bool]] = OrderedDict()
+
+
 def _park_gap(state: State) -> float:
-    """:func:`park_gap`, computed (once per state: the checkers memoise each visit's verdict)."""
-    exact = OrderingChecker.for_state(state, overlap=0.0)
-    gapped = OrderingChecker.for_state(state, overlap=-PARK_GAP)
+    """:func:`park_gap`, computed once per state from verdicts kept per order of objects."""
     names = state.region_names
+    key = (state.counter.lo, state.counter.hi, tuple((o.name, o.width) for o in state.in_counter_order()),
+           tuple((r.name, r.lo, r.hi) for r in state.regions))
+    verdicts = _TIGHT.get(key)
+    if verdicts is None:
+        verdicts = _TIGHT[key] = {}
+        if len(_TIGHT) > 8:
+            _TIGHT.popitem(last=False)
     for o in state.objects:
         for region, done in (("sink", o.clean), ("stove", o.cooked)):
             if done or region not in names:
                 continue
-            visit = [In(o.obj, state.region(region))]
-            if gapped(visit) is not None and exact(visit) is None:
+            tight = verdicts.get((o.name, region))
+            if tight is None:
+                visit = [In(o.obj, state.region(region))]
+                tight = verdicts[(o.name, region)] = (
+                    OrderingChecker.for_state(state, overlap=-PARK_GAP)(visit) is not None
+                    and OrderingChecker.for_state(state, overlap=0.0)(visit) is None)
+            if tight:
                 return 0.0
     return PARK_GAP
 
