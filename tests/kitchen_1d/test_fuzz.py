@@ -16,11 +16,9 @@ The examples are derandomized, so the counts are the same on every run.
 from __future__ import annotations
 
 import codecs
-import contextlib
 import json
 import math
 import os
-import socket
 import subprocess
 import sys
 import textwrap
@@ -34,6 +32,7 @@ from unittest import mock
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from servers import tcp_server
 
 import hpn.cli
 import hpn.run
@@ -892,29 +891,6 @@ def test_fuzz_bench_flags(case: tuple[list[str], bool, str]) -> None:
     outcome("flags", valid, lambda: bench._jobs(argv), error=InvalidConfig, names=(flag,))
 
 
-@contextlib.contextmanager
-def _tcp_server(answer: bytes | None) -> Iterator[str]:
-    """A local server that accepts and then sends ``answer`` (None: stays silent); yields its address."""
-    listener = socket.create_server(("127.0.0.1", 0))
-    held: list[socket.socket] = []
-
-    def serve() -> None:
-        with contextlib.suppress(OSError):  # the listener closed: done
-            while True:
-                conn, _ = listener.accept()
-                held.append(conn)
-                if answer is not None:
-                    conn.sendall(answer)
-
-    threading.Thread(target=serve, daemon=True).start()
-    try:
-        yield f"tcp://127.0.0.1:{listener.getsockname()[1]}"
-    finally:
-        listener.close()
-        for conn in held:
-            conn.close()
-
-
 @settings(FUZZ, max_examples=12)
 @given(st.one_of(st.none(), st.binary(min_size=1, max_size=64),
                  st.sampled_from([b"HTTP/1.1 400 Bad Request\r\n\r\n", b"SSH-2.0-OpenSSH_9.6\r\n",
@@ -923,7 +899,7 @@ def test_fuzz_schedulers_that_are_not_dask(answer: bytes | None) -> None:
     pytest.importorskip("distributed")
     from hpn.bench import sweep
 
-    with _tcp_server(answer) as address:
+    with tcp_server(answer) as address:
         # In a thread, joined with a time limit: a connect that hangs fails the test instead of stalling CI.
         failed: list[BaseException] = []
 

@@ -2,23 +2,22 @@
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import os
 import re
-import socket
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 
 import pytest
+from servers import tcp_server
 
 from hpn import bench
-from hpn.errors import HPNError, InvalidConfig
 from hpn.bench import episode, sweep
+from hpn.errors import HPNError, InvalidConfig
 
 #: Row fields that measure time (they differ between runs); every other field must be identical.
 TIMING = {"plan_seconds", "sim_seconds", "real_time_factor"}
@@ -132,29 +131,6 @@ def test_an_unreachable_scheduler_is_refused_before_any_run(capsys: pytest.Captu
     assert "not a scheduler address" in err.err and "problem" not in err.out
 
 
-@contextlib.contextmanager
-def _server(answer: bytes | None) -> Iterator[str]:
-    """A local TCP server that accepts and then sends ``answer`` (None: never says anything); yields its address."""
-    listener = socket.create_server(("127.0.0.1", 0))
-    held: list[socket.socket] = []
-
-    def serve() -> None:
-        with contextlib.suppress(OSError):  # the listener closed: the test is over
-            while True:
-                conn, _ = listener.accept()
-                held.append(conn)  # kept open: a server that hangs up would be a refusal, not silence
-                if answer is not None:
-                    conn.sendall(answer)
-
-    threading.Thread(target=serve, daemon=True).start()
-    try:
-        yield f"tcp://127.0.0.1:{listener.getsockname()[1]}"
-    finally:
-        listener.close()
-        for conn in held:
-            conn.close()
-
-
 @pytest.mark.parametrize(("answer", "says"), [
     (None, "no Dask scheduler answered within 1 s"),
     (b"HTTP/1.1 200 OK\r\nContent-Length: 5\r\n\r\nhello" * 10, "does not speak Dask's protocol"),
@@ -163,7 +139,7 @@ def _server(answer: bytes | None) -> Iterator[str]:
 def test_a_scheduler_that_is_not_dask_is_one_invalid_config_within_the_timeout(answer: bytes | None,
                                                                                says: str) -> None:
     pytest.importorskip("distributed")
-    with _server(answer) as address:
+    with tcp_server(answer) as address:
         start = time.monotonic()
         error = _within(10.0, lambda: sweep.connect(address, timeout=1.0))
         took = time.monotonic() - start
@@ -198,7 +174,7 @@ def test_bench_with_a_silent_scheduler_is_one_line_and_exit_2(monkeypatch: pytes
     monkeypatch.setattr(sweep, "connect", lambda address: real(address, timeout=1.0))
     monkeypatch.setattr(episode, "run_one", lambda *a, **k: pytest.fail("ran"))
     status: list[int] = []
-    with _server(None) as address:
+    with tcp_server(None) as address:
         assert _within(10.0, lambda: status.append(
             bench.main(["--scheduler", address, "--objects", "4", "--cook", "2"]))) is None
     assert status == [2]
