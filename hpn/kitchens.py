@@ -185,7 +185,7 @@ def load_problem(path: str | Path) -> Problem:
     import json
     import tomllib
 
-    from hpn.world.trace import read_text_file, unique_keys
+    from hpn.files import read_text_file, unique_keys
 
     if not isinstance(path, (str, Path)):
         raise InvalidProblem(f"a problem file is a file path, got {type(path).__name__}")

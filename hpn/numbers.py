@@ -46,10 +46,18 @@ def snap(x: float) -> float:
 
 
 def is_real(x: Any) -> bool:
-    """True if ``x`` is a finite real number (not a bool, a string or None)."""
+    """True if ``x`` is a finite real number (not a bool, a string or None; not an int too large for a float)."""
     try:
         return x.__class__ is not bool and math.isfinite(x)
-    except TypeError:
+    except (TypeError, OverflowError):  # math.isfinite converts an int to a float first
+        return False
+
+
+def is_finite(x: float) -> bool:
+    """Whether a number is finite as a float (an int too large for one, e.g. 401 digits, is not)."""
+    try:
+        return math.isfinite(x)
+    except OverflowError:
         return False
 
 

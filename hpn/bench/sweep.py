@@ -34,7 +34,7 @@ from hpn import kitchens
 from hpn.bench import episode
 from hpn.bench.episode import Row, fastest
 from hpn.errors import HPNError, InvalidConfig
-from hpn.world.trace import read_text_file, unique_keys
+from hpn.files import read_text_file, unique_keys
 
 #: The fields that identify an episode in a results file (``--resume`` skips those already there).
 KEY_FIELDS = ("problem", "objects", "cook", "seed", "mode", "world", "disturb", "open_loop", "retry_grasp", "domain")

@@ -37,13 +37,14 @@ Run it with ``hpn demo --problem-file breakfast.toml`` or
 
 from __future__ import annotations
 
-import math
 from typing import Any, NoReturn
 
 from hpn.errors import InconsistentGoal, InvalidProblem
+from hpn.files import show_value
 from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen import Clean, ClearX, Cooked, In, ObjLoc, Overlaps
 from hpn.geometry.line import Interval
+from hpn.numbers import is_finite
 from hpn.problems.kitchen_1d import Problem
 from hpn.world.kitchen_1d.kinematic import check_layout
 from hpn.world.kitchen_1d.state import ObjectState, State
@@ -158,26 +159,6 @@ def _goal(raw: Any, state: State, ctx: _Context) -> Goal:
     return Goal(frozenset(fl))
 
 
-def _show(value: Any) -> str:
-    """``repr(value)``, at most 80 characters; also for values whose repr fails or would be huge."""
-    if isinstance(value, int) and value.bit_length() > 300:
-        # repr raises past 4300 digits and is cut at 80 characters anyway: say how long it is
-        return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
-    try:
-        text = repr(value)
-    except RecursionError:  # a value nested a thousand deep, passed to problem_from_dict from Python
-        return "a value nested too deeply to show"
-    return text if len(text) <= 80 else text[:77] + "..."
-
-
-def _finite(value: float) -> bool:
-    """Whether a number is finite as a float (an int too large for one, e.g. 401 digits, is not)."""
-    try:
-        return math.isfinite(value)
-    except OverflowError:  # math.isfinite converts an int to a float first
-        return False
-
-
 class _Context:
     """Checks of one file's values; every failure names the file and the field."""
 
@@ -187,7 +168,7 @@ class _Context:
     def fail(self, field: str, what: str, value: Any) -> NoReturn:
         # A field path holds the file's own keys: a key that cannot be printed is shown escaped.
         shown = "".join(c if c.isprintable() else repr(c)[1:-1] for c in field)
-        raise InvalidProblem(f"{self.where}: {shown or 'the file'}: {what}, got {_show(value)}")
+        raise InvalidProblem(f"{self.where}: {shown or 'the file'}: {what}, got {show_value(value, width=80)}")
 
     def mapping(self, value: Any, field: str, allowed: set[str] | None = None,
                 required: frozenset[str] | set[str] = frozenset()) -> None:
@@ -216,7 +197,7 @@ class _Context:
         return value
 
     def number(self, value: Any, field: str, positive: bool = False) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not is_finite(value):
             self.fail(field, "expected a finite number", value)
         if positive and value <= 0:
             self.fail(field, "expected a number > 0", value)

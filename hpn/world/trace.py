@@ -18,19 +18,18 @@ absent from a file.
 
 from __future__ import annotations
 
-import codecs
 import dataclasses
 import functools
 import json
 import math
-import os
-import stat
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, ClassVar, TypeVar, get_type_hints, overload
 
 from hpn.errors import InvalidInput, InvalidTrace
+from hpn.files import read_text_file, show_value, unique_keys
+from hpn.numbers import is_finite
 
 __all__ = ["MAX_FRAMES_BYTES", "BodyPose", "Frame", "load_frames", "read_text_file", "save_frames",
            "unique_keys"]
@@ -163,96 +162,6 @@ def save_frames(path: str | Path, frames: Sequence[Any], meta: dict | None = Non
     Path(path).write_text(text)
 
 
-def _show(value: Any) -> str:
-    if isinstance(value, int) and value.bit_length() > 200:
-        # Its repr would be cut anyway, and raises past 4300 digits: say how long it is instead.
-        return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _finite(value: float) -> bool:
-    """Whether a number is finite as a float (an int too large for one, e.g. 401 digits, is not)."""
-    try:
-        return math.isfinite(value)
-    except OverflowError:  # math.isfinite converts an int to float first
-        return False
-
-
-def _size(n: int) -> str:
-    return f"{n // 2**20} MiB" if n % 2**20 == 0 else f"{n} bytes"
-
-
-def read_text_file(path: str | os.PathLike[str], *, limit: int, what: str,
-                   error: type[InvalidInput] = InvalidInput) -> str:
-    """Return the text of a regular UTF-8 file of at most ``limit`` bytes; ``error`` naming ``path`` otherwise.
-
-    Symbolic links are followed; what they end at must be a regular file, so a
-    FIFO (which would block until a writer comes), a device (``/dev/zero``
-    never ends) or a folder is refused without reading it. The file is opened
-    without blocking and checked through its open descriptor, so it cannot be
-    swapped for a FIFO between the check and the read. A UTF-8 byte-order
-    mark (Windows editors write one) is dropped; UTF-16 or Latin-1 text is
-    refused, saying what it looks like. ``what`` names the file in messages
-    (``"problem file"``).
-    """
-    if not isinstance(path, (str, os.PathLike)):
-        raise error(f"a {what} is a file path, got {_show(path)}")
-    try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    except FileNotFoundError:
-        raise error(f"{path}: no such {what}") from None
-    except OSError as e:
-        raise error(f"{path}: cannot read the {what} ({e.strerror or e})") from None
-    except ValueError:  # a NUL character in the path
-        raise error(f"a {what} is a file path, got {_show(path)} (it holds a NUL character)") from None
-    try:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            kind = ("a folder" if stat.S_ISDIR(info.st_mode) else "a FIFO" if stat.S_ISFIFO(info.st_mode)
-                    else "a device" if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode) else "a socket")
-            raise error(f"{path}: not a regular file ({kind}); a {what} is a regular file")
-        if info.st_size > limit:
-            raise error(f"{path}: larger than {_size(limit)}, the most a {what} may hold")
-        chunks: list[bytes] = []
-        size = 0
-        while size <= limit:  # one byte more than allowed tells a file that grew since fstat
-            chunk = os.read(fd, limit + 1 - size)
-            if not chunk:
-                break
-            chunks.append(chunk)
-            size += len(chunk)
-    except OSError as e:
-        raise error(f"{path}: cannot read the {what} ({e.strerror or e})") from None
-    finally:
-        os.close(fd)
-    data = b"".join(chunks)
-    if len(data) > limit:
-        raise error(f"{path}: larger than {_size(limit)}, the most a {what} may hold")
-    if data.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
-        raise error(f"{path}: UTF-16 text (it starts with a UTF-16 byte-order mark); save the {what} as UTF-8")
-    data = data.removeprefix(codecs.BOM_UTF8)
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise error(f"{path}: not UTF-8 text (byte {e.start} is 0x{data[e.start]:02x}: {e.reason}); "
-                    f"save the {what} as UTF-8") from None
-
-
-def unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-    """Return the pairs of a JSON object as a dict; InvalidInput naming a key given twice.
-
-    The ``object_pairs_hook`` of :func:`json.loads`: plain JSON lets the last
-    of two equal keys win silently, TOML refuses them, and so do we.
-    """
-    out: dict[str, Any] = {}
-    for key, value in pairs:
-        if key in out:
-            raise InvalidInput(f"duplicate key {_show(key)} (each key may appear once in an object)")
-        out[key] = value
-    return out
-
-
 class _Checker:
     """Validates a decoded frames document against a schema; every error names the file and the field."""
 
@@ -265,7 +174,7 @@ class _Checker:
 
     def mapping(self, where: str, value: Any, keys: tuple[str, ...], optional: tuple[str, ...] = ()) -> dict:
         if not isinstance(value, dict):
-            raise self.fail(where, f"expected an object with keys {', '.join(keys)}, got {_show(value)}")
+            raise self.fail(where, f"expected an object with keys {', '.join(keys)}, got {show_value(value)}")
         for k in keys:
             if k not in value:
                 raise self.fail(where, f"missing key {k!r}")
@@ -287,36 +196,36 @@ class _Checker:
                 stack.extend((f"{at}[{i}]", x) for i, x in enumerate(v))
 
     def number(self, where: str, value: Any, *, positive: bool = False) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
-            raise self.fail(where, f"expected a finite number, got {_show(value)}")
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not is_finite(value):
+            raise self.fail(where, f"expected a finite number, got {show_value(value)}")
         if positive and value <= 0:
-            raise self.fail(where, f"expected a positive number, got {_show(value)}")
+            raise self.fail(where, f"expected a positive number, got {show_value(value)}")
         return float(value)
 
     def integer(self, where: str, value: Any) -> int:
         if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-            raise self.fail(where, f"expected a non-negative integer, got {_show(value)}")
+            raise self.fail(where, f"expected a non-negative integer, got {show_value(value)}")
         return value
 
     def list_(self, where: str, value: Any) -> list:
         if not isinstance(value, list):
-            raise self.fail(where, f"expected a list, got {_show(value)}")
+            raise self.fail(where, f"expected a list, got {show_value(value)}")
         return value
 
     def string(self, where: str, value: Any, *, empty: bool = True) -> str:
         if not isinstance(value, str) or (not empty and not value):
-            raise self.fail(where, f"expected a {'' if empty else 'non-empty '}string, got {_show(value)}")
+            raise self.fail(where, f"expected a {'' if empty else 'non-empty '}string, got {show_value(value)}")
         return value
 
     def boolean(self, where: str, value: Any) -> bool:
         if not isinstance(value, bool):
-            raise self.fail(where, f"expected true or false, got {_show(value)}")
+            raise self.fail(where, f"expected true or false, got {show_value(value)}")
         return value
 
     def point(self, where: str, value: Any) -> tuple[float, float]:
         p = self.list_(where, value)
         if len(p) != 2:
-            raise self.fail(where, f"expected [x, y], got {_show(p)}")
+            raise self.fail(where, f"expected [x, y], got {show_value(p)}")
         return (self.number(f"{where}[0]", p[0]), self.number(f"{where}[1]", p[1]))
 
     def value(self, where: str, hint: Any, value: Any, *, positive: bool = False) -> Any:
@@ -358,7 +267,7 @@ class _Checker:
                     raise self.fail(at, f"two bodies are named {dup!r}")
             elif name == "held":
                 if v is not None and (not isinstance(v, str) or v not in names):
-                    raise self.fail(at, f"expected null or the name of one of its bodies, got {_show(v)}")
+                    raise self.fail(at, f"expected null or the name of one of its bodies, got {show_value(v)}")
                 out[name] = v
             else:
                 out[name] = self.value(at, hint, v)
@@ -378,16 +287,16 @@ class _Checker:
 
     def document(self, doc: Any) -> tuple[list[Any], dict]:
         if not isinstance(doc, dict):
-            raise InvalidTrace(f"{self.path}: expected a JSON object with keys meta and frames, got {_show(doc)}")
+            raise InvalidTrace(f"{self.path}: expected a JSON object with keys meta and frames, got {show_value(doc)}")
         self.mapping("document", doc, ("meta", "frames"), ("kind",))
         # Files written before traces recorded their kind have none: they are read as the kind asked for.
         kind = doc.get("kind", self.schema.kind)
         if kind != self.schema.kind:
-            raise self.fail("kind", f"expected a {self.schema.kind} trace, got one of kind {_show(kind)} "
+            raise self.fail("kind", f"expected a {self.schema.kind} trace, got one of kind {show_value(kind)} "
                                     "(load it with that kitchen's frame type)")
         meta = doc["meta"]
         if not isinstance(meta, dict):
-            raise self.fail("meta", f"expected an object, got {_show(meta)}")
+            raise self.fail("meta", f"expected an object, got {show_value(meta)}")
         self.finite("meta", meta)
         frames: list[Any] = []
         for i, value in enumerate(self.list_("frames", doc["frames"])):
@@ -426,7 +335,7 @@ def load_frames(path: str | Path, frame_type: type = Frame) -> tuple[list[Any], 
     """
     schema = _schema(frame_type)
     if not isinstance(path, (str, Path)):
-        raise InvalidTrace(f"load_frames wants a file path, got {_show(path)}")
+        raise InvalidTrace(f"load_frames wants a file path, got {show_value(path)}")
     text = read_text_file(path, limit=MAX_FRAMES_BYTES, what="frames file", error=InvalidTrace)
     try:
         # NaN and Infinity load as floats: the field checks name where they are
