@@ -45,8 +45,9 @@ def test_a_local_dask_cluster_gives_the_same_rows() -> None:
     distributed = pytest.importorskip("distributed")
     eps = _episodes(range(3))
     here = [r for _, r in sweep.in_order(sweep.run(eps), len(eps))]
+    # ":0": any free port for its HTTP routes (None still takes 8787, and two test runs on one machine collide)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+                                  dashboard_address=":0") as cluster, distributed.Client(cluster) as client:
         assert len(client.scheduler_info()["workers"]) == 2
         there = [r for _, r in sweep.in_order(sweep.run(eps, scheduler=client), len(eps))]
     assert _facts(here) == _facts(there)
