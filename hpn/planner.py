@@ -39,7 +39,8 @@ class PlannerConfig:
     Parameters
     ----------
     max_expansions:
-        Node budget.
+        Node budget: at most this many nodes are expanded (a plan that needed
+        E expansions is found with ``max_expansions=E``).
     max_seconds:
         Wall-clock budget (the search also stops when the space is exhausted).
     reachieve_penalty:
@@ -235,10 +236,10 @@ class _Search:
                 self.closed.add(node.goal)
                 if node.h < best.h:
                     best = node
-            expansions += 1
-            if expansions >= self.config.max_expansions:
+            if expansions >= self.config.max_expansions:  # max_expansions nodes expanded: no more
                 stop = "node budget"
                 break
+            expansions += 1
             if time.perf_counter() > self.deadline or not self.expand(node):
                 stop = "time budget"
                 break

@@ -186,3 +186,16 @@ def test_cook_scales_linearly(n: int, steps: int, expansions: int) -> None:
     k = n // 2
     assert r.primitive_steps == steps == 6 * k - 1 + (n - k)
     assert r.expansions == expansions and expansions < 4 * steps
+
+
+@pytest.mark.parametrize(("name", "kw"), [("wash", {"seed": 0}), ("pack", {"seed": 1})])
+def test_max_expansions_is_the_number_of_nodes_expanded(name: str, kw: dict) -> None:
+    """A plan that took E expansions is found with max_expansions=E, and E - 1 is a node budget of E - 1."""
+    p = problems.make(name, **kw)
+    found = plan(p.state, p.goal, p.domain(), Levels(flat=True), PlannerConfig(max_expansions=20000))
+    e = found.expansions
+    again = plan(p.state, p.goal, p.domain(), Levels(flat=True), PlannerConfig(max_expansions=e))
+    assert again.steps == found.steps and again.expansions == e
+    with pytest.raises(PlanningFailure, match="node budget") as info:
+        plan(p.state, p.goal, p.domain(), Levels(flat=True), PlannerConfig(max_expansions=e - 1))
+    assert info.value.expansions == e - 1
