@@ -10,8 +10,9 @@ abstract step). Two things the 2011 pseudo-code leaves out are added:
   redone); if no pre-image holds the state has left the plan's envelope and
   the frame is popped: its parent re-refines from the new state, popping up as
   far as needed; at the top the goal is replanned.
-* **Failure recovery.** If refining a step fails, the subproblem is re-solved
-  flat (the serializability fallback, with a small budget); if that fails
+* **Failure recovery.** If a PLAN call fails (refining a step, or the top-level
+  call), the subproblem is re-solved flat (the serializability fallback, with
+  a small budget); if that fails
   too, the parent replans with the failed step's target at a more concrete
   level (replanning at the same levels would repeat the same failure).
   Failures are remembered (:mod:`hpn.memory`): a primitive the world keeps
@@ -67,7 +68,10 @@ class HPNConfig:
     planner:
         Budgets of each PLAN call.
     fallback:
-        Budgets of the flat re-solve after a failed refinement (small: it rarely rescues).
+        Budgets of the flat re-solve run whenever a hierarchical PLAN call fails
+        on its node budget or the space runs out (not on its time budget): after
+        a failed refinement, and also when the top-level call fails, before the
+        run gives up. Small by default (300 expansions): it rarely rescues.
     flat:
         Plan every operator at its most concrete level from the start (no
         hierarchy). Flat PLAN calls use :class:`~hpn.heuristic.CountFalse`
