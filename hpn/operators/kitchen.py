@@ -40,6 +40,34 @@ def kitchen_operators(*, places: Generator, parking: Generator, overlapping: Gen
                       step_disturbs: tuple[type[Fluent], ...] | None = None) -> tuple[Operator, ...]:
     """In, Clear, Park, Overlap, then Wash (if there is a ``sink``) and Cook (if there is a ``stove``).
 
+    Each generator is called as ``generator(b, state, goal)`` (see
+    :class:`~hpn.operators.base.Choose`) with the bindings ``b`` of the target
+    fluent, and yields candidates, the first ``limit`` of which are tried:
+
+    ================  ==========================================  =====================  =====
+    generator         for (target)                                reads                  limit
+    ================  ==========================================  =====================  =====
+    ``places``        ``In(obj, region)``: ``l``, a pose of obj   ``b.obj``, ``b.region``  3
+                      inside the region
+    ``parking``       ``Overlaps(obj, span, False)``: ``l``, a    ``b.obj``, ``b.span``    3
+                      pose of obj clear of the span
+    ``overlapping``   ``Overlaps(obj, span, True)``: ``l``, a     ``b.obj``, ``b.span``    3
+                      pose of obj over the span
+    ``offenders``     ``ClearX(span, excluded)``: ``offenders``,  ``b.span``,              2
+                      a tuple of objects (each an ``obj`` of the  ``b.excluded``
+                      kitchen, hashable) that must leave the span
+    ================  ==========================================  =====================  =====
+
+    The poses are what the kitchen's ``ObjLoc`` takes (a left edge on the
+    line, a centre on the plane). ``l`` is bound at level 0, although the only
+    precondition reading it (``ObjLoc(obj, l)``) is planned at level 1, against
+    the contracts page's general advice: an abstract In is one instance per
+    candidate place, and the abstract plan picks places that suit its later
+    steps. Measured: binding it from level 1 (``Choose(level=1)``) leaves the
+    1-D kitchen's counts and the named 2-D problems unchanged, but 2-D
+    cook(32, 16) seed 1 then expands 1736 nodes instead of 1064 (one primitive
+    more) and cook(40, 20) seed 0 1721 instead of 1671.
+
     ``work_disturbs``: what an abstract Wash or Cook may make false (its refinement carries
     objects around); ``step_disturbs``: the same for the definitional steps (None: nothing
     declared; the 2-D kitchen declares that they move the robot).
