@@ -159,3 +159,16 @@ def test_the_tree_beside_the_replay_jumps_to_each_calls_frames() -> None:
     assert all(w.frames[i].step >= 1 for i in range(lo, hi + 1))
     html = html_replay_with_tree(w.frames, p.state, r.tree, max_frames=5)
     assert html.count("<details") == len(r.tree.records) and "onclick" in html and "<script>" in html
+
+
+@pytest.mark.parametrize("kitchen", ["kitchen_1d", "kitchen_2d"])
+def test_random_shoves_in_a_kitchen_with_no_box_are_refused_up_front(kitchen: str) -> None:
+    from dataclasses import replace
+
+    from hpn import InvalidConfig, kitchens
+
+    k = kitchens.get(kitchen)
+    empty = replace(k.make_problem("wash" if kitchen == "kitchen_1d" else "swap").state, objects=())
+    physics = k.module("physics")
+    with pytest.raises(InvalidConfig, match="shove_rate > 0 needs a box to shove"):
+        physics.PhysicsWorld(empty, disturb=physics.Disturbances(shove_rate=1.0))

@@ -153,7 +153,7 @@ class RigidBodyWorld(ABC):
 
     # ------------------------------------------------------------------ protocol
     def _validate(self) -> None:
-        """Refuse parts of the wrong type and a shove of a box the kitchen lacks (InvalidConfig).
+        """Refuse parts of the wrong type, a shove of a box the kitchen lacks, random shoves with no box (InvalidConfig).
 
         A kitchen checks its layout before calling this and its own limits after.
         """
@@ -164,6 +164,8 @@ class RigidBodyWorld(ABC):
             if not isinstance(record, list):
                 raise InvalidConfig(f"PhysicsWorld {what} must be a list, got {record!r}")
         self.disturb.check_objects(self.initial.names)
+        if self.disturb.shove_rate > 0 and not self.initial.names:
+            raise InvalidConfig("Disturbances.shove_rate > 0 needs a box to shove; the kitchen has none")
 
     def annotate(self, label: str) -> None:
         """Say what is running (the executive calls this before each primitive); shown in frames."""

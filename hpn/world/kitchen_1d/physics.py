@@ -248,8 +248,6 @@ class PhysicsWorld(RigidBodyWorld):
                 raise InvalidProblem(f"object {name!r} has a mass of {m!r} kg, more than 1e9")
         cfg, s, d = self.config, self.initial, self.disturb
         if not s.objects:
-            if d.shove_rate > 0:
-                raise InvalidConfig("Disturbances.shove_rate > 0 needs a box to shove; the kitchen has none")
             return
         need = cfg.height / _MAX_ASPECT + 2 * _SKIN
         narrow = min(s.objects, key=lambda o: o.width)
