@@ -80,8 +80,11 @@ class HPNConfig:
         hierarchy's short abstract plans well, but in one long flat search
         they cost about five times the expansions (cook(4, 1): 73756 against
         14471; see the README's flat figures).
-    max_plan_calls, max_primitive_steps:
-        Bounds on the whole run; exceeding one ends it as unsolved.
+    max_plan_calls:
+        Bound on the PLAN calls of the whole run; exceeding it ends the run as unsolved.
+    max_primitive_steps:
+        Bound on the primitives the whole run sends to the world (refused ones
+        included); exceeding it ends the run as unsolved.
     max_seconds:
         Wall-clock bound on the whole run's planning; each PLAN call gets at
         most what is left of it.

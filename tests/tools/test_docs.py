@@ -28,3 +28,44 @@ def test_nothing_cites_documents_outside_the_repository() -> None:
     bad = ("../" + "shared", "DESIGN" + " §", "DESIGN" + ".md", "STYLE" + ".md")
     hits = [f"{p.relative_to(ROOT)}: {b}" for p in files for b in bad if b in p.read_text(encoding="utf-8")]
     assert not hits
+
+
+def _documented_parameters(doc: str) -> list[str]:
+    """The entry names of a numpydoc ``Parameters`` section (lines ``name:`` at the section's indent)."""
+    lines = doc.splitlines()
+    try:
+        start = next(i for i, line in enumerate(lines) if line.strip() == "Parameters"
+                     and i + 1 < len(lines) and set(lines[i + 1].strip()) == {"-"})
+    except StopIteration:
+        return []
+    indent = len(lines[start]) - len(lines[start].lstrip())
+    names = []
+    for line in lines[start + 2:]:
+        if line.strip() and len(line) - len(line.lstrip()) <= indent and not line.rstrip().endswith(":"):
+            break  # the next section, or the end of this one
+        if line.strip().endswith(":") and len(line) - len(line.lstrip()) == indent:
+            names.append(line.strip()[:-1])
+    return names
+
+
+def test_every_documented_parameter_is_one_field_so_the_api_pages_show_its_own_default() -> None:
+    """A numpydoc entry naming several fields ("a, b:") is rendered with the first one's default only."""
+    import dataclasses
+    import importlib
+    import pkgutil
+
+    import hpn
+
+    wrong = []
+    for info in pkgutil.walk_packages(hpn.__path__, "hpn."):
+        if info.name.endswith("__main__"):
+            continue
+        module = importlib.import_module(info.name)
+        for obj in vars(module).values():
+            if not (isinstance(obj, type) and dataclasses.is_dataclass(obj) and obj.__module__ == info.name):
+                continue
+            fields = {f.name for f in dataclasses.fields(obj)}
+            for name in _documented_parameters(obj.__doc__ or ""):
+                if name not in fields:
+                    wrong.append(f"{info.name}.{obj.__name__}: {name!r}")
+    assert not wrong, wrong

@@ -98,16 +98,22 @@ class PhysicsConfig:
         ``masses`` gives it.
     lift:
         How high a carried box is lifted (well below ``height``: boxes cannot pass).
-    carry_speed, approach_speed, accel:
-        Bounded gripper speeds while carrying and while moving empty, and the
-        deceleration with which it brakes before a goal.
+    carry_speed:
+        Bounded gripper speed while carrying a box.
+    approach_speed:
+        Bounded gripper speed while moving empty.
+    accel:
+        The deceleration with which the gripper brakes before a goal.
     friction:
         Friction of boxes and counter.
-    settle_speed, max_settle:
-        "At rest" means every box slower than ``settle_speed``; waiting stops
-        after ``max_settle`` seconds regardless.
-    wash_seconds, cook_seconds:
-        How long the sink runs and the stove heats.
+    settle_speed:
+        "At rest" means every box slower than this.
+    max_settle:
+        Waiting for rest stops after this many seconds regardless.
+    wash_seconds:
+        How long the sink runs.
+    cook_seconds:
+        How long the stove heats.
     frame_rate:
         Trace frames per simulated second (0: no frames).
     start_tol:
