@@ -57,6 +57,7 @@ from hpn import kitchens
 from hpn.arguments import add_kitchen_argument, add_problem_arguments, settle_problem, unwritable
 from hpn.bench.episode import GRASP_RETRIES, Row
 from hpn.errors import InvalidConfig, InvalidInput
+from hpn.files import show_value
 from hpn.kitchens import load_problem
 
 
@@ -84,20 +85,14 @@ def _seeds(spec: str) -> list[int]:
             hi = int(b) if dash else lo
         except ValueError:
             raise argparse.ArgumentTypeError(
-                f"{_short(spec)}: want seeds >= 0 as a range or a list, e.g. 0-4 or 0,3,7") from None
+                f"{show_value(spec)}: want seeds >= 0 as a range or a list, e.g. 0-4 or 0,3,7") from None
         if hi < lo:
-            raise argparse.ArgumentTypeError(f"{_short(spec)}: range {lo}-{hi} is empty (its end is below its start)")
+            raise argparse.ArgumentTypeError(f"{show_value(spec)}: range {lo}-{hi} is empty (its end is below its start)")
         if len(out) + (hi - lo + 1) > MAX_SEEDS:  # counted before the range is built: 0-10**12 is not
-            raise argparse.ArgumentTypeError(f"{_short(spec)}: more than {MAX_SEEDS} seeds (at most {MAX_SEEDS} "
+            raise argparse.ArgumentTypeError(f"{show_value(spec)}: more than {MAX_SEEDS} seeds (at most {MAX_SEEDS} "
                                              "per sweep; split a longer one and --resume)")
         out.extend(range(lo, hi + 1))
     return out
-
-
-def _short(text: str) -> str:
-    """``repr(text)``, cut to 60 characters (a flag's value quoted in a one-line error)."""
-    shown = repr(text)
-    return shown if len(shown) <= 60 else shown[:57] + "..."
 
 
 def _count(text: str) -> int:

@@ -34,7 +34,7 @@ from hpn import kitchens
 from hpn.bench import episode
 from hpn.bench.episode import Row, fastest
 from hpn.errors import HPNError, InvalidConfig
-from hpn.files import read_text_file, unique_keys
+from hpn.files import read_text_file, show_value, unique_keys
 
 #: The fields that identify an episode in a results file (``--resume`` skips those already there).
 KEY_FIELDS = ("problem", "objects", "cook", "seed", "mode", "world", "disturb", "open_loop", "retry_grasp", "domain")
@@ -292,10 +292,11 @@ def _check_field(name: str, value: Any, kinds: tuple[type, ...]) -> Any:
 
 
 def _show(value: Any) -> str:
-    if isinstance(value, int) and value.bit_length() > 200:
-        return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
-    text = json.dumps(value) if isinstance(value, (str, list, dict)) else repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
+    """A row's value as the results file wrote it (JSON for text and containers), cut short."""
+    if isinstance(value, (str, list, dict)):
+        text = json.dumps(value)
+        return text if len(text) <= 60 else text[:57] + "..."
+    return show_value(value)
 
 
 def read_rows(path: str | Path) -> list[Row]:
