@@ -27,17 +27,27 @@ import math
 from collections.abc import Iterable
 from typing import Any
 
+import shapely
+import shapely.ops
+
 from hpn.fluents.base import Goal
 from hpn.fluents.kitchen import Clean, Cooked
 from hpn.fluents.placement import ClearX, In, ObjLoc
+from hpn.geometry.minkowski import dilate_box, erode_box
 from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect
-from hpn.numbers import CLEAR, EPS, TOL, snap
+from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.operators.base import Bindings
-from hpn.world.kitchen_2d.roadmap import roadmap
+from hpn.world.kitchen_2d.roadmap import roadmap, vertices
 from hpn.world.kitchen_2d.state import State
 
-__all__ = ["generate_routes", "generate_start_poses", "generate_poses_in_region",
-           "generate_park_poses", "generate_overlapping_poses", "SURFACE_EXCLUDED"]
+__all__ = [
+    "SURFACE_EXCLUDED",
+    "generate_overlapping_poses",
+    "generate_park_poses",
+    "generate_poses_in_region",
+    "generate_routes",
+    "generate_start_poses",
+]
 
 #: Gap (m) a chosen place keeps from other boxes: more than the contact tolerance, so
 #: the planner never chooses a place that counts as touching (zero-slack regions excepted:
@@ -68,33 +78,77 @@ def generate_routes(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Pos
 # ---------------------------------------------------------------------------------------- places
 
 
-def _grid(rect: Rect, spacing: float, cap: int = 900) -> list[Pose]:
-    """Lattice points of ``rect`` (always including its centre), at most about ``cap`` of them."""
-    x0, y0, x1, y1 = rect
-    wx, wy = max(x1 - x0, 0.0), max(y1 - y0, 0.0)
-    while (wx / spacing + 1) * (wy / spacing + 1) > cap:
-        spacing *= 1.5
-    nx_, ny_ = int(wx / spacing) + 1, int(wy / spacing) + 1
-    ox, oy = x0 + (wx - (nx_ - 1) * spacing) / 2, y0 + (wy - (ny_ - 1) * spacing) / 2
-    pts = {(snap(ox + i * spacing), snap(oy + j * spacing)) for i in range(nx_) for j in range(ny_)}
-    pts.add((snap((x0 + x1) / 2), snap((y0 + y1) / 2)))
+#: Gaps (m) a chosen place keeps from walls and other boxes, tried in turn: a roomy one, then one
+#: just over the contact tolerance's half, then touching (a region exactly as wide as its boxes).
+GAPS = (GAP, SEP, 0.0)
+
+
+def _blocked(obj: Box, state: State, goal: Iterable[Any], gap: float, *, now: bool = True) -> Any:
+    """Centres at which ``obj`` would come within ``gap`` of another box: of the boxes where they are
+    now (``now``) and of every pose the goal gives another box (memoised per state)."""
+    memo = state.memo("blocked", _routes_memo)
+    key = (obj, gap, now, goal if isinstance(goal, Goal) else tuple(goal))
+    hit = memo.get(key)
+    if hit is None:
+        hw, hh = obj.w / 2 + gap, obj.h / 2 + gap
+        rects = [o.rect for o in state.objects if o.name != obj.name] if now else []
+        rects += [f.footprint for f in goal if isinstance(f, ObjLoc) and f.obj != obj]
+        boxes = [shapely.box(r[0] - hw, r[1] - hh, r[2] + hw, r[3] + hh) for r in rects]
+        hit = memo[key] = shapely.union_all(boxes) if boxes else shapely.Polygon()
+    return hit
+
+
+def _candidates(space: Any, near: Pose) -> list[Pose]:
+    """Poses of a placement set: its vertices (each puts the box against an edge, a wall or another
+    box: packings along edges) and its point nearest ``near``, snapped into the set."""
+    if space.is_empty:
+        return []
+    pts = set(vertices(space))
+    q = shapely.ops.nearest_points(space, shapely.Point(near))[0]
+    pts.add((snap(q.x), snap(q.y)))
     return sorted(pts)
 
 
-def _exact_placements(obj: Box, region: Area, gap: float = 0.0) -> Rect | None:
-    """The bounding box of centres that put ``obj`` (grown by ``gap``) inside ``region``."""
-    x0, y0, x1, y1 = region.bounds
-    hw, hh = obj.w / 2 + gap, obj.h / 2 + gap
-    if x1 - x0 < 2 * hw - EPS or y1 - y0 < 2 * hh - EPS:
-        return None
-    return (min(x0 + hw, (x0 + x1) / 2), min(y0 + hh, (y0 + y1) / 2),
-            max(x1 - hw, (x0 + x1) / 2), max(y1 - hh, (y0 + y1) / 2))
+def _order(pts: list[Pose], near: Pose, far_first: bool) -> list[Pose]:
+    sign = -1.0 if far_first else 1.0
+    return sorted(pts, key=lambda p: (sign * math.dist(p, near), p))
 
 
-def _free_now(obj: Box, p: Pose, state: State, gap: float) -> bool:
+def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose, *, inside: bool,
+            want: int = 3, far_first: bool = False) -> tuple[list[Pose], list[Pose]]:
+    """Poses for ``obj`` in ``area`` (inside it, or else clearly overlapping it), nearest ``near``
+    first (farthest, with ``far_first``): (free now, needing clutter moved)."""
+    rm = roadmap(state.plan, obj.w, obj.h)
+    if not inside:
+        # Overlapping the area by more than the contact tolerance: the area dilated by the box
+        # shrunk by that tolerance, on the free floor.
+        t = CLEAR + TOL + 4 * EPS
+        over = dilate_box(area.geom, max(obj.w / 2 - t, 0.0), max(obj.h / 2 - t, 0.0))
+        over = erode_box(over, _SNAP_INSET, _SNAP_INSET)
+    for gap in GAPS:
+        space = rm.placement_space(area, gap) if inside else shapely.intersection(over, rm.space(gap))
+        if space.is_empty:
+            continue
+        planned = shapely.difference(space, _blocked(obj, state, goal, gap, now=False))
+        free_set = shapely.difference(planned, _blocked(obj, state, goal, gap))
+        free = [p for p in _order(_candidates(free_set, near), near, far_first) if _fits(obj, area, p, inside)
+                and _allowed(obj, p, goal)][:want]
+        if not free and gap != GAPS[-1]:
+            continue
+        taken = set(free)
+        blocked = [p for p in _order(_candidates(planned, near), near, far_first)
+                   if p not in taken and _fits(obj, area, p, inside) and _allowed(obj, p, goal)]
+        return free, blocked[:want]
+    return [], []
+
+
+#: Inset (m) that keeps a vertex of a set inside it once snapped to the 1e-6 grid.
+_SNAP_INSET = 2e-6
+
+
+def _fits(obj: Box, area: Area, p: Pose, inside: bool) -> bool:
     fp = PLANE.footprint(obj, p)
-    grown = (fp[0] - gap, fp[1] - gap, fp[2] + gap, fp[3] + gap)
-    return not any(o.name != obj.name and PLANE.footprints_overlap(grown, o.rect, 0.0) for o in state.objects)
+    return PLANE.inside(area, fp, EPS) if inside else PLANE.overlaps(area, fp, CLEAR + TOL + 2 * EPS)
 
 
 def _bounds_of(f: Any) -> Rect | None:
@@ -138,48 +192,18 @@ def _allowed(obj: Box, p: Pose, goal: Iterable[Any]) -> bool:
     return True
 
 
-def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose, *, inside: bool,
-            want: int = 3) -> tuple[list[Pose], list[Pose]]:
-    """Poses for ``obj`` in ``area`` (inside it, or else just overlapping it), nearest ``near`` first:
-    (free now, needing clutter moved)."""
-    rm = roadmap(state.plan, obj.w, obj.h)
-    gap = GAP
-    rect = _exact_placements(obj, area, gap) if inside else None
-    if inside and rect is None:
-        gap = 0.0
-        rect = _exact_placements(obj, area, 0.0)
-    if rect is None:
-        if inside:
-            return [], []
-        x0, y0, x1, y1 = area.bounds
-        rect = (x0, y0, x1, y1)
-    pts = _grid(rect, 0.05)
-    pts.sort(key=lambda p: (math.dist(p, near), p))
-    free: list[Pose] = []
-    blocked: list[Pose] = []
-    for p in pts:
-        fp = PLANE.footprint(obj, p)
-        if inside and not PLANE.inside(area, fp, EPS):
-            continue
-        if not inside and not PLANE.overlaps(area, fp, CLEAR + TOL + 2 * EPS):
-            continue
-        if not rm.reachable(p) or not _allowed(obj, p, goal):
-            continue
-        (free if _free_now(obj, p, state, gap) else blocked).append(p)
-        if len(free) >= want:
-            break
-    return free, blocked
-
-
 def generate_poses_in_region(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]:
     """Choose ``l`` for ``In(obj, region)``: where the box is now, if that is in the region (an
     abstract plan re-achieving ``In`` after washing or cooking puts it back where it was, a
-    place that fitted with everything else); then free places in the region nearest the box;
-    then places that need clutter moved (the route's sweep then asks for it)."""
+    place that fitted with everything else); then free places of the exact placement set, nearest
+    the box first, or farthest first when the goal puts other boxes in the same region too (filling
+    it from its far side leaves the near side open for them); then places that need clutter moved
+    (the route's sweep then asks for it)."""
     obj: Box = b.obj
     here = state[obj.name].pose
     first = [here] if PLANE.inside(b.region, state[obj.name].rect, EPS) and _allowed(obj, here, goal) else []
-    free, blocked = _places(obj, b.region, state, goal, here, inside=True)
+    sharing = any(isinstance(f, In) and f.obj != obj and f.region == b.region and not f.holds(state) for f in goal)
+    free, blocked = _places(obj, b.region, state, goal, here, inside=True, far_first=sharing)
     return first + [p for p in free if p != here] + [p for p in blocked[:2] if p != here]
 
 
@@ -191,42 +215,57 @@ def generate_overlapping_poses(b: Bindings, state: State, goal: Goal) -> Iterabl
     return [p for p in free + blocked[:2] if p != here]
 
 
+def _kept_out(obj: Box, areas: Iterable[Area]) -> Any:
+    """Centres at which ``obj`` overlaps one of ``areas`` (beyond EPS)."""
+    parts = [dilate_box(a.geom, obj.w / 2, obj.h / 2) for a in areas]
+    return shapely.union_all(parts) if parts else shapely.Polygon()
+
+
+def _waiting_places(obj: Box, state: State, goal: Iterable[Any], near: Pose, keep_out: Any,
+                    surfaces: list[Area], want: int) -> list[Pose]:
+    """Free places on the floor out of ``keep_out``, nearest ``near`` first, places on a surface region
+    preferred to open floor (where a parked box stands in the aisles)."""
+    rm = roadmap(state.plan, obj.w, obj.h)
+    for gap in GAPS:
+        space = shapely.difference(rm.space(gap), keep_out)
+        space = shapely.difference(space, _blocked(obj, state, goal, gap, now=False))
+        space = shapely.difference(space, _blocked(obj, state, goal, gap))
+        if space.is_empty:
+            continue
+        cands: list[tuple[float, Pose]] = []
+        for r in surfaces:
+            on = shapely.intersection(space, rm.placement_space(r, gap))
+            cands += [(math.dist(p, near), p) for p in _candidates(on, near)]
+        cands += [(math.dist(p, near) + FLOOR_PENALTY, p) for p in _candidates(space, near)]
+        out: list[Pose] = []
+        for _, p in sorted(cands):
+            if p not in out and rm.reachable(p) and _allowed(obj, p, goal):
+                out.append(p)
+                if len(out) >= want:
+                    return out
+        if out:
+            return out
+    return []
+
+
+#: Extra distance (m) charged to a parking place on open floor rather than on a surface region.
+FLOOR_PENALTY = 1.5
+
+
 def generate_park_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]:
     """Choose ``l`` for ``¬Overlaps(obj, span)``: a free place out of the span and out of the way.
 
-    Candidates are the roadmap's lattice points for the object's size, nearest
-    first, with places on a surface region (not the sink or stove) preferred
-    to open floor, where a parked box would stand in the aisles.
+    Candidates are the vertices of the free placement set on the floor (the free configuration
+    space minus the span, the sink and stove, regions where the goal wants other boxes, and the
+    other boxes, each dilated by the box), nearest first, places on a surface region preferred.
     """
     obj: Box = b.obj
-    span: Area = b.span
     here = state[obj.name].pose
-    rm = roadmap(state.plan, obj.w, obj.h)
-    surfaces = [r for r in state.plan.regions if r.name not in SURFACE_EXCLUDED
-                and not any(isinstance(f, In) and f.obj != obj and f.region == r for f in goal)]
+    reserved = sorted({f.region for f in goal if isinstance(f, In) and f.obj != obj}, key=lambda r: r.name)
     work = [r for r in state.plan.regions if r.name in SURFACE_EXCLUDED]
-
-    def score(p: Pose) -> tuple[float, Pose]:
-        fp = PLANE.footprint(obj, p)
-        on_surface = any(PLANE.inside(r, fp, EPS) for r in surfaces)
-        return (math.dist(p, here) + (0.0 if on_surface else 1.5), p)
-
-    # Regions where the goal wants other boxes (the pantry the targets go back to) are no
-    # parking places: a box parked there takes room the goal needs.
-    reserved = {f.region for f in goal if isinstance(f, In) and f.obj != obj}
-    keep_out = [*work, *sorted(reserved, key=lambda r: r.name)]
-    cands = sorted(rm.points.values(), key=score)
-    out: list[Pose] = []
-    for p in cands:
-        fp = PLANE.footprint(obj, p)
-        if PLANE.overlaps(span, fp, EPS) or any(PLANE.overlaps(r, fp, EPS) for r in keep_out):
-            continue
-        if not _free_now(obj, p, state, GAP) or not _allowed(obj, p, goal):
-            continue
-        out.append(p)
-        if len(out) >= 3:
-            break
-    return out
+    surfaces = [r for r in state.plan.regions if r.name not in SURFACE_EXCLUDED and r not in reserved]
+    keep_out = _kept_out(obj, [b.span, *work, *reserved])
+    return _waiting_places(obj, state, goal, here, keep_out, surfaces, 3)
 
 
 def generate_start_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]:
@@ -251,14 +290,9 @@ def generate_start_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose
     # the object must make way first, so offer the nearest free places it may wait at.
     stay = ObjLoc(obj, here)
     if any(stay.contradicts(f) for f in rest):
-        rm = roadmap(state.plan, obj.w, obj.h)
-        spots = sorted(rm.points.values(), key=lambda p: (math.dist(p, here), p))
-        n = 0
-        for p in spots:
-            if n >= 2:
-                break
-            if _free_now(obj, p, state, GAP) and _allowed(obj, p, rest) and PLANE.pose_gap(p, b.loc) > 1e-6 \
-                    and not PLANE.footprints_overlap(PLANE.footprint(obj, p), PLANE.footprint(obj, b.loc), 0.0):
+        target = shapely.box(*PLANE.footprint(obj, b.loc))
+        keep_out = _kept_out(obj, [Area(target)])
+        for p in _waiting_places(obj, state, rest, here, keep_out, [], 2):
+            if PLANE.pose_gap(p, b.loc) > 1e-6 and p not in out:
                 out.append(p)
-                n += 1
     return out

@@ -201,6 +201,9 @@ class Area:
                                  f"{geom.wkt[:80]}")
         try:
             g = shapely.normalize(shapely.set_precision(geom, 10 ** -SNAP_DIGITS))
+            # set_precision attaches its grid to the geometry, and every later operation (a buffer by
+            # EPS, the free floor's difference) would run on it and collapse: keep the coordinates only.
+            g = shapely.from_wkb(shapely.to_wkb(g))
         except shapely.errors.GEOSException as e:
             raise InvalidProblem(f"area {name!r}: {e}") from None
         if g.is_empty or not g.is_valid or g.area <= 0:

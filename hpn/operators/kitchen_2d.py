@@ -181,11 +181,6 @@ def _reachable_inside(state: State, obj: Box, region: Area) -> bool:
 
 @lru_cache(maxsize=4096)
 def _reachable_in_plan(plan: FloorPlan, obj: Box, region: Area) -> bool:
-    from hpn.generators.kitchen_2d import _exact_placements, _grid
     from hpn.world.kitchen_2d.roadmap import roadmap
 
-    rect = _exact_placements(obj, region, 0.0)
-    if rect is None:
-        return False
-    rm = roadmap(plan, obj.w, obj.h)
-    return any(rm.reachable(p) and PLANE.inside(region, PLANE.footprint(obj, p), EPS) for p in _grid(rect, 0.05))
+    return not roadmap(plan, obj.w, obj.h).placement_space(region).is_empty

@@ -1,208 +1,339 @@
-"""The 2-D kitchen's roadmap: routes for a translating box over the free floor.
+"""The 2-D kitchen's free space: exact configuration spaces, visibility-graph routes, placement sets.
 
-For each box size, a lattice of centre points over the free configuration space (the free floor
-eroded by the box's half sizes), joined to its eight neighbours where the straight segment stays
-in that space, searched with networkx. It is built against the static obstacles only, once per
-floor plan and box size. A query joins its two ends to nearby lattice points. The generators ask
-it for routes; the physics world asks it for the robot base's drive.
+A translating ``w`` × ``h`` box is a point in its configuration space. Its free
+configuration space is the free floor (floor minus walls and fixed furniture)
+*eroded* by the box, computed exactly for any valid polygon (non-convex, with
+holes, in parts) by :func:`hpn.geometry.minkowski.erode_box`; a box at a pose
+meets another box exactly when the pose lies in that box *dilated* by it.
+
+**Routes** are shortest paths in a visibility graph, the paper's method: the
+nodes are the vertices of the free configuration space (where shortest paths
+bend), the corners of the other boxes dilated by the carried one, and the two
+ends; two nodes are joined when the straight carry between them stays in the
+free space. Guarantees (up to floating point, on any layout):
+
+* **complete for passages**: if some route exists whose box keeps at least
+  :data:`MARGIN` from every wall, a route is found, whatever the passage's
+  offset; a doorway wider than the box plus ``2 * MARGIN`` (1 mm) is
+  passable, so any passage wider than the box plus the contact tolerance is;
+* **roomy first**: a route keeping :data:`ROOM` from walls is preferred when
+  one exists (in the physics world a box grazing a corner is a collision
+  risk); the tight space is searched only when no roomy route exists;
+* **clear first**: the shortest route whose swept volume hits no movable box
+  (keeping :data:`BOX_ROOM` from them) comes first; otherwise the route with
+  the least ``length + HIT_PENALTY * boxes hit``, whose hit boxes become the
+  ``ClearX`` precondition the planner achieves by moving them;
+* the ends may lie anywhere the box may stand, touching walls or boxes within
+  the contact tolerance: the segments joining them to the graph are checked
+  against the space that tolerance allows (a box may always leave a contact).
+
+The static part (spaces and their vertices, visibility among them) is built
+once per floor plan and box size; per query only the edges at the boxes and
+the ends are checked, lazily, as A* reaches them.
+
+**Placement sets** (:meth:`Roadmap.placement_space`): the centres that put the
+box inside a region and on the free floor (the region eroded by the box,
+intersected with the free configuration space), optionally keeping a gap from
+walls. The generators subtract the other boxes and choose among the set's
+vertices: each vertex puts the box against an edge of the region, a wall, or
+another box, which is how packings along edges are found.
 """
 
 from __future__ import annotations
 
+import heapq
 import math
 from typing import Any
 
-import networkx as nx
+import numpy as np
 import shapely
 from shapely.geometry import LineString
+from shapely.geometry.polygon import orient
 
-from hpn.geometry.plane import Pose, Rect
+from hpn.geometry.minkowski import erode_box
+from hpn.geometry.plane import Area, Pose, Rect
 from hpn.numbers import CLEAR, EPS, snap
 from hpn.world.kitchen_2d.state import FloorPlan, State
 
-#: Lattice spacing of the roadmap (m).
-STEP = 0.2
+__all__ = ["BOX_ROOM", "HIT_PENALTY", "MARGIN", "ROOM", "Roadmap", "roadmap"]
+
+#: Least clearance (m) a route keeps from walls (well under half the contact tolerance).
+MARGIN = 0.0005
+#: Clearance (m) from walls a route keeps when the layout has room for it.
+ROOM = 0.03
+#: Clearance (m) from other boxes a clear route keeps.
+BOX_ROOM = 0.01
 #: Extra cost (m) of a route per movable box its sweep hits.
 HIT_PENALTY = 4.0
-def _erode(geom: Any, hw: float, hh: float) -> Any:
-    """``geom`` eroded by a ``2hw`` × ``2hh`` box (scale to a unit square, mitred buffer, scale back)."""
-    g = shapely.affinity.scale(geom, 1 / (2 * hw), 1 / (2 * hh), origin=(0, 0))
-    g = g.buffer(-0.5, join_style="mitre")
-    return shapely.affinity.scale(g, 2 * hw, 2 * hh, origin=(0, 0))
+#: Slack (m) of the point-in-space tests (vertices lie on the boundary).
+_SLACK = 2e-6
+#: Inset (m) that keeps a chosen pose inside its set after snapping to 1e-6.
+_INSET = 2e-6
+
+
+class _Space:
+    """One configuration space: its polygon (prepared, with a hair of slack) and its reflex vertices."""
+
+    def __init__(self, geom: Any) -> None:
+        self.geom = geom
+        self.test = shapely.buffer(geom, _SLACK, quad_segs=1) if not geom.is_empty else geom
+        shapely.prepare(self.test)
+        self.vertices: list[Pose] = sorted(set(_reflex_vertices(geom)))
+        self._vis: dict[int, np.ndarray] = {}
+        self._pts = np.array(self.vertices, dtype=float).reshape(-1, 2)
+
+    def covers_point(self, p: Pose) -> bool:
+        return not self.geom.is_empty and bool(self.test.covers(shapely.Point(p)))
+
+    def covers_segment(self, a: Pose, b: Pose) -> bool:
+        if self.geom.is_empty:
+            return False
+        if a == b:
+            return self.covers_point(a)
+        return bool(self.test.covers(LineString([a, b])))
+
+    def visible_from(self, p: Pose, targets: np.ndarray) -> np.ndarray:
+        """Which of ``targets`` (k × 2) the straight carry from ``p`` reaches inside this space."""
+        if len(targets) == 0 or self.geom.is_empty:
+            return np.zeros(len(targets), dtype=bool)
+        segs = shapely.linestrings(np.stack([np.broadcast_to(np.asarray(p, dtype=float), targets.shape), targets],
+                                            axis=1))
+        ok = shapely.covers(self.test, segs)
+        same = np.all(targets == np.asarray(p, dtype=float), axis=1)
+        if same.any():
+            ok = ok | (same & self.covers_point(p))
+        return np.asarray(ok, dtype=bool)
+
+    def static_row(self, i: int) -> np.ndarray:
+        """Visibility of vertex ``i`` to every vertex (computed once)."""
+        row = self._vis.get(i)
+        if row is None:
+            row = self._vis[i] = self.visible_from(self.vertices[i], self._pts)
+        return row
 
 
 class Roadmap:
-    """The lattice roadmap of one floor plan for boxes of one size (see the module docstring)."""
+    """The free space of one floor plan for boxes of one size (see the module docstring)."""
 
-    def __init__(self, plan: FloorPlan, w: float, h: float, step: float = STEP) -> None:
-        self.plan, self.w, self.h, self.step = plan, w, h, step
-        self.cfree = _erode(plan.free(), w / 2, h / 2)
-        shapely.prepare(self.cfree)
-        # Where a box may *start* from: a shove or a physical settle may leave it touching a wall
-        # within the contact tolerance, which the world's own check allows too.
-        self.cfree_start = _erode(plan.free(), w / 2 - CLEAR / 2, h / 2 - CLEAR / 2)
-        shapely.prepare(self.cfree_start)
-        g = nx.Graph()
-        x0, y0, x1, y1 = plan.floor.bounds
-        nx_, ny_ = int((x1 - x0) / step) + 1, int((y1 - y0) / step) + 1
-        cells = [(i, j) for i in range(nx_) for j in range(ny_)]
-        cand = [(snap(x0 + step / 2 + i * step), snap(y0 + step / 2 + j * step)) for i, j in cells]
-        inside = shapely.covers(self.cfree, shapely.points(cand)) if cand else []
-        pts: dict[tuple[int, int], Pose] = {c: p for c, p, ok in zip(cells, cand, inside) if ok}
-        g.add_nodes_from(pts.values())
-        pairs = [(p, q) for (i, j), p in pts.items()
-                 for q in (pts.get((i + di, j + dj)) for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1))) if q is not None]
-        if pairs:
-            ok = shapely.covers(self.cfree, shapely.linestrings([[p, q] for p, q in pairs]))
-            g.add_edges_from((p, q, {"length": math.dist(p, q)}) for (p, q), good in zip(pairs, ok) if good)
-        self.graph = g
-        self.points = pts
-        self.lattice = frozenset(pts.values())
-        self._avoid_memo: dict[tuple[Rect, ...], frozenset[tuple[Pose, Pose]]] = {}
-        self._x0, self._y0 = x0, y0
+    def __init__(self, plan: FloorPlan, w: float, h: float) -> None:
+        self.plan, self.w, self.h = plan, w, h
+        hw, hh = w / 2, h / 2
+        free = plan.free()
+        #: Where the box's centre may be, touching walls allowed (the closed free configuration space).
+        self.cfree = erode_box(free, hw, hh)
+        self._exact = _Space(self.cfree)
+        # Where a box may start or end a carry: within the contact tolerance of a wall, which the
+        # worlds' own collision rule allows too.
+        self._loose = _Space(erode_box(free, max(hw - CLEAR / 2, 0.0), max(hh - CLEAR / 2, 0.0)))
+        self._tight = _Space(erode_box(free, hw + MARGIN, hh + MARGIN))
+        self._roomy = _Space(erode_box(free, hw + ROOM, hh + ROOM))
+        self._placements: dict[tuple[Area, float], Any] = {}
+
+    # ------------------------------------------------------------------ points and segments
+    def reachable(self, p: Pose) -> bool:
+        """Whether the box may stand with its centre at ``p`` (touching walls allowed)."""
+        return self._exact.covers_point(p)
 
     def free_segment(self, a: Pose, b: Pose) -> bool:
         """Whether a box carried straight from ``a`` to ``b`` stays clear of walls and furniture."""
-        if a == b:
-            return bool(self.cfree.covers(shapely.Point(a)))
-        return bool(self.cfree.covers(LineString([a, b])))
+        return self._exact.covers_segment(a, b) or self._loose.covers_segment(a, b)
 
-    def reachable(self, p: Pose) -> bool:
-        """Whether a box may be put with its centre at ``p`` (clear of walls)."""
-        return bool(self.cfree.covers(shapely.Point(p)))
+    def space(self, gap: float = 0.0) -> Any:
+        """The free configuration space keeping ``gap`` from walls (shapely geometry, cached for 0 and
+        the route clearances)."""
+        if gap <= 0:
+            return self.cfree
+        if gap == MARGIN:
+            return self._tight.geom
+        if gap == ROOM:
+            return self._roomy.geom
+        return erode_box(self.plan.free(), self.w / 2 + gap, self.h / 2 + gap)
 
-    def _free_from(self, a: Pose, b: Pose) -> bool:
-        """A segment leaving a query point: it may start within the contact tolerance of a wall."""
-        if self.free_segment(a, b):
-            return True
-        return bool(self.cfree_start.covers(LineString([a, b]) if a != b else shapely.Point(a)))
+    def placement_space(self, region: Area, gap: float = 0.0) -> Any:
+        """Centres putting the box inside ``region`` and on the free floor, ``gap`` from walls
+        (shapely geometry, possibly empty; cached per region and gap)."""
+        key = (region, gap)
+        hit = self._placements.get(key)
+        if hit is None:
+            inside = erode_box(region.geom, self.w / 2 + _INSET, self.h / 2 + _INSET)
+            if inside.is_empty:  # a region the box fits exactly: its set is a segment or a point
+                inside = erode_box(region.geom, self.w / 2 - EPS * 100, self.h / 2 - EPS * 100)
+            hit = shapely.intersection(inside, self.space(gap)) if not inside.is_empty else inside
+            if len(self._placements) > 4096:
+                self._placements.clear()
+            self._placements[key] = hit
+        return hit
 
-    def _anchors(self, p: Pose) -> list[Pose]:
-        """Lattice points near ``p`` joined to it by a free segment, nearest first."""
-        i = round((p[0] - self._x0 - self.step / 2) / self.step)
-        j = round((p[1] - self._y0 - self.step / 2) / self.step)
-        near = [self.points[(i + a, j + b)] for a in range(-2, 3) for b in range(-2, 3) if (i + a, j + b) in self.points]
-        near.sort(key=lambda q: (math.dist(p, q), q))
-        return [q for q in near if self._free_from(p, q)][:6]
-
+    # ------------------------------------------------------------------ routes
     def routes(self, state: State, name: str, a: Pose, b: Pose,
                avoid: tuple[Rect, ...] = ()) -> list[tuple[Pose, ...]]:
-        """Routes carrying ``name`` from ``a`` to ``b``: clear one first (if any), then fewest hits.
+        """Routes carrying ``name`` from ``a`` to ``b``: a clear one first (if any), then the one hitting
+        the fewest boxes (see the module docstring).
 
         ``avoid``: footprints no route may cross (where the goal wants other boxes to end up).
         """
-        hw, hh = self.w / 2, self.h / 2
-        blocked = self._crossing(avoid) if avoid else frozenset()
-
-        def crosses(u: Pose, v: Pose) -> bool:
-            if u in self.lattice and v in self.lattice and self.graph.has_edge(u, v):
-                return ((u, v) if u <= v else (v, u)) in blocked
-            return any(_sweep_hits_rect(hw, hh, u, v, r) for r in avoid)
-
-        lattice = state.memo(f"edge-hits {self.w} {self.h}", self._edge_hits)
-        others = [o for o in state.objects if o.name != name]
-        extra: dict[tuple[Pose, Pose], frozenset[str]] = {}
-
-        def hits(u: Pose, v: Pose) -> frozenset[str]:
-            key = (u, v) if u <= v else (v, u)
-            if u in self.lattice and v in self.lattice and self.graph.has_edge(u, v):
-                on = lattice.get(key, _EMPTY)
-                return on - {name} if name in on else on
-            off = extra.get(key)
-            if off is None:
-                off = extra[key] = _segment_hits(others, self.w, self.h, u, v)
-            return off
-
+        a, b = (snap(a[0]), snap(a[1])), (snap(b[0]), snap(b[1]))
+        others = np.array([o.rect for o in state.objects if o.name != name], dtype=float).reshape(-1, 4)
+        names = [o.name for o in state.objects if o.name != name]
+        walls = np.array(avoid, dtype=float).reshape(-1, 4)
+        q = _Query(self, a, b, others, names, walls)
         out: list[tuple[Pose, ...]] = []
-        if self._free_from(a, b) and not crosses(a, b):
+        if self.free_segment(a, b) and not q.blocked(a, np.array([b]))[0]:
             direct = (a, b)
-            if not hits(a, b):
+            if not q.hits(a, b):
                 return [direct]
             out.append(direct)
-        g = self.graph
-        added = [p for p in (a, b) if p not in g]
-        try:
-            for p in added:
-                g.add_node(p)
-                for q in self._anchors(p):
-                    g.add_edge(p, q, length=math.dist(p, q))
-            def search(weight: Any) -> tuple[Pose, ...] | None:
-                try:
-                    path = nx.astar_path(g, a, b, heuristic=lambda u, v: math.dist(u, v), weight=weight)
-                except (nx.NetworkXNoPath, nx.NodeNotFound):
-                    return None
-                return self._shorten(path, hits, crosses if avoid else None)
-
-            # A box standing at the destination is hit by every route: no clear one to look for.
-            occupied = _segment_hits(others, self.w, self.h, b, b)
-            clear = None if occupied else search(
-                lambda u, v, d: None if hits(u, v) or (avoid and crosses(u, v)) else d["length"])
-            if clear is not None:
-                return [clear]  # a route that needs no clearing is preferred when one exists
-            fewest = search(lambda u, v, d: None if avoid and crosses(u, v)
-                            else d["length"] + HIT_PENALTY * len(hits(u, v)))
-            if fewest is not None and fewest not in out:
-                out.append(fewest)
-        finally:
-            for p in added:
-                g.remove_node(p)
+        # A box standing at the destination is hit by every route: no clear one to look for.
+        occupied = bool(q.hit_matrix(b, np.array([b]), CLEAR + EPS)[0].any()) if len(others) else False
+        for space in (self._roomy, self._tight):
+            if not occupied:
+                clear = q.search(space, clear=True)
+                if clear is not None:
+                    return [clear]
+            fewest = q.search(space, clear=False)
+            if fewest is not None:
+                if fewest not in out:
+                    out.append(fewest)
+                return out
         return out
 
-    def _crossing(self, avoid: tuple[Rect, ...]) -> frozenset[tuple[Pose, Pose]]:
-        """The lattice edges whose sweep crosses one of the ``avoid`` footprints (memoised)."""
-        hit = self._avoid_memo.get(avoid)
-        if hit is None:
-            if len(self._avoid_memo) > 4096:
-                self._avoid_memo.clear()
-            hit = self._avoid_memo[avoid] = frozenset(
-                k for k, names in self._edges_near([("", r) for r in avoid]).items() if names)
-        return hit
 
-    def _edge_hits(self, state: State) -> dict[tuple[Pose, Pose], frozenset[str]]:
-        """For every lattice edge, the boxes of ``state`` its sweep hits (computed once per state)."""
-        return {k: frozenset(v) for k, v in self._edges_near([(o.name, o.rect) for o in state.objects]).items()}
+class _Query:
+    """One route query: the static graph of a space plus the boxes' corners and the two ends."""
 
-    def _edges_near(self, rects: list[tuple[str, Rect]]) -> dict[tuple[Pose, Pose], set[str]]:
-        """For each lattice edge whose sweep overlaps one of ``rects`` (beyond the contact tolerance),
-        the names of those it overlaps; only the lattice points around each rect are visited."""
-        near: dict[tuple[Pose, Pose], set[str]] = {}
-        hw, hh, st = self.w / 2, self.h / 2, self.step
-        for name, rect in rects:
-            x0, y0, x1, y1 = rect
-            i0 = math.floor((x0 - hw - self._x0) / st) - 1
-            i1 = math.ceil((x1 + hw - self._x0) / st) + 1
-            j0 = math.floor((y0 - hh - self._y0) / st) - 1
-            j1 = math.ceil((y1 + hh - self._y0) / st) + 1
-            for i in range(i0, i1 + 1):
-                for j in range(j0, j1 + 1):
-                    p = self.points.get((i, j))
-                    if p is None:
-                        continue
-                    for q in self.graph.neighbors(p):
-                        key = (p, q) if p <= q else (q, p)
-                        if _sweep_hits_rect(hw, hh, key[0], key[1], rect):
-                            near.setdefault(key, set()).add(name)
-        return near
+    def __init__(self, rm: Roadmap, a: Pose, b: Pose, others: np.ndarray, names: list[str],
+                 walls: np.ndarray) -> None:
+        self.rm, self.a, self.b = rm, a, b
+        self.others, self.names, self.walls = others, names, walls
+        self.hw, self.hh = rm.w / 2, rm.h / 2
 
-    def _shorten(self, path: list[Pose], hits: Any, crosses: Any = None) -> tuple[Pose, ...]:
-        allowed = frozenset().union(*(hits(u, v) for u, v in zip(path, path[1:])))
-        out = [path[0]]
-        i = 0
-        while i < len(path) - 1:
-            j = len(path) - 1
-            while j > i + 1 and not (self.free_segment(path[i], path[j]) and hits(path[i], path[j]) <= allowed
-                                     and (crosses is None or not crosses(path[i], path[j]))):
-                j -= 1
-            out.append(path[j])
-            i = j
-        return tuple(out)
+    # Sweep tests against many boxes at once: a box carried from u to v overlaps a rect by more
+    # than t exactly when the segment meets the rect grown by the box's half sizes less t.
+    def hit_matrix(self, u: Pose, vs: np.ndarray, t: float, rects: np.ndarray | None = None) -> np.ndarray:
+        r = self.others if rects is None else rects
+        if len(r) == 0 or len(vs) == 0:
+            return np.zeros((len(vs), len(r)), dtype=bool)
+        return _segments_hit(np.asarray(u, dtype=float), vs, r, self.hw - t, self.hh - t)
+
+    def blocked(self, u: Pose, vs: np.ndarray) -> np.ndarray:
+        if len(self.walls) == 0:
+            return np.zeros(len(vs), dtype=bool)
+        return self.hit_matrix(u, vs, CLEAR + EPS, self.walls).any(axis=1)
+
+    def hits(self, u: Pose, v: Pose) -> frozenset[str]:
+        row = self.hit_matrix(u, np.array([v], dtype=float), CLEAR + EPS)[0]
+        return frozenset(n for n, h in zip(self.names, row) if h)
+
+    def search(self, space: _Space, *, clear: bool) -> tuple[Pose, ...] | None:
+        """A* over the visibility graph of ``space`` (see :meth:`Roadmap.routes`)."""
+        rm = self.rm
+        gap = BOX_ROOM if space is rm._roomy else MARGIN
+        nodes: list[Pose] = list(space.vertices)
+        n_static = len(nodes)
+        if len(self.others):
+            grown = self.others + np.array([-self.hw - gap, -self.hh - gap, self.hw + gap, self.hh + gap])
+            corners = np.concatenate([grown[:, [0, 1]], grown[:, [2, 1]], grown[:, [2, 3]], grown[:, [0, 3]]])
+            corners = np.round(corners, 6)
+            keep = shapely.covers(space.test, shapely.points(corners))
+            seen = set(nodes)
+            for c in map(tuple, corners[keep]):
+                p = (float(c[0]), float(c[1]))
+                if p not in seen:
+                    seen.add(p)
+                    nodes.append(p)
+        ia, ib = len(nodes), len(nodes) + 1
+        nodes += [self.a, self.b]
+        pts = np.array(nodes, dtype=float)
+        goal = np.array(self.b, dtype=float)
+        t_hit = -gap + 1e-9 if clear else CLEAR + EPS
+        ends = (ia, ib)
+
+        def neighbours(i: int) -> tuple[np.ndarray, np.ndarray]:
+            u = nodes[i]
+            if i in ends:
+                # An end may touch walls within the contact tolerance: join it through the loose space.
+                vis = rm._loose.visible_from(u, pts)
+            elif i < n_static:
+                vis = np.concatenate([space.static_row(i), space.visible_from(u, pts[n_static:])])
+            else:
+                vis = space.visible_from(u, pts)
+            # Segments to an end must leave from / arrive at it through the loose space as well.
+            for e in ends:
+                if e != i:
+                    vis[e] = rm._loose.covers_segment(u, nodes[e])
+            vis[i] = False
+            js = np.flatnonzero(vis)
+            if len(js) == 0:
+                return js, np.zeros(0)
+            vs = pts[js]
+            if len(self.walls):
+                ok = ~self.hit_matrix(u, vs, CLEAR + EPS, self.walls).any(axis=1)
+                js, vs = js[ok], vs[ok]
+            length = np.hypot(vs[:, 0] - u[0], vs[:, 1] - u[1])
+            if len(self.others):
+                if i in ends:  # a box may always leave a contact: the world's rule, not the route's room
+                    hit = self.hit_matrix(u, vs, CLEAR + EPS)
+                else:
+                    hit = self.hit_matrix(u, vs, t_hit)
+                    at_end = np.isin(js, ends)
+                    if clear and at_end.any():
+                        hit[at_end] = self.hit_matrix(u, vs[at_end], CLEAR + EPS)
+                if clear:
+                    ok = ~hit.any(axis=1)
+                    return js[ok], length[ok]
+                return js, length + HIT_PENALTY * hit.sum(axis=1)
+            return js, length
+
+        dist = {ia: 0.0}
+        prev: dict[int, int] = {}
+        heap = [(math.dist(self.a, self.b), 0.0, ia)]
+        done: set[int] = set()
+        while heap:
+            _, g, i = heapq.heappop(heap)
+            if i in done:
+                continue
+            if i == ib:
+                path = [ib]
+                while path[-1] != ia:
+                    path.append(prev[path[-1]])
+                return tuple(nodes[k] for k in reversed(path))
+            done.add(i)
+            js, cost = neighbours(i)
+            for j, c in zip(js.tolist(), cost.tolist()):
+                if j in done:
+                    continue
+                nd = g + c
+                if nd < dist.get(j, math.inf) - 1e-12:
+                    dist[j] = nd
+                    prev[j] = i
+                    heapq.heappush(heap, (nd + float(np.hypot(*(pts[j] - goal))), nd, j))
+        return None
 
 
-_EMPTY: frozenset[str] = frozenset()
-
-
-def _route_hits(route: tuple[Pose, ...], hits: Any) -> frozenset[str]:
-    return frozenset().union(*(hits(u, v) for u, v in zip(route, route[1:])))
+def _segments_hit(u: np.ndarray, vs: np.ndarray, rects: np.ndarray, gx: float, gy: float) -> np.ndarray:
+    """``out[k, m]``: whether segment ``u → vs[k]`` meets the open box ``rects[m]`` grown by (gx, gy)."""
+    x0 = rects[:, 0] - gx
+    y0 = rects[:, 1] - gy
+    x1 = rects[:, 2] + gx
+    y1 = rects[:, 3] + gy
+    valid = (x0 < x1) & (y0 < y1)
+    dx = (vs[:, 0] - u[0])[:, None]
+    dy = (vs[:, 1] - u[1])[:, None]
+    lo = np.zeros((len(vs), len(rects)))
+    hi = np.ones((len(vs), len(rects)))
+    out = np.broadcast_to(valid, lo.shape).copy()
+    for d, p, a, b in ((dx, u[0], x0, x1), (dy, u[1], y0, y1)):
+        flat = np.abs(d) < 1e-15
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ta = (a[None, :] - p) / d
+            tb = (b[None, :] - p) / d
+        t0 = np.minimum(ta, tb)
+        t1 = np.maximum(ta, tb)
+        inside = (a[None, :] < p) & (p < b[None, :])
+        lo = np.where(flat, lo, np.maximum(lo, t0))
+        hi = np.where(flat, hi, np.minimum(hi, t1))
+        out &= np.where(flat, inside, True)
+    return out & (lo < hi)
 
 
 def _sweep_hits_rect(hw: float, hh: float, u: Pose, v: Pose, rect: Rect, t: float = CLEAR + EPS) -> bool:
@@ -211,34 +342,47 @@ def _sweep_hits_rect(hw: float, hh: float, u: Pose, v: Pose, rect: Rect, t: floa
     The sweep meets ``rect`` shrunk by ``t`` exactly when the segment meets that box grown by the
     carried box's half sizes (a Minkowski sum), which a segment-box clip decides.
     """
-    x0, y0, x1, y1 = rect[0] + t - hw, rect[1] + t - hh, rect[2] - t + hw, rect[3] - t + hh
-    if x0 >= x1 or y0 >= y1:
-        return False
-    lo, hi = 0.0, 1.0
-    for p, d, a, b in ((u[0], v[0] - u[0], x0, x1), (u[1], v[1] - u[1], y0, y1)):
-        if abs(d) < 1e-15:
-            if not a < p < b:
-                return False
+    r = np.array([rect], dtype=float)
+    return bool(_segments_hit(np.asarray(u, dtype=float), np.array([v], dtype=float), r, hw - t, hh - t)[0, 0])
+
+
+def _reflex_vertices(geom: Any) -> list[Pose]:
+    """The vertices of ``geom``'s boundary where the space turns inward (where shortest paths bend),
+    plus every vertex of a very small part (so that a tiny pocket is still a node)."""
+    out: list[Pose] = []
+    for p in getattr(geom, "geoms", [geom]):
+        if p.is_empty or p.geom_type != "Polygon":
             continue
-        ta, tb = (a - p) / d, (b - p) / d
-        if ta > tb:
-            ta, tb = tb, ta
-        lo, hi = max(lo, ta), min(hi, tb)
-        if lo >= hi:
-            return False
-    return True
+        p = orient(p, 1.0)  # exterior counter-clockwise, holes clockwise: the space is on the left
+        for ring in (p.exterior, *p.interiors):
+            c = np.asarray(ring.coords)[:-1]
+            if len(c) < 3:
+                continue
+            prv, nxt = np.roll(c, 1, axis=0), np.roll(c, -1, axis=0)
+            cross = (c[:, 0] - prv[:, 0]) * (nxt[:, 1] - c[:, 1]) - (c[:, 1] - prv[:, 1]) * (nxt[:, 0] - c[:, 0])
+            pick = cross < -1e-12
+            if p.area < 1e-4:
+                pick[:] = True
+            out.extend((snap(float(x)), snap(float(y))) for x, y in c[pick])
+    return out
 
 
-def _segment_hits(others: list[Any], w: float, h: float, u: Pose, v: Pose) -> frozenset[str]:
-    """Boxes overlapped (beyond the contact tolerance) by a ``w`` × ``h`` box swept from ``u`` to ``v``."""
-    return frozenset(o.name for o in others if _sweep_hits_rect(w / 2, h / 2, u, v, o.rect))
+def vertices(geom: Any) -> list[Pose]:
+    """Every vertex of ``geom``'s polygonal boundary (snapped, sorted, without repeats)."""
+    out: set[Pose] = set()
+    for p in getattr(geom, "geoms", [geom]):
+        if p.is_empty or p.geom_type != "Polygon":
+            continue
+        for ring in (p.exterior, *p.interiors):
+            out.update((snap(float(x)), snap(float(y))) for x, y in np.asarray(ring.coords)[:-1])
+    return sorted(out)
 
 
 _ROADMAPS: dict[tuple[int, float, float], tuple[FloorPlan, Roadmap]] = {}
 
 
 def roadmap(plan: FloorPlan, w: float, h: float) -> Roadmap:
-    """The roadmap of ``plan`` for ``w`` × ``h`` boxes (built once per plan and size)."""
+    """The free space of ``plan`` for ``w`` × ``h`` boxes (built once per plan and size)."""
     key = (id(plan), w, h)
     hit = _ROADMAPS.get(key)
     if hit is not None and hit[0] is plan:
@@ -248,3 +392,4 @@ def roadmap(plan: FloorPlan, w: float, h: float) -> Roadmap:
     rm = Roadmap(plan, w, h)
     _ROADMAPS[key] = (plan, rm)
     return rm
+
