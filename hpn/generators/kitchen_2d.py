@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from functools import lru_cache
 from typing import Any
 
 import shapely
@@ -38,7 +39,7 @@ from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect
 from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.operators.base import Bindings
 from hpn.world.kitchen_2d.roadmap import roadmap, vertices
-from hpn.world.kitchen_2d.state import State
+from hpn.world.kitchen_2d.state import FloorPlan, State
 
 __all__ = [
     "SURFACE_EXCLUDED",
@@ -109,15 +110,34 @@ def _candidates(space: Any, near: Pose) -> list[Pose]:
     return sorted(pts)
 
 
-def _order(pts: list[Pose], near: Pose, far_first: bool) -> list[Pose]:
-    sign = -1.0 if far_first else 1.0
-    return sorted(pts, key=lambda p: (sign * math.dist(p, near), p))
+def _order(pts: list[Pose], near: Pose, depth: Any = None) -> list[Pose]:
+    """Nearest ``near`` first; with ``depth`` (a geometry: a region's mouth), deepest first."""
+    if depth is None or depth.is_empty:
+        return sorted(pts, key=lambda p: (math.dist(p, near), p))
+    return sorted(pts, key=lambda p: (-round(depth.distance(shapely.Point(p)), 2), math.dist(p, near), p))
+
+
+@lru_cache(maxsize=1024)
+def mouth(plan: FloorPlan, region: Area) -> Any:
+    """The part of ``region``'s boundary open to the free floor: where boxes come in from.
+
+    A region against walls (an alcove, a shelf in a corner) is entered through the rest of its
+    boundary; placing its deepest places first (farthest from the mouth) leaves the way in open
+    for the boxes that come after, whatever the order the planner puts them away in.
+    """
+    x0, y0, x1, y1 = plan.floor.bounds
+    walls = shapely.difference(shapely.box(x0 - 1, y0 - 1, x1 + 1, y1 + 1), plan.free())
+    g = shapely.difference(region.geom.boundary, shapely.buffer(walls, 1e-6))
+    shapely.prepare(g)
+    return g
 
 
 def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose, *, inside: bool,
-            want: int = 3, far_first: bool = False) -> tuple[list[Pose], list[Pose]]:
-    """Poses for ``obj`` in ``area`` (inside it, or else clearly overlapping it), nearest ``near``
-    first (farthest, with ``far_first``): (free now, needing clutter moved)."""
+            want: int = 3) -> tuple[list[Pose], list[Pose]]:
+    """Poses for ``obj`` in ``area`` (inside it, or else clearly overlapping it): (free now, needing
+    clutter moved). Inside a region, the deepest places first (see :func:`mouth`), then nearest
+    ``near``; over an area, nearest first."""
+    depth = mouth(state.plan, area) if inside else None
     rm = roadmap(state.plan, obj.w, obj.h)
     if not inside:
         # Overlapping the area by more than the contact tolerance: the area dilated by the box
@@ -131,12 +151,12 @@ def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose,
             continue
         planned = shapely.difference(space, _blocked(obj, state, goal, gap, now=False))
         free_set = shapely.difference(planned, _blocked(obj, state, goal, gap))
-        free = [p for p in _order(_candidates(free_set, near), near, far_first) if _fits(obj, area, p, inside)
+        free = [p for p in _order(_candidates(free_set, near), near, depth) if _fits(obj, area, p, inside)
                 and _allowed(obj, p, goal)][:want]
         if not free and gap != GAPS[-1]:
             continue
         taken = set(free)
-        blocked = [p for p in _order(_candidates(planned, near), near, far_first)
+        blocked = [p for p in _order(_candidates(planned, near), near, depth)
                    if p not in taken and _fits(obj, area, p, inside) and _allowed(obj, p, goal)]
         return free, blocked[:want]
     return [], []
@@ -195,15 +215,14 @@ def _allowed(obj: Box, p: Pose, goal: Iterable[Any]) -> bool:
 def generate_poses_in_region(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]:
     """Choose ``l`` for ``In(obj, region)``: where the box is now, if that is in the region (an
     abstract plan re-achieving ``In`` after washing or cooking puts it back where it was, a
-    place that fitted with everything else); then free places of the exact placement set, nearest
-    the box first, or farthest first when the goal puts other boxes in the same region too (filling
-    it from its far side leaves the near side open for them); then places that need clutter moved
+    place that fitted with everything else); then free places of the exact placement set, deepest
+    first (farthest from where the region is entered: filling it from its far side leaves the way in
+    open for the boxes that come after), then nearest the box; then places that need clutter moved
     (the route's sweep then asks for it)."""
     obj: Box = b.obj
     here = state[obj.name].pose
     first = [here] if PLANE.inside(b.region, state[obj.name].rect, EPS) and _allowed(obj, here, goal) else []
-    sharing = any(isinstance(f, In) and f.obj != obj and f.region == b.region and not f.holds(state) for f in goal)
-    free, blocked = _places(obj, b.region, state, goal, here, inside=True, far_first=sharing)
+    free, blocked = _places(obj, b.region, state, goal, here, inside=True)
     return first + [p for p in free if p != here] + [p for p in blocked[:2] if p != here]
 
 

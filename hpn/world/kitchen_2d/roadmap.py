@@ -74,11 +74,13 @@ _INSET = 2e-6
 class _Space:
     """One configuration space: its polygon (prepared, with a hair of slack) and its reflex vertices."""
 
-    def __init__(self, geom: Any) -> None:
+    def __init__(self, geom: Any, *, every_vertex: bool = False) -> None:
         self.geom = geom
         self.test = shapely.buffer(geom, _SLACK, quad_segs=1) if not geom.is_empty else geom
         shapely.prepare(self.test)
-        self.vertices: list[Pose] = sorted(set(_reflex_vertices(geom)))
+        # Shortest paths inside a polygon bend at its reflex vertices only; a space that the route's
+        # ends may lie outside of (boxes' pockets) needs its convex vertices too, to be entered.
+        self.vertices: list[Pose] = vertices(geom) if every_vertex else sorted(set(_reflex_vertices(geom)))
         self._vis: dict[int, np.ndarray] = {}
         self._pts = np.array(self.vertices, dtype=float).reshape(-1, 2)
 
@@ -185,17 +187,39 @@ class Roadmap:
             out.append(direct)
         # A box standing at the destination is hit by every route: no clear one to look for.
         occupied = bool(q.hit_matrix(b, np.array([b]), CLEAR + EPS)[0].any()) if len(others) else False
-        for space in (self._roomy, self._tight):
-            if not occupied:
-                clear = q.search(space, clear=True)
+        if not occupied:
+            for space, gap in ((self._roomy, BOX_ROOM), (self._tight, MARGIN)):
+                clear = q.search(self._clear_space(state, name, space, gap, avoid), clear=True)
                 if clear is not None:
                     return [clear]
+        for space in (self._roomy, self._tight):
             fewest = q.search(space, clear=False)
             if fewest is not None:
                 if fewest not in out:
                     out.append(fewest)
                 return out
         return out
+
+
+    def _clear_space(self, state: State, name: str, space: _Space, gap: float, avoid: tuple[Rect, ...]) -> _Space:
+        """``space`` minus every other box and ``avoid`` footprint dilated by the box plus ``gap``: where a
+        clear route may run (its vertices include where the boxes' and the walls' spaces cross)."""
+        memo = state.memo(f"clear-spaces {self.w} {self.h}", _new_memo)
+        key = (name, gap, avoid)
+        hit = memo.get(key)
+        if hit is None:
+            hw, hh = self.w / 2 + gap, self.h / 2 + gap
+            rects = [o.rect for o in state.objects if o.name != name] + list(avoid)
+            geom = space.geom
+            if rects:
+                geom = shapely.difference(geom, shapely.union_all(
+                    [shapely.box(r[0] - hw, r[1] - hh, r[2] + hw, r[3] + hh) for r in rects]))
+            hit = memo[key] = _Space(geom, every_vertex=True)
+        return hit
+
+
+def _new_memo(state: State) -> dict[Any, Any]:
+    return {}
 
 
 class _Query:
@@ -230,7 +254,7 @@ class _Query:
         gap = BOX_ROOM if space is rm._roomy else MARGIN
         nodes: list[Pose] = list(space.vertices)
         n_static = len(nodes)
-        if len(self.others):
+        if len(self.others) and not clear:
             grown = self.others + np.array([-self.hw - gap, -self.hh - gap, self.hw + gap, self.hh + gap])
             corners = np.concatenate([grown[:, [0, 1]], grown[:, [2, 1]], grown[:, [2, 3]], grown[:, [0, 3]]])
             corners = np.round(corners, 6)
@@ -245,7 +269,6 @@ class _Query:
         nodes += [self.a, self.b]
         pts = np.array(nodes, dtype=float)
         goal = np.array(self.b, dtype=float)
-        t_hit = -gap + 1e-9 if clear else CLEAR + EPS
         ends = (ia, ib)
 
         def neighbours(i: int) -> tuple[np.ndarray, np.ndarray]:
@@ -270,18 +293,17 @@ class _Query:
                 ok = ~self.hit_matrix(u, vs, CLEAR + EPS, self.walls).any(axis=1)
                 js, vs = js[ok], vs[ok]
             length = np.hypot(vs[:, 0] - u[0], vs[:, 1] - u[1])
-            if len(self.others):
-                if i in ends:  # a box may always leave a contact: the world's rule, not the route's room
-                    hit = self.hit_matrix(u, vs, CLEAR + EPS)
-                else:
-                    hit = self.hit_matrix(u, vs, t_hit)
-                    at_end = np.isin(js, ends)
-                    if clear and at_end.any():
-                        hit[at_end] = self.hit_matrix(u, vs[at_end], CLEAR + EPS)
-                if clear:
-                    ok = ~hit.any(axis=1)
-                    return js[ok], length[ok]
-                return js, length + HIT_PENALTY * hit.sum(axis=1)
+            if not len(self.others):
+                return js, length
+            if not clear:
+                return js, length + HIT_PENALTY * self.hit_matrix(u, vs, CLEAR + EPS).sum(axis=1)
+            # The clear space keeps the route off every box; the segments at the ends, which run
+            # outside it, must not hit one beyond the contact tolerance (a box may leave a contact).
+            at_end = np.isin(js, ends) | (i in ends)
+            if at_end.any():
+                bad = np.zeros(len(js), dtype=bool)
+                bad[at_end] = self.hit_matrix(u, vs[at_end], CLEAR + EPS).any(axis=1)
+                js, length = js[~bad], length[~bad]
             return js, length
 
         dist = {ia: 0.0}
