@@ -1,24 +1,20 @@
-"""The 2-D kitchen's generators: a roadmap for carried boxes, routes, and places to put things.
-
-**Roadmap.** For each box size, a lattice of centre points over the free
-configuration space (the free floor eroded by the box's half sizes), joined to
-its eight neighbours where the straight segment stays in that space, searched
-with networkx. It is built against the static obstacles only, once per floor
-plan and box size. A query joins its two ends to nearby lattice points.
+"""The 2-D kitchen's generators: routes and places to put things, from the exact free space.
 
 **Routes** (the ``path`` choice of a pick-and-place), as the paper does it:
-first the shortest route whose swept volume hits no movable box, if there is
-one; then the route that hits the fewest boxes (each edge costs its length
-plus a penalty per box its sweep hits). The boxes a route hits are not
-avoided but become the ``ClearX(sweep, {o})`` precondition the planner must
-achieve by moving them. Routes are shortened greedily (a shortcut is taken
-when it is static-free and hits no box the route did not already hit).
+shortest paths in a visibility graph over the free configuration space
+(:mod:`hpn.world.kitchen_2d.roadmap`): first the shortest route whose swept
+volume hits no movable box, if there is one; then the one hitting the fewest
+(each carry costs its length plus a penalty per box it hits). The boxes a
+route hits are not avoided but become the ``ClearX(sweep, {o})``
+precondition the planner must achieve by moving them.
 
-**Places** (the ``l`` choice of ``In``, ``Park``, ``Overlap``): lattice poses
-in the wanted area, nearest first, that the goal does not forbid (no goal
-fluent contradicts the object being there, which keeps it out of every swept
-volume the goal still needs clear) and that are free now; for ``In``, places
-needing clutter moved come after the free ones.
+**Places** (the ``l`` choice of ``In``, ``Park``, ``Overlap``): vertices of
+exact placement sets (the wanted area eroded by the box, on the free floor,
+minus the other boxes dilated by it), so that boxes are packed along edges;
+inside a region deepest first (from the region's mouth), then nearest; only
+places the goal does not forbid (no goal fluent contradicts the object being
+there, which keeps it out of every swept volume the goal still needs clear);
+for ``In``, places needing clutter moved come after the free ones.
 """
 
 from __future__ import annotations

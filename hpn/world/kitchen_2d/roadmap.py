@@ -180,7 +180,9 @@ class Roadmap:
         walls = np.array(avoid, dtype=float).reshape(-1, 4)
         q = _Query(self, a, b, others, names, walls)
         out: list[tuple[Pose, ...]] = []
-        if self.free_segment(a, b) and not q.blocked(a, np.array([b]))[0]:
+        # Straight there, never into a wall (touching allowed); only the graph's end segments may
+        # start in a contact within the tolerance.
+        if self._exact.covers_segment(a, b) and not q.blocked(a, np.array([b]))[0]:
             direct = (a, b)
             if not q.hits(a, b):
                 return [direct]
