@@ -101,9 +101,26 @@ def _candidates(space: Any, near: Pose) -> list[Pose]:
     if space.is_empty:
         return []
     pts = set(vertices(space))
-    q = shapely.ops.nearest_points(space, shapely.Point(near))[0]
-    pts.add((snap(q.x), snap(q.y)))
+    pts.add(_nearest(space, near))
     return sorted(pts)
+
+
+def _nearest(space: Any, near: Pose) -> Pose:
+    q = shapely.ops.nearest_points(space, shapely.Point(near))[0]
+    return (snap(q.x), snap(q.y))
+
+
+def _packing(space: Any, near: Pose, depth: Any) -> list[Pose]:
+    """Candidates of a placement set in a region: its vertices (packed against edges), deepest first,
+    then its point nearest ``near`` (which may leave a gap too small for the next box). Without
+    ``depth`` (over an area): vertices and nearest point, nearest first."""
+    if space.is_empty:
+        return []
+    if depth is None:  # over an area, not in a region: nearest first
+        return _order(_candidates(space, near), near)
+    out = _order(vertices(space), near, depth)
+    last = _nearest(space, near)
+    return out if last in out else [*out, last]
 
 
 def _order(pts: list[Pose], near: Pose, depth: Any = None) -> list[Pose]:
@@ -114,16 +131,19 @@ def _order(pts: list[Pose], near: Pose, depth: Any = None) -> list[Pose]:
 
 
 @lru_cache(maxsize=1024)
-def mouth(plan: FloorPlan, region: Area) -> Any:
-    """The part of ``region``'s boundary open to the free floor: where boxes come in from.
+def mouth(plan: FloorPlan, region: Area, w: float, h: float) -> Any:
+    """The part of ``region``'s boundary a ``w`` × ``h`` box can come in through.
 
-    A region against walls (an alcove, a shelf in a corner) is entered through the rest of its
-    boundary; placing its deepest places first (farthest from the mouth) leaves the way in open
-    for the boxes that come after, whatever the order the planner puts them away in.
+    That is where the region's boundary is covered by a box standing with its centre on the free
+    floor outside the region: not where walls, furniture, or a strip of floor too narrow for the
+    box lie outside it. Placing the deepest places first (farthest from the mouth) leaves the way in
+    open for the boxes that come after, whatever the order the planner puts them away in (an
+    alcove fills from its back, an L-shaped shelf in a corner from its enclosed corner).
     """
-    x0, y0, x1, y1 = plan.floor.bounds
-    walls = shapely.difference(shapely.box(x0 - 1, y0 - 1, x1 + 1, y1 + 1), plan.free())
-    g = shapely.difference(region.geom.boundary, shapely.buffer(walls, 1e-6))
+    outside = shapely.difference(roadmap(plan, w, h).cfree, region.geom)
+    if outside.is_empty:
+        return outside
+    g = shapely.intersection(region.geom.boundary, dilate_box(outside, w / 2, h / 2))
     shapely.prepare(g)
     return g
 
@@ -133,7 +153,7 @@ def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose,
     """Poses for ``obj`` in ``area`` (inside it, or else clearly overlapping it): (free now, needing
     clutter moved). Inside a region, the deepest places first (see :func:`mouth`), then nearest
     ``near``; over an area, nearest first."""
-    depth = mouth(state.plan, area) if inside else None
+    depth = mouth(state.plan, area, obj.w, obj.h) if inside else None
     rm = roadmap(state.plan, obj.w, obj.h)
     if not inside:
         # Overlapping the area by more than the contact tolerance: the area dilated by the box
@@ -147,15 +167,40 @@ def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose,
             continue
         planned = shapely.difference(space, _blocked(obj, state, goal, gap, now=False))
         free_set = shapely.difference(planned, _blocked(obj, state, goal, gap))
-        free = [p for p in _order(_candidates(free_set, near), near, depth) if _fits(obj, area, p, inside)
+        free = [p for p in _packing(free_set, near, depth) if _fits(obj, area, p, inside)
                 and _allowed(obj, p, goal)][:want]
         if not free and gap != GAPS[-1]:
             continue
         taken = set(free)
-        blocked = [p for p in _order(_candidates(planned, near), near, depth)
+        blocked = [p for p in _packing(planned, near, depth)
                    if p not in taken and _fits(obj, area, p, inside) and _allowed(obj, p, goal)]
+        if inside and blocked:
+            # Moving a box the goal wants in this region is a carry there and one back: places whose
+            # blockers are only clutter come first.
+            wanted = {f.obj.name for f in goal if isinstance(f, In) and f.region == area and f.obj != obj}
+            settled = [o for o in state.objects if o.name in wanted]
+            def moves_settled(p: Pose) -> int:
+                return sum(PLANE.footprints_overlap(_grow(PLANE.footprint(obj, p), gap), o.rect, 0.0) for o in settled)
+
+            blocked.sort(key=moves_settled)
+            pending = any(isinstance(f, In) and f.region == area and f.obj != obj and not f.holds(state) for f in goal)
+            if pending and free and depth is not None and not depth.is_empty:
+                # More boxes are to come in: a deeper place that only clutter blocks (clutter that must
+                # make room anyway) beats a free one nearer the mouth, which would wall the rest off.
+                deep = [p for p in blocked if moves_settled(p) == 0
+                        and _depth(depth, p) > _depth(depth, free[0]) + min(obj.w, obj.h) / 2]
+                if deep:
+                    return [deep[0], *free][:want], [p for p in blocked if p != deep[0]][:want]
         return free, blocked[:want]
     return [], []
+
+
+def _depth(mouth_geom: Any, p: Pose) -> float:
+    return float(mouth_geom.distance(shapely.Point(p)))
+
+
+def _grow(r: Rect, d: float) -> Rect:
+    return (r[0] - d, r[1] - d, r[2] + d, r[3] + d)
 
 
 #: Inset (m) that keeps a vertex of a set inside it once snapped to the 1e-6 grid.
