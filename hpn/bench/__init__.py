@@ -7,6 +7,7 @@ run instead (also as each run finishes).
 
     python -m hpn.bench --problem cook --objects 4 6 8 --cook half --mode both --seeds 0-2
     python -m hpn.bench --domain kitchen_2d --problem clean_and_tidy
+    python -m hpn.bench --domain kitchen_2d --problem layouts   # the drawn layouts (hpn.bench.layouts)
 
 ``--domain kitchen_2d`` runs the 2-D kitchen (:mod:`hpn.problems.kitchen_2d`), in its
 kinematic world or (``--world physics``) the top-down pymunk one, and prints
@@ -55,6 +56,7 @@ from tqdm import tqdm
 
 from hpn import kitchens
 from hpn.arguments import add_kitchen_argument, add_problem_arguments, settle_problem, unwritable
+from hpn.bench import layouts
 from hpn.bench.episode import GRASP_RETRIES, Row
 from hpn.errors import InvalidConfig, InvalidInput
 from hpn.files import show_value
@@ -233,6 +235,9 @@ def _jobs(argv: Sequence[str] | None) -> tuple[argparse.Namespace, list[tuple[in
     if a.peer and (a.world != "kinematic" or a.open_loop):
         raise InvalidConfig("--peer plans on the discretised kitchen: it is compared in planning only "
                             "(no --world physics, no --open-loop)")
+    if layouts.asked(a):  # the suite of drawn 2-D layouts (hpn.bench.layouts), not one named problem
+        layouts.check_flags(a)
+        return a, []
     bad = settle_problem(a)
     if bad is not None:
         raise InvalidConfig(bad)
@@ -262,6 +267,8 @@ def _main(argv: Sequence[str] | None) -> int:
     except InvalidInput as e:
         print(f"python -m hpn.bench: error: {e}", file=sys.stderr)
         return 2
+    if a.problem == layouts.SUITE:
+        return layouts.main(a)
     from hpn.bench import sweep
 
     episodes = [sweep.Episode(a.problem, n, k, seed, mode, a.budget, a.flat_nodes, a.world, a.disturb, a.open_loop,
