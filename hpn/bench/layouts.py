@@ -25,7 +25,7 @@ from dataclasses import asdict, dataclass
 from hpn.bench import episode
 from hpn.errors import InvalidConfig
 
-__all__ = ["SUITE", "LayoutRow", "asked", "check_flags", "run_layout", "run_all", "format_rows", "summary", "main"]
+__all__ = ["SUITE", "LayoutRow", "asked", "check_flags", "format_rows", "main", "run_all", "run_layout", "summary"]
 
 #: The problem name that runs the suite (``--problem layouts``).
 SUITE = "layouts"

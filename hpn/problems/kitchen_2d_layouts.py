@@ -55,7 +55,7 @@ from hpn.world.commands import Outcome
 from hpn.world.kitchen_2d.kinematic import KinematicWorld
 from hpn.world.kitchen_2d.state import Carry, FloorPlan, State, Thing
 
-__all__ = ["Layout", "Replay", "FAMILIES", "DOOR_FACTORS", "DOOR_OFFSETS", "layouts", "by_name", "replay", "unmet"]
+__all__ = ["DOOR_FACTORS", "DOOR_OFFSETS", "FAMILIES", "Layout", "Replay", "by_name", "layouts", "replay", "unmet"]
 
 #: Wall thickness (m).
 WALL = 0.1
@@ -109,7 +109,7 @@ class Replay:
 
 def unmet(goal: Goal, state: State) -> tuple[Fluent, ...]:
     """The fluents of ``goal`` false in ``state``; ``In`` on a non-box region is checked with shapely directly."""
-    out = []
+    out: list[Fluent] = []
     for f in goal:
         if isinstance(f, In) and not f.region.is_box:
             o = state[f.obj.name]
@@ -349,7 +349,10 @@ def _alcove(blocker: str, size: float) -> Layout:
     plan = _plan(w, h, walls, [_r(a0, room_h, a1, h, "alcove")])
     back, front = (cx, snap(h - size / 2)), (cx, snap(room_h + size / 2))
     pa, pb, park, lane = (1.0, 1.0), (2.2, 1.0), (4.8, 1.0), 2.0
-    goal = lambda s: [In(s["a"].obj, s.region("alcove")), In(s["b"].obj, s.region("alcove"))]  # noqa: E731
+
+    def goal(s: State) -> list[Fluent]:
+        return [In(s["a"].obj, s.region("alcove")), In(s["b"].obj, s.region("alcove"))]
+
     if blocker == "back":  # c at the back: c out, then a to the back and b to the front
         things = [_box("a", pa, size), _box("b", pb, size), _box("c", back, size)]
         witness = [_carry("c", back, (cx, lane), park),
