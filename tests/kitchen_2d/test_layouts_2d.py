@@ -9,9 +9,10 @@ two parts) with shapely directly: ``In.holds`` is wrong for such regions
 today (``Area.covers_geom`` grows them with mitred joins), and this test must
 stay right once that is fixed.
 
-``KNOWN_UNSOLVED`` names the layouts HPN fails today, each asserted to still
-fail: a layout that starts solving must be removed from the set, so that the
-set only shrinks as fixes land.
+``KNOWN_UNSOLVED`` names the layouts HPN fails today (none), each asserted
+to still fail: a layout that starts solving must be removed from the set, so
+that the set only shrinks as fixes land. Solved layouts take exactly their
+witness's number of primitives, but for the ones ``MORE_THAN_HAND`` lists.
 """
 
 from __future__ import annotations
@@ -34,32 +35,15 @@ from hpn.world.kitchen_2d.state import Carry
 LAYOUTS = suite.layouts()
 NAMES = [x.name for x in LAYOUTS]
 
-#: The layouts HPN does not solve in the kinematic world today (measured when the suite was written:
-#: 67 of 146). Doorways whose centre is off the 0.2 m route lattice (or whose edges fall between its
-#: points) have no route; holed and two-part regions are refused as unplaceable (the placement set of
-#: a non-box region); storage_l_slack2 has no place found, storage_l_slack5 replans without end
-#: (622 PLAN calls, 96 primitives unbounded); the alcoves' back slot is off the lattice; the box
-#: flush against a wall beside a doorway is not routed through it.
-KNOWN_UNSOLVED = frozenset({
-    *(f"door_1.02x_at{c}" for c in ("1.20_box0.4", "1.80_box0.6", "1.96_box0.8", "1.97_box0.3", "1.98_box0.4",
-                                   "1.99_box0.5", "2.00_box0.6", "2.01_box0.7", "2.02_box0.8", "2.03_box0.3",
-                                   "2.05_box0.4", "2.25_box0.6", "2.75_box0.8", "3.00_box0.3")),
-    *(f"door_1.05x_at{c}" for c in ("1.20_box0.5", "1.80_box0.7", "1.96_box0.3", "1.97_box0.4", "1.98_box0.5",
-                                   "1.99_box0.6", "2.00_box0.7", "2.01_box0.8", "2.02_box0.3", "2.03_box0.4",
-                                   "2.05_box0.5", "2.25_box0.7", "2.75_box0.3", "3.00_box0.4")),
-    *(f"door_1.1x_at{c}" for c in ("1.20_box0.6", "1.80_box0.8", "1.96_box0.4", "1.97_box0.5", "1.98_box0.6",
-                                  "1.99_box0.7", "2.00_box0.8", "2.01_box0.3", "2.02_box0.4", "2.03_box0.5",
-                                  "2.05_box0.6", "2.25_box0.8", "2.75_box0.4", "3.00_box0.5")),
-    *(f"door_1.2x_at{c}" for c in ("1.20_box0.7", "1.80_box0.3", "1.96_box0.5", "1.97_box0.6", "1.98_box0.7",
-                                  "1.99_box0.8", "2.00_box0.3", "2.01_box0.4", "2.02_box0.5", "2.03_box0.6",
-                                  "2.25_box0.3", "3.00_box0.6")),
-    "door_1.6x_at1.99_box0.3",
-    "holed_box0.5_hole1.2x0.8", "holed_box0.35_hole1.2x0.8", "holed_box0.5_hole1.3x0.9",
-    "two_part_box0.8", "two_part_box0.4",
-    "storage_l_slack2", "storage_l_slack5",
-    "alcove_back_box0.4", "alcove_back_box0.5", "alcove_front_box0.4", "alcove_front_box0.5",
-    "touch_door_box0.5",
-})
+#: The layouts HPN does not solve in the kinematic world. When the suite was written, on the 0.2 m
+#: lattice roadmap, 67 of 146 (doorways off the lattice, holed and two-part regions, storage with
+#: little slack, alcoves, a box flush beside a doorway); on the exact free space, none.
+KNOWN_UNSOLVED: frozenset[str] = frozenset()
+
+#: Layouts solved with more primitives than their witness, with the count (exact: a change either way
+#: must be deliberate). alcove_back: the abstract plan puts b in the alcove's free front slot before a
+#: (the back one is blocked by clutter c), so b is moved out again to let a in (3 by hand).
+MORE_THAN_HAND = {"alcove_back_box0.4": 7, "alcove_back_box0.5": 7}
 
 #: HPN's budget here: 40 PLAN calls (deterministic; the layouts solved today take at most 17), so that a
 #: layout that replans without end (storage_l_slack5) fails in seconds instead of minutes.
@@ -163,28 +147,46 @@ def test_hpn_solves_the_layout(name: str) -> None:
         return
     assert solved, why
     assert r.primitive_steps == len(world.trace) >= 1
+    assert r.primitive_steps == MORE_THAN_HAND.get(name, x.hand_count), (r.primitive_steps, x.hand_count)
     assert all(e.outcome.ok for e in world.trace), [(e.command, e.outcome) for e in world.trace if not e.outcome.ok]
+
+
+def _walled_off() -> suite.Layout:
+    """A closet with no doorway: its goal can never be reached, and its witness (through the wall) fails."""
+    from hpn.fluents.base import Goal
+    from hpn.geometry.plane import Area
+    from hpn.problems.kitchen_2d import Problem
+    from hpn.world.kitchen_2d.state import FloorPlan, State, Thing
+
+    walls = (Area.rect(4.4, 0.0, 4.5, 1.6, "side"), Area.rect(4.5, 1.5, 6.0, 1.6, "top"))
+    closet = Area.rect(4.5, 0.0, 6.0, 1.5, "closet")
+    s = State(FloorPlan(Area.rect(0, 0, 6, 4, "floor"), walls, (closet,)), (Thing("a", 1.0, 1.0, 0.4, 0.4),),
+              robot=(2.0, 2.0))
+    p = Problem("walled_off", s, Goal([In(s["a"].obj, closet)]), "a closet with no doorway")
+    return suite.Layout("walled_off", "region", p, (Carry("a", ((1.0, 1.0), (5.2, 0.7))),))
 
 
 def test_bench_runs_the_suite(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
     """``--problem layouts``: a header, one row per layout, the notes, one summary line per family."""
-    few = [suite.by_name("closet_swap_box0.4_door1.1x"), suite.by_name("holed_box0.5_hole1.2x0.8")]
+    few = [suite.by_name("closet_swap_box0.4_door1.1x"), _walled_off()]
     monkeypatch.setattr(suite, "layouts", lambda: list(few))
+    monkeypatch.setattr(suite, "_all", lambda: tuple(few))
     assert bench_main(["--domain", "kitchen_2d", "--problem", "layouts", "--workers", "1"]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0].split()[:5] == ["layout", "family", "seed", "solved", "feasible"]
     assert out[1].split()[:7] == ["closet_swap_box0.4_door1.1x", "closet", "0", "yes", "yes", "3", "3"]
-    assert out[2].split()[:5] == ["holed_box0.5_hole1.2x0.8", "region", "0", "NO", "yes"]
-    assert out[3].startswith("note: holed_box0.5_hole1.2x0.8 seed=0: refused: ")
-    assert out[-1] == "layouts solved / feasible: region 0/1, closet 1/1, overall 1/2"
+    assert out[2].split()[:5] == ["walled_off", "region", "0", "NO", "NO"]
+    assert out[3].startswith("note: walled_off seed=0: ")
+    assert out[-1] == ("layouts solved / feasible: region 0/0, closet 1/1, overall 1/1; "
+                       "1 witnesses FAILED (bugs in the suite): walled_off")
     assert bench_main(["--domain", "kitchen_2d", "layouts", "--json", "--workers", "1", "--seeds", "0,1"]) == 0
     got = capsys.readouterr()
     rows = [json.loads(line) for line in got.out.splitlines()]
     assert [(r["layout"], r["seed"], r["solved"], r["feasible"]) for r in rows] == [
         ("closet_swap_box0.4_door1.1x", 0, True, True), ("closet_swap_box0.4_door1.1x", 1, True, True),
-        ("holed_box0.5_hole1.2x0.8", 0, False, True), ("holed_box0.5_hole1.2x0.8", 1, False, True)]
+        ("walled_off", 0, False, False), ("walled_off", 1, False, False)]
     assert rows[0]["hand_count"] == 3 and rows[0]["plans"] >= 1
-    assert got.err.strip().endswith("overall 2/4")
+    assert got.err.strip().endswith("walled_off")
 
 
 def test_summary_counts_failed_witnesses_and_shoves() -> None:
