@@ -50,7 +50,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from hpn.domain import Domain
-from hpn.errors import HPNError, InvalidDomain
+from hpn.errors import HPNError, InvalidConfig, InvalidDomain
 from hpn.fluents.base import Fluent, Goal, as_truth, fluent_fields
 from hpn.hierarchy import Levels
 from hpn.memory import Memory
@@ -367,6 +367,139 @@ class GoalRegressionHeuristic(Heuristic):
         return v
 
 
+class RelaxedAdd(Heuristic):
+    """h = the h_add estimate of the false fluents on the relaxed problem (no deletes, no generators).
+
+    Each fluent ``f`` gets a value ``v(f)``, computed on the current state
+    once per PLAN call (it does not depend on the node):
+
+    * ``v(f) = 0`` if ``f`` holds now;
+    * otherwise ``v(f) = max(violations(f), a(f))``, where ``a(f)`` is the
+      cheapest achiever's chain: the minimum, over the operators achieving
+      ``f`` (``domain.achievers(f)``), of ``op.cost`` plus the sum of ``v(p)``
+      over the preconditions ``p`` of ``op`` at ``f``'s level for ``op``
+      (``levels.level(f, op)``) that can be made from ``f``'s fields alone.
+
+    The relaxation: a precondition that reads a choose variable is left out
+    (no generator is called), and so are what a step makes false (no deletes:
+    ``disturbs``, regression rules and side effects are ignored), the failure
+    memory and the learned preconditions. An achiever whose precondition
+    chain comes back to a fluent being valued is not counted (a cycle), nor
+    anything deeper than :attr:`max_depth` preconditions (the fluent there is
+    valued ``violations(p)``). With no achiever counted, ``a(f)`` is infinite
+    and ``v(f) = violations(f)``. The floor ``violations(f)`` keeps the
+    estimate of a fluent whose achiever is a cost-0 definitional step with
+    postponed preconditions (the kitchens' In, Clear, Park) what the default
+    counts.
+
+    ``h(node)`` is the sum of ``v(f)`` over the node's false fluents. It is
+    not admissible: two false fluents that share a precondition pay for it
+    twice (a step that achieves several is counted once per fluent). The cost:
+    each distinct fluent is valued once per PLAN call (its achievers, and
+    their preconditions made from its fields, each valued once), and a
+    successor is scored from its parent's h with the fluents its pre-image
+    added and removed (:meth:`h_child`).
+    """
+
+    __slots__ = ("_top", "_value")
+
+    #: How many preconditions deep a chain is followed.
+    max_depth = 8
+
+    def __init__(self, inputs: HeuristicInputs) -> None:
+        super().__init__(inputs)
+        self._value: dict[Fluent, float] = {}  # v(f) of fluents valued without a cut (cycle or depth)
+        self._top: dict[Fluent, float] = {}  # v(f) of the goals' fluents, valued from no path
+
+    def estimate(self, node: SearchNode) -> float:
+        node.base = sum(self.value(f) for f in node.false)
+        return node.base
+
+    def h_child(self, child: SearchNode, parent: SearchNode) -> float:
+        _, gone, new_false = self.changes(child, parent)
+        child.base = (parent.base - sum(self.value(f) for f in gone.intersection(parent.false))
+                      + sum(self.value(f) for f in new_false))
+        return child.base
+
+    def value(self, f: Fluent) -> float:
+        """``v(f)`` for a fluent false now (see the class): its floor, or its cheapest achiever's chain."""
+        v = self._top.get(f)
+        if v is None:
+            v = self._top[f] = self._valued(f, (), 0)[0]
+        return v
+
+    def _valued(self, f: Fluent, path: tuple[Fluent, ...], depth: int) -> tuple[float, bool]:
+        """``v(f)`` of a false ``f`` reached through ``path``, and whether a cut shaped it (then not cached).
+
+        A value computed with no cut below it depends on ``f`` only, so it is
+        cached; one that met a cycle or the depth bound depends on the path.
+        """
+        v = self._value.get(f)
+        if v is not None:
+            return v, False
+        floor = float(self.violations(f))
+        if depth >= self.max_depth:
+            return floor, True
+        best, cut = math.inf, False
+        levels, inner = self.inputs.levels, (*path, f)
+        for op in self.inputs.domain.achievers(f):
+            pres = _target_preconditions(op, levels.level(f, op), f)
+            total, skip = op.cost, False
+            for p in pres:
+                if self.is_true(p):
+                    continue
+                if p in inner:  # a cycle: this achiever is not grounded in the current state
+                    skip = cut = True
+                    break
+                pv, pcut = self._valued(p, inner, depth + 1)
+                cut = cut or pcut
+                total += pv
+            if not skip and total < best:
+                best = total
+        v = max(floor, best) if best < math.inf else floor
+        if not cut:
+            self._value[f] = v
+        return v, cut
+
+
+def _target_preconditions(op: Operator, level: int, f: Fluent) -> list[Fluent]:
+    """The preconditions of ``op`` at ``level`` that ``f``'s fields alone make (those reading a choose
+    variable are left out: they are unknown before a generator runs)."""
+    b = Bindings.of(**fluent_fields(f))
+    lvl = min(level, op.max_level)
+    out: list[Fluent] = []
+    for p in op.pre:
+        if p.level > lvl:
+            continue
+        try:
+            made = p.make(b)
+            fluents = (made,) if isinstance(made, Fluent) else tuple(made)
+            for x in fluents:
+                hash(x)
+        except HPNError:
+            raise
+        except Exception:  # noqa: BLE001 - reads a choose variable (or cannot be made from the target alone)
+            continue
+        out.extend(x for x in fluents if isinstance(x, Fluent))
+    return out
+
+
+#: The heuristics ``PlannerConfig(heuristic=NAME)`` (and ``--heuristic NAME`` of the bench) know by name.
+HEURISTICS: dict[str, type[Heuristic]] = {
+    "regression": GoalRegressionHeuristic,
+    "count_false": CountFalse,
+    "h_add": RelaxedAdd,
+}
+
+
+def heuristic_named(name: str) -> type[Heuristic]:
+    """The heuristic registered as ``name`` in :data:`HEURISTICS`; :class:`InvalidConfig` listing the known ones."""
+    try:
+        return HEURISTICS[name]
+    except (KeyError, TypeError):
+        raise InvalidConfig(f"unknown heuristic {name!r}; known: {', '.join(map(repr, HEURISTICS))}") from None
+
+
 def _makes_false(op: Operator, level: int, b: Bindings, f: Fluent) -> bool:
     """Whether every instance of ``op`` with the target's bindings ``b`` makes ``f`` false.
 
@@ -399,10 +532,13 @@ def _makes_false(op: Operator, level: int, b: Bindings, f: Fluent) -> bool:
     return False
 
 
-def make_heuristic(factory: HeuristicFactory | None, inputs: HeuristicInputs) -> Heuristic | _Checked:
-    """The heuristic of one PLAN call: the built-in one for None, else ``factory``'s, its failures named."""
+def make_heuristic(factory: HeuristicFactory | str | None, inputs: HeuristicInputs) -> Heuristic | _Checked:
+    """The heuristic of one PLAN call: the default for None, a built-in by name, else ``factory``'s, its
+    failures named."""
     if factory is None:
         return GoalRegressionHeuristic(inputs)
+    if isinstance(factory, str):  # a built-in, by name: on the hot path, not wrapped
+        return heuristic_named(factory)(inputs)
     name = heuristic_name(factory)
     try:
         made = factory(inputs)

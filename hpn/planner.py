@@ -25,7 +25,16 @@ from hpn.checks import check_int, check_real
 from hpn.domain import Domain
 from hpn.errors import HPNError, InconsistentGoal, InvalidConfig, InvalidDomain, PlanningFailure
 from hpn.fluents.base import Fluent, Goal, as_goal, check_evaluable, inference_raised
-from hpn.heuristic import Evaluations, HeuristicFactory, HeuristicInputs, SearchNode, make_heuristic
+from hpn.heuristic import (
+    HEURISTICS,
+    Evaluations,
+    Heuristic,
+    HeuristicFactory,
+    HeuristicInputs,
+    SearchNode,
+    heuristic_named,
+    make_heuristic,
+)
 from hpn.hierarchy import Levels
 from hpn.memory import Memory
 from hpn.operators.base import Operator, OperatorInstance, unhashable_made
@@ -52,24 +61,39 @@ class PlannerConfig:
         levels, ``reachieve_penalty``, memory), it returns a
         :class:`~hpn.heuristic.Heuristic`, whose ``h(node)`` and
         ``h_child(child, parent)`` give each node's h (a number; f = g + h).
-        A ``Heuristic`` subclass is such a factory. None (the default) is
-        :class:`~hpn.heuristic.GoalRegressionHeuristic`;
-        :class:`~hpn.heuristic.CountFalse` is the paper's original. A raise or
-        a non-number from it becomes :class:`~hpn.errors.InvalidDomain` naming it.
+        A ``Heuristic`` subclass is such a factory. A name picks a built-in
+        one from :data:`~hpn.heuristic.HEURISTICS`: ``"regression"``
+        (:class:`~hpn.heuristic.GoalRegressionHeuristic`, what None, the
+        default, uses), ``"count_false"`` (:class:`~hpn.heuristic.CountFalse`,
+        the paper's original) or ``"h_add"``
+        (:class:`~hpn.heuristic.RelaxedAdd`); an unknown name is an
+        :class:`~hpn.errors.InvalidConfig` listing the known ones. A raise or
+        a non-number from a factory of one's own becomes
+        :class:`~hpn.errors.InvalidDomain` naming it.
     """
 
     max_expansions: int = 4000
     max_seconds: float = 20.0
     reachieve_penalty: float = 1.0
-    heuristic: HeuristicFactory | None = None
+    heuristic: HeuristicFactory | str | None = None
 
     def __post_init__(self) -> None:
         check_int("PlannerConfig.max_expansions", self.max_expansions, 1)
         check_real("PlannerConfig.max_seconds", self.max_seconds, positive=True)
         check_real("PlannerConfig.reachieve_penalty", self.reachieve_penalty)
-        if self.heuristic is not None and not callable(self.heuristic):
-            raise InvalidConfig(f"PlannerConfig.heuristic must be callable (a heuristic factory) or None, "
-                                f"got {self.heuristic!r}")
+        h = self.heuristic
+        if isinstance(h, str):
+            try:
+                heuristic_named(h)
+            except InvalidConfig as e:
+                raise InvalidConfig(f"PlannerConfig.heuristic: {e}") from None
+        elif isinstance(h, Heuristic):
+            raise InvalidConfig(f"PlannerConfig.heuristic must be callable (a heuristic factory), a name or None, "
+                                f"got an instance of {type(h).__name__}, which is bound to one PLAN call's "
+                                f"inputs: give its class, {type(h).__name__}")
+        elif h is not None and not callable(h):
+            raise InvalidConfig(f"PlannerConfig.heuristic must be callable (a heuristic factory), a name "
+                                f"({', '.join(map(repr, HEURISTICS))}) or None, got {h!r}")
 
 
 @dataclass(frozen=True, slots=True)

@@ -19,12 +19,14 @@ from hpn import HPNConfig, Levels, PlannerConfig, hpn, plan
 from hpn import planner as planner_module
 from hpn.errors import HPNError, InvalidConfig, InvalidDomain
 from hpn.heuristic import (
+    HEURISTICS,
     CountFalse,
     Evaluations,
     GoalRegressionHeuristic,
     Heuristic,
     HeuristicFactory,
     HeuristicInputs,
+    RelaxedAdd,
     SearchNode,
     make_heuristic,
 )
@@ -51,37 +53,48 @@ def _same_score(h: Heuristic, child: SearchNode, parent: SearchNode) -> None:
     assert math.isclose(child.base, full.base, abs_tol=1e-9), child.goal
 
 
-class _Checking(GoalRegressionHeuristic):
-    """The built-in heuristic, checking every successor it scores against the full evaluation."""
+def _checking(cls: type[Heuristic]) -> type[Heuristic]:
+    """``cls``, checking every successor it scores against its own full evaluation."""
 
-    __slots__ = ()
+    class Checking(cls):  # type: ignore[valid-type, misc]
+        __slots__ = ()
 
-    def h_child(self, child: SearchNode, parent: SearchNode) -> float:
-        full = _fresh(child)
-        expected = GoalRegressionHeuristic.h(self, full)
-        got = super().h_child(child, parent)
-        assert math.isclose(got, expected, abs_tol=1e-9), (child.goal, got, expected)
-        assert (child.false, child.dooming) == (full.false, full.dooming), child.goal
-        _CHECKED.append(1)
-        return got
+        def h_child(self, child: SearchNode, parent: SearchNode) -> float:
+            full = _fresh(child)
+            expected = cls.h(self, full)
+            got = super().h_child(child, parent)
+            assert math.isclose(got, expected, abs_tol=1e-9), (cls.__name__, child.goal, got, expected)
+            assert (child.false, child.dooming) == (full.false, full.dooming), child.goal
+            assert math.isclose(child.base, full.base, abs_tol=1e-9), child.goal
+            _CHECKED.append(1)
+            return got
+
+    return Checking
 
 
 _CHECKED: list[int] = []  # one entry per successor checked
+#: Every built-in heuristic, by its registered name (None: the default).
+BUILT_IN = sorted(HEURISTICS)
 
 
 @pytest.fixture
 def checking(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[int]]:
-    """Make every PLAN call's default heuristic a :class:`_Checking` one; yield the tally of checks."""
+    """Make every PLAN call's built-in heuristic (default or named) check itself; yield the tally of checks."""
     real = planner_module.make_heuristic
 
-    def make(factory: HeuristicFactory | None, inputs: HeuristicInputs) -> Any:
-        return _Checking(inputs) if factory is None else real(factory, inputs)
+    def make(factory: HeuristicFactory | str | None, inputs: HeuristicInputs) -> Any:
+        if factory is None:
+            return _checking(GoalRegressionHeuristic)(inputs)
+        if isinstance(factory, str):
+            return _checking(HEURISTICS[factory])(inputs)
+        return real(factory, inputs)
 
     monkeypatch.setattr(planner_module, "make_heuristic", make)
     _CHECKED.clear()
     yield _CHECKED
 
 
+@pytest.mark.parametrize("heuristic", [None, "h_add"])
 @pytest.mark.parametrize(("name", "params"), [
     ("cook", {"objects": 6, "cook": 3, "seed": 0}),
     ("cook", {"objects": 6, "cook": 3, "seed": 1}),
@@ -89,37 +102,43 @@ def checking(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[int]]:
     ("wash_all", {}),
     ("pack", {"objects": 4, "seed": 1}),
 ])
-def test_incremental_h_equals_full_h_in_kitchen_runs(checking: list[int], name: str, params: dict[str, int]) -> None:
+def test_incremental_h_equals_full_h_in_kitchen_runs(checking: list[int], name: str, params: dict[str, int],
+                                                     heuristic: str | None) -> None:
     p = problems.make(name, **params)
-    r = hpn(KinematicWorld(p.state), p.goal, p.domain())
+    r = hpn(KinematicWorld(p.state), p.goal, p.domain(), HPNConfig(planner=PlannerConfig(heuristic=heuristic)))
     assert r.solved, r.failure
     assert len(checking) > 20  # the runs do create successors to check
 
 
+@pytest.mark.parametrize("heuristic", [None, "h_add"])
 @pytest.mark.parametrize("name", ["wash", "swap"])
-def test_incremental_h_equals_full_h_in_2d_runs(checking: list[int], name: str) -> None:
+def test_incremental_h_equals_full_h_in_2d_runs(checking: list[int], name: str, heuristic: str | None) -> None:
     p = problems_2d.make(name, seed=0)
-    r = hpn(kinematic_2d.KinematicWorld(p.state, kinematic_2d.Faults()), p.goal, p.domain(), HPNConfig())
+    r = hpn(kinematic_2d.KinematicWorld(p.state, kinematic_2d.Faults()), p.goal, p.domain(),
+            HPNConfig(planner=PlannerConfig(heuristic=heuristic)))
     assert r.solved, r.failure
     assert len(checking) > 10
 
 
-def test_incremental_h_equals_full_h_in_flat_search(checking: list[int]) -> None:
+@pytest.mark.parametrize("heuristic", [None, "h_add"])
+def test_incremental_h_equals_full_h_in_flat_search(checking: list[int], heuristic: str | None) -> None:
     """Flat: every operator concrete, so nothing dooms through ``disturbs``; side effects and rules still do."""
     for name, params in (("wash", {"seed": 0}), ("pack", {"objects": 4, "seed": 1}), ("cook", {"objects": 2, "cook": 1})):
         p = problems.make(name, **params)
-        assert plan(p.state, p.goal, p.domain(), Levels(flat=True), PlannerConfig(max_expansions=3000)).steps
+        config = PlannerConfig(max_expansions=3000, heuristic=heuristic)
+        assert plan(p.state, p.goal, p.domain(), Levels(flat=True), config).steps
     assert len(checking) > 500
 
 
-@settings(max_examples=200, deadline=None)
-@given(kitchen_cases())
-def test_incremental_h_equals_full_h_on_drawn_regressions(case: Case) -> None:
+@pytest.mark.parametrize("heuristic", BUILT_IN)
+@settings(max_examples=100, deadline=None)
+@given(case=kitchen_cases())
+def test_incremental_h_equals_full_h_on_drawn_regressions(case: Case, heuristic: str) -> None:
     r = pre_image(case.goal, case.inst, canonical=True)
     if isinstance(r, Rejected):
         return
     inputs = HeuristicInputs(case.state, Evaluations(case.state), case.domain, Levels(), 1.0)
-    h = GoalRegressionHeuristic(inputs)
+    h = HEURISTICS[heuristic](inputs)
     parent = SearchNode(case.goal.simplified(), 0.0, 0.0, None, None)
     parent.h = h.h(parent)
     child = SearchNode(r[0], 1.0, 0.0, parent, case.inst, r[1])
@@ -236,11 +255,34 @@ def test_an_hpn_error_from_a_user_heuristic_passes_through() -> None:
         plan(p.state, p.goal, p.domain(), config=PlannerConfig(heuristic=Refusing))
 
 
-@pytest.mark.parametrize("value", [3, "count_false", GoalRegressionHeuristic(  # an instance, not a factory
-    HeuristicInputs(None, Evaluations(None), problems.make("wash").domain(), Levels(), 1.0))])
+@pytest.mark.parametrize("value", [3, ("h_add",), object()])
 def test_a_heuristic_that_is_not_callable_is_refused_at_construction(value: Any) -> None:
     with pytest.raises(InvalidConfig, match="PlannerConfig.heuristic must be callable"):
         PlannerConfig(heuristic=value)
+
+
+def test_a_heuristic_instance_is_refused_naming_its_class() -> None:
+    made = GoalRegressionHeuristic(HeuristicInputs(None, Evaluations(None), problems.make("wash").domain(), Levels(), 1.0))
+    with pytest.raises(InvalidConfig, match="an instance of GoalRegressionHeuristic, which is bound to one PLAN "
+                                            "call's inputs: give its class"):
+        PlannerConfig(heuristic=made)
+
+
+def test_an_unknown_heuristic_name_is_refused_listing_the_known_ones() -> None:
+    with pytest.raises(InvalidConfig, match=r"^PlannerConfig.heuristic: unknown heuristic 'hadd'; known: "
+                                            r"'regression', 'count_false', 'h_add'$"):
+        PlannerConfig(heuristic="hadd")
+
+
+@pytest.mark.parametrize(("name", "cls"), [("regression", GoalRegressionHeuristic), ("count_false", CountFalse),
+                                           ("h_add", RelaxedAdd)])
+def test_a_heuristic_by_name_is_the_built_in_one(name: str, cls: type[Heuristic]) -> None:
+    p = problems.make("cook", objects=6, cook=3, seed=0)
+    inputs = HeuristicInputs(p.state, Evaluations(p.state), p.domain(), Levels(), 1.0)
+    assert type(make_heuristic(name, inputs)) is cls  # not wrapped: a built-in is on the hot path
+    by_name = plan(p.state, p.goal, p.domain(), config=PlannerConfig(heuristic=name))
+    by_class = plan(p.state, p.goal, p.domain(), config=PlannerConfig(heuristic=cls))
+    assert (by_name.expansions, by_name.steps) == (by_class.expansions, by_class.steps)
 
 
 def test_only_user_heuristics_are_wrapped() -> None:
