@@ -7,9 +7,11 @@ by hand; and what it gives on the kitchens against the other built-ins.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import pytest
 
-from hpn import Choose, Domain, Fluent, Goal, Levels, Operator, PlannerConfig, Pre, fluent_class, plan
+from hpn import Bindings, Choose, Domain, Fluent, Goal, Levels, Operator, PlannerConfig, Pre, fluent_class, plan
 from hpn.heuristic import CountFalse, Evaluations, HeuristicInputs, RelaxedAdd, SearchNode
 from hpn.problems import kitchen_1d as problems
 
@@ -38,7 +40,7 @@ class Dirt(Fluent):
 
 
 def _switches(level_of_b: int = 0) -> Domain:
-    def on(n: str):  # noqa: ANN202 - a precondition maker
+    def on(n: str) -> Callable[[Bindings], Fluent]:
         return lambda b: On(n)
 
     return Domain("switches", (
@@ -55,7 +57,7 @@ def _switches(level_of_b: int = 0) -> Domain:
 
 def _h(state: dict, *fluents: Fluent, domain: Domain | None = None, levels: Levels | None = None) -> float:
     d = domain or _switches()
-    inputs = HeuristicInputs(state, Evaluations(state), d, levels or Levels(), 1.0)
+    inputs = HeuristicInputs(state, Evaluations(state), d, Levels() if levels is None else levels, 1.0)
     return RelaxedAdd(inputs).h(SearchNode(Goal(frozenset(fluents)), 0.0, 0.0, None, None))
 
 
