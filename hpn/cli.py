@@ -6,6 +6,7 @@
     hpn demo --problem-file examples/kitchen_1d/breakfast.toml
     hpn problems                          # the named problems
     hpn bench --problem cook --objects 4 6 8 --cook half --mode both
+    hpn bench --problem cook --objects 4 8 --cook half --heuristic h_add   # a built-in heuristic by name
 
 ``python -m hpn`` is the same command.
 """

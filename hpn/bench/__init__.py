@@ -7,6 +7,7 @@ run instead (also as each run finishes).
 
     python -m hpn.bench --problem cook --objects 4 6 8 --cook half --mode both --seeds 0-2
     python -m hpn.bench --domain kitchen_2d --problem clean_and_tidy
+    python -m hpn.bench --problem cook --objects 4 8 12 --cook half --heuristic h_add
 
 ``--domain kitchen_2d`` runs the 2-D kitchen (:mod:`hpn.problems.kitchen_2d`), in its
 kinematic world or (``--world physics``) the top-down pymunk one, and prints
@@ -58,6 +59,7 @@ from hpn.arguments import add_kitchen_argument, add_problem_arguments, settle_pr
 from hpn.bench.episode import GRASP_RETRIES, Row
 from hpn.errors import InvalidConfig, InvalidInput
 from hpn.files import show_value
+from hpn.heuristic import HEURISTICS
 from hpn.kitchens import load_problem
 
 
@@ -265,7 +267,8 @@ def _main(argv: Sequence[str] | None) -> int:
     from hpn.bench import sweep
 
     episodes = [sweep.Episode(a.problem, n, k, seed, mode, a.budget, a.flat_nodes, a.world, a.disturb, a.open_loop,
-                              a.retry_grasp, a.repeat, a.problem_file, a.domain) for n, k, seed, mode in jobs]
+                              a.retry_grasp, a.repeat, a.problem_file, a.domain, a.heuristic)
+                for n, k, seed, mode in jobs]
     rows: list[Row] = []
     results_file = a.resume or a.out
     flag = "--resume" if a.resume is not None else "--out"
@@ -398,6 +401,9 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--mode", default="hierarchical", choices=("hierarchical", "flat", "both"),
                     help="HPN with its abstraction levels, flat planning (every precondition at once), or both")
     ap.add_argument("--seeds", type=_seeds, default=[0], help=f"e.g. 0-4 or 0,3,7 (at most {MAX_SEEDS})")
+    ap.add_argument("--heuristic", choices=tuple(HEURISTICS), default=None,
+                    help="the heuristic of every PLAN call, by name (default: regression; count_false in flat "
+                         "mode); see hpn.heuristic")
     ap.add_argument("--budget", type=_seconds, default=30.0, help="seconds per PLAN call")
     ap.add_argument("--flat-nodes", type=_count, default=20000, help="node budget per PLAN call in flat mode")
     ap.add_argument("--world", default="kinematic", choices=("kinematic", "physics"),
