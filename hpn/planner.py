@@ -1,7 +1,10 @@
 """PLAN: A* search backwards from the goal over goals (the planner of HPN).
 
 Nodes are goals; the successors of a goal are its pre-images under every
-instance of every operator that achieves one of its fluents; a node is a
+instance of every operator that achieves one of its fluents (and, when a
+false fluent is expanded, under the instances achieving another false fluent
+whose declared side effects entail it, so that a step making two goal
+fluents true is found whichever is tried first); a node is a
 solution when all its fluents hold in the current state. The heuristic is
 :mod:`hpn.heuristic`'s (by default the number of fluents false now plus the
 re-achievement cost of true fluents that achieving them makes false;
@@ -220,6 +223,7 @@ class _Search:
         "memory",
         "open_heap",
         "rank",
+        "side_effects",
         "state",
     )
 
@@ -231,6 +235,7 @@ class _Search:
             state, evaluations, domain, levels, config.reachieve_penalty, memory))
         self.is_true = evaluations.is_true
         self.rank = domain.call("goal_order", state) if domain.goal_order is not None else None
+        self.side_effects = any(op.side_effects is not None for op in domain.operators)
         self._ranks: dict[Fluent, Any] = {}
         self._achievers: dict[Fluent, tuple[Operator, ...]] = {}
         # Entries: (f, h, FIFO counter, node, resume); resume=True continues a partial expansion.
@@ -350,27 +355,66 @@ class _Search:
         return ops
 
     def push_successors(self, node: SearchNode, f: Fluent) -> int | None:
-        """Push the successors of ``node`` that achieve ``f``; return how many (None: out of time)."""
+        """Push the successors of ``node`` that achieve ``f``; return how many (None: out of time).
+
+        Those are the instances of ``f``'s achievers and, for a false ``f``,
+        the instances achieving another false fluent of the goal whose
+        declared side effects entail ``f`` (:meth:`credited`).
+        """
         pushed = 0
         extra = self.config.reachieve_penalty if self.is_true(f) else 0.0
-        deadline, best_g, h_child = self.deadline, self.best_g, self.heuristic.h_child  # read per candidate
+        deadline = self.deadline  # read per candidate
         for op in self.achievers(f):
             for inst in op.instances(f, self.state, node.goal, self.levels.level(f, op), deadline):
                 if time.perf_counter() > deadline:
                     return None
-                r = self.pre_image(node, inst)
-                if r is None:
-                    continue
-                pre, new = r
-                g = node.g + op.cost + extra
-                if g >= best_g.get(pre, float("inf")):
-                    continue
-                best_g[pre] = g
-                child = SearchNode(pre, g, 0.0, node, inst, new)
-                child.h = h_child(child, node)
-                self.push(child)
-                pushed += 1
+                pushed += self.push_child(node, inst, op.cost + extra)
+        if self.side_effects and not extra:
+            more = self.credited(node, f)
+            if more is None:
+                return None
+            pushed += more
         return pushed
+
+    def credited(self, node: SearchNode, f: Fluent) -> int | None:
+        """Push the instances achieving another false fluent of ``node``'s goal whose side effects entail ``f``.
+
+        A step that makes two goal fluents true (a Label that also dusts the
+        book) is then a successor whichever of the two is expanded first: the
+        search no longer depends on the goal order to find the shorter plan.
+        Only operators that declare ``side_effects`` are asked, so a domain
+        without them searches as before. Returns how many were pushed (None:
+        out of time).
+        """
+        pushed = 0
+        deadline = self.deadline
+        for g in sorted(node.false, key=Fluent.sort_key):  # canonical order: pushes do not depend on hashing
+            if g == f:
+                continue
+            for op in self.achievers(g):
+                if op.side_effects is None:
+                    continue
+                for inst in op.instances(g, self.state, node.goal, self.levels.level(g, op), deadline):
+                    if time.perf_counter() > deadline:
+                        return None
+                    if any(e.entails(f) for e in inst.effects()[1:]):
+                        pushed += self.push_child(node, inst, op.cost)
+        return pushed
+
+    def push_child(self, node: SearchNode, inst: OperatorInstance, cost: float) -> bool:
+        """Push the successor of ``node`` through ``inst`` at ``cost``; False if it is a dead end or no better."""
+        r = self.pre_image(node, inst)
+        if r is None:
+            return False
+        pre, new = r
+        g = node.g + cost
+        if g >= self.best_g.get(pre, float("inf")):
+            return False
+        self.best_g[pre] = g
+        child = SearchNode(pre, g, 0.0, node, inst, new)
+        child.h = self.heuristic.h_child(child, node)
+        self.push(child)
+        return True
 
     def pre_image(self, node: SearchNode, inst: OperatorInstance) -> tuple[Goal, tuple[Fluent, ...]] | None:
         """The pre-image of ``node``'s goal under ``inst`` and its new fluents; None (counted) if it is a dead end."""
