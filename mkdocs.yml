@@ -3,6 +3,8 @@ site_description: Hierarchical Planning in the Now (Kaelbling & Lozano-Pérez, I
 docs_dir: docs
 site_dir: site
 strict: true
+exclude_docs: |
+  *.py
 theme:
   name: mkdocs
 nav:
@@ -37,7 +39,10 @@ plugins:
             show_root_heading: true
             show_signature_annotations: false
             members_order: source
+            merge_init_into_class: true
             filters: ["!^_"]
+            extensions:
+              - docs/griffe_runtime_dataclasses.py:RuntimeDataclasses
 validation:
   omitted_files: warn
   absolute_links: warn
