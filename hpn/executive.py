@@ -71,7 +71,8 @@ class HPNConfig:
         Budgets of the flat re-solve run whenever a hierarchical PLAN call fails
         on its node budget or the space runs out (not on its time budget): after
         a failed refinement, and also when the top-level call fails, before the
-        run gives up. Small by default (300 expansions): it rarely rescues.
+        run gives up (one setting for both; the plan tree records the call as
+        ``"fallback"``). Small by default (300 expansions): it rarely rescues.
     flat:
         Plan every operator at its most concrete level from the start (no
         hierarchy). Flat PLAN calls use :class:`~hpn.heuristic.CountFalse`
@@ -541,7 +542,8 @@ class _Executive:
         if isinstance(p, PlanningFailure) and not levels.flat and p.reason != "time budget":
             flat = Levels(flat=True)
             q = self.call_plan(g, flat, pid, parent_step, depth, "fallback", self.config.fallback,
-                               f"refining at levels failed: {p.reason}")
+                               f"{'refining' if parent is not None else 'top-level planning'} at levels failed: "
+                               f"{p.reason}")
             if not isinstance(q, PlanningFailure):
                 p, levels = q, flat
         if isinstance(p, PlanningFailure):

@@ -23,7 +23,17 @@ a false one makes false: by ``Operator.disturbs`` (abstract instances), by a
 regression rule that rejects the fluent, or by a side effect that contradicts
 it (rinsing a dish wets it: a dry dish still to rinse costs its re-drying now,
 not when A* finds out). :class:`CountFalse` is the paper's original, the
-number of false fluents, for comparison.
+number of false fluents, for comparison. :class:`RelaxedAdd` is an h_add
+estimate on the relaxed problem: each false fluent costs its cheapest chain
+of achievers, with the false preconditions they need added (no deletes, no
+generators). :data:`HEURISTICS` knows the three by name (``"regression"``,
+``"count_false"``, ``"h_add"``): ``PlannerConfig(heuristic="h_add")``.
+
+What a heuristic receives and may return: :meth:`Heuristic.estimate` gets a
+node whose ``goal``, ``g``, ``parent``, ``op`` and ``false`` are set and
+returns a real number (not a bool, not NaN), 0 when nothing is false.
+Admissibility is not required (A* then returns a plan, not necessarily the
+cheapest); an incremental :meth:`Heuristic.h_child` must equal :meth:`Heuristic.h`.
 
 A heuristic of one's own subclasses :class:`Heuristic`; the class is its own
 factory (``PlannerConfig.heuristic``):

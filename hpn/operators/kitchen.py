@@ -42,7 +42,9 @@ def kitchen_operators(*, places: Generator, parking: Generator, overlapping: Gen
 
     Each generator is called as ``generator(b, state, goal)`` (see
     :class:`~hpn.operators.base.Choose`) with the bindings ``b`` of the target
-    fluent, and yields candidates, the first ``limit`` of which are tried:
+    fluent's fields only (each operator has one choose variable), the state
+    at PLAN time and the goal being regressed, and yields hashable candidates
+    in a deterministic order, the first ``limit`` of which are tried:
 
     ================  ==========================================  =====================  =====
     generator         for (target)                                reads                  limit
@@ -55,8 +57,13 @@ def kitchen_operators(*, places: Generator, parking: Generator, overlapping: Gen
                       pose of obj over the span
     ``offenders``     ``ClearX(span, excluded)``: ``offenders``,  ``b.span``,              2
                       a tuple of objects (each an ``obj`` of the  ``b.excluded``
-                      kitchen, hashable) that must leave the span
+                      kitchen, hashable; not names) that must     (a frozenset of
+                      leave the span; possibly empty              names)
     ================  ==========================================  =====================  =====
+
+    Clear's level-1 precondition is ``ClearX(span, excluded ∪ {o.name})`` plus
+    ``Overlaps(o, span, False)`` for each offender ``o`` (:func:`clear_pre`),
+    so an offender needs a ``name`` and must be what ``Overlaps`` takes.
 
     The poses are what the kitchen's ``ObjLoc`` takes (a left edge on the
     line, a centre on the plane). ``l`` is bound at level 0, although the only

@@ -12,6 +12,7 @@ from collections.abc import Callable
 import pytest
 
 from hpn import Bindings, Choose, Domain, Fluent, Goal, Levels, Operator, PlannerConfig, Pre, fluent_class, plan
+from hpn.errors import PlanningFailure
 from hpn.heuristic import CountFalse, Evaluations, HeuristicInputs, RelaxedAdd, SearchNode
 from hpn.problems import kitchen_1d as problems
 
@@ -116,3 +117,37 @@ def test_h_add_plans_cook_no_worse_than_count_false(n: int) -> None:
             for h in ("count_false", "h_add")}
     assert len(runs["h_add"]) == len(runs["count_false"])
     assert runs["h_add"].expansions < runs["count_false"].expansions
+
+
+def _books(n: int) -> tuple[dict, Goal, Domain]:
+    """Every book mended and shelved; Mend needs the book dusted at level 0 (Dusted is no goal fluent)."""
+    def kind(attr: str) -> type[Fluent]:
+        @fluent_class
+        class Book(Fluent):
+            book: str
+
+            def holds(self, state: dict) -> bool:
+                return state[self.book][attr]
+
+        Book.__name__ = Book.__qualname__ = attr.capitalize()
+        return Book
+
+    mended, dusted, shelved = kind("mended"), kind("dusted"), kind("shelved")
+    domain = Domain("books", (Operator("Mend", mended, pre=(Pre(0, lambda b: dusted(b.book), "dusted"),)),
+                              Operator("Dust", dusted), Operator("Shelve", shelved)))
+    state = {f"b{i}": {"mended": False, "dusted": False, "shelved": False} for i in range(n)}
+    return state, Goal(frozenset(f for i in range(n) for f in (mended(f"b{i}"), shelved(f"b{i}")))), domain
+
+
+@pytest.mark.parametrize("n", [2, 4, 8])
+def test_h_add_counts_a_level_0_precondition_outside_the_goal(n: int) -> None:
+    """The own-domain page's books: h_add plans them in one expansion per step; the default, which does
+    not count the Dust a Mend needs, takes 46 and 2276 expansions for 2 and 4 books and fails from 5."""
+    state, goal, domain = _books(n)
+    p = plan(state, goal, domain, config=PlannerConfig(heuristic="h_add"))
+    assert (len(p), p.expansions) == (3 * n, 3 * n)
+    if n <= 4:
+        assert plan(state, goal, domain).expansions == {2: 46, 4: 2276}[n]
+    else:
+        with pytest.raises(PlanningFailure):
+            plan(state, goal, domain)
