@@ -295,7 +295,8 @@ def _main(argv: Sequence[str] | None) -> int:
             return 2
     progress = _progress(len(todo)) if a.progress else None
     out = progress.write if progress is not None and not a.json else print
-    suffix = (" open-loop" if a.open_loop else "") + (" +retry" if a.retry_grasp else "")
+    suffix = (f" {a.heuristic}" if a.heuristic else "") + (" open-loop" if a.open_loop else "") + (
+        " +retry" if a.retry_grasp else "")  # what Row.run_kind adds to the mode
     widths = stream_widths(a.problem, jobs, suffix)
     sink = None
     try:

@@ -37,6 +37,9 @@ def test_bench_table_names_the_heuristic_in_the_mode_column(capsys: pytest.Captu
     assert bench.main(["--problem", "wash", "--workers", "1", "--heuristic", "h_add"]) == 0
     out = capsys.readouterr().out
     assert "hierarchical h_add" in out and "hierarchical h_add: solved 1/1" in out
+    header, row = out.splitlines()[:2]
+    # The mode cell ends where its column's title ends (cells are right-aligned): the widths allow for it.
+    assert len(header) == len(row) and header.index(" mode") + len(" mode") == row.index(" h_add") + len(" h_add")
 
 
 def test_an_unknown_heuristic_is_refused_before_any_run(capsys: pytest.CaptureFixture[str]) -> None:
