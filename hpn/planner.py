@@ -209,6 +209,7 @@ class _Search:
     __slots__ = (
         "_achievers",
         "_ranks",
+        "_side_achievers",
         "best_g",
         "checker",
         "closed",
@@ -238,6 +239,7 @@ class _Search:
         self.side_effects = any(op.side_effects is not None for op in domain.operators)
         self._ranks: dict[Fluent, Any] = {}
         self._achievers: dict[Fluent, tuple[Operator, ...]] = {}
+        self._side_achievers: dict[Fluent, tuple[Operator, ...]] = {}
         # Entries: (f, h, FIFO counter, node, resume); resume=True continues a partial expansion.
         self.open_heap: list[tuple[float, float, int, SearchNode, bool]] = []
         self.best_g: dict[Goal, float] = {}
@@ -388,18 +390,22 @@ class _Search:
         """
         pushed = 0
         deadline = self.deadline
-        for g in sorted(node.false, key=Fluent.sort_key):  # canonical order: pushes do not depend on hashing
-            if g == f:
-                continue
-            for op in self.achievers(g):
-                if op.side_effects is None:
-                    continue
+        others = [g for g in node.false if g != f and self.side_achievers(g)]
+        for g in sorted(others, key=Fluent.sort_key):  # canonical order: pushes do not depend on hashing
+            for op in self.side_achievers(g):
                 for inst in op.instances(g, self.state, node.goal, self.levels.level(g, op), deadline):
                     if time.perf_counter() > deadline:
                         return None
                     if any(e.entails(f) for e in inst.effects()[1:]):
                         pushed += self.push_child(node, inst, op.cost)
         return pushed
+
+    def side_achievers(self, g: Fluent) -> tuple[Operator, ...]:
+        """The achievers of ``g`` that declare side effects (computed once per fluent)."""
+        ops = self._side_achievers.get(g)
+        if ops is None:
+            ops = self._side_achievers[g] = tuple(op for op in self.achievers(g) if op.side_effects is not None)
+        return ops
 
     def push_child(self, node: SearchNode, inst: OperatorInstance, cost: float) -> bool:
         """Push the successor of ``node`` through ``inst`` at ``cost``; False if it is a dead end or no better."""
