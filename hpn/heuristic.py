@@ -405,10 +405,14 @@ class RelaxedAdd(Heuristic):
     ``h(node)`` is the sum of ``v(f)`` over the node's false fluents. It is
     not admissible: two false fluents that share a precondition pay for it
     twice (a step that achieves several is counted once per fluent). The cost:
-    each distinct fluent is valued once per PLAN call (its achievers, and
-    their preconditions made from its fields, each valued once), and a
-    successor is scored from its parent's h with the fluents its pre-image
-    added and removed (:meth:`h_child`).
+    each distinct fluent is valued once per PLAN call (its achievers asked
+    once, their preconditions made from its fields and valued in turn), and
+    a successor is scored from its parent's h with the fluents its pre-image
+    added and removed (:meth:`h_child`), so a node costs what its changed
+    fluents cost. The one exception: a value a cycle or the depth bound cut
+    depends on the path that reached it and is recomputed for each fluent of
+    a goal that reaches it (the chains are at most :attr:`max_depth` deep;
+    the kitchens' are one or two).
     """
 
     __slots__ = ("_top", "_value")
