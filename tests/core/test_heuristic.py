@@ -94,7 +94,7 @@ def checking(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[int]]:
     yield _CHECKED
 
 
-@pytest.mark.parametrize("heuristic", [None, "h_add"])
+@pytest.mark.parametrize("heuristic", [None, "count_false", "h_add"])
 @pytest.mark.parametrize(("name", "params"), [
     ("cook", {"objects": 6, "cook": 3, "seed": 0}),
     ("cook", {"objects": 6, "cook": 3, "seed": 1}),
@@ -110,7 +110,7 @@ def test_incremental_h_equals_full_h_in_kitchen_runs(checking: list[int], name: 
     assert len(checking) > 20  # the runs do create successors to check
 
 
-@pytest.mark.parametrize("heuristic", [None, "h_add"])
+@pytest.mark.parametrize("heuristic", [None, "count_false", "h_add"])
 @pytest.mark.parametrize("name", ["wash", "swap"])
 def test_incremental_h_equals_full_h_in_2d_runs(checking: list[int], name: str, heuristic: str | None) -> None:
     p = problems_2d.make(name, seed=0)
@@ -120,7 +120,7 @@ def test_incremental_h_equals_full_h_in_2d_runs(checking: list[int], name: str, 
     assert len(checking) > 10
 
 
-@pytest.mark.parametrize("heuristic", [None, "h_add"])
+@pytest.mark.parametrize("heuristic", [None, "count_false", "h_add"])
 def test_incremental_h_equals_full_h_in_flat_search(checking: list[int], heuristic: str | None) -> None:
     """Flat: every operator concrete, so nothing dooms through ``disturbs``; side effects and rules still do."""
     for name, params in (("wash", {"seed": 0}), ("pack", {"objects": 4, "seed": 1}), ("cook", {"objects": 2, "cook": 1})):
