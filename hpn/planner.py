@@ -1,7 +1,10 @@
 """PLAN: A* search backwards from the goal over goals (the planner of HPN).
 
 Nodes are goals; the successors of a goal are its pre-images under every
-instance of every operator that achieves one of its fluents; a node is a
+instance of every operator that achieves one of its fluents (and, when a
+false fluent is expanded, under the instances achieving another false fluent
+whose declared side effects entail it, so that a step making two goal
+fluents true is found whichever is tried first); a node is a
 solution when all its fluents hold in the current state. The heuristic is
 :mod:`hpn.heuristic`'s (by default the number of fluents false now plus the
 re-achievement cost of true fluents that achieving them makes false;
@@ -25,7 +28,16 @@ from hpn.checks import check_int, check_real
 from hpn.domain import Domain
 from hpn.errors import HPNError, InconsistentGoal, InvalidConfig, InvalidDomain, PlanningFailure
 from hpn.fluents.base import Fluent, Goal, as_goal, check_evaluable, inference_raised
-from hpn.heuristic import Evaluations, HeuristicFactory, HeuristicInputs, SearchNode, make_heuristic
+from hpn.heuristic import (
+    HEURISTICS,
+    Evaluations,
+    Heuristic,
+    HeuristicFactory,
+    HeuristicInputs,
+    SearchNode,
+    heuristic_named,
+    make_heuristic,
+)
 from hpn.hierarchy import Levels
 from hpn.memory import Memory
 from hpn.operators.base import Operator, OperatorInstance, unhashable_made
@@ -52,24 +64,39 @@ class PlannerConfig:
         levels, ``reachieve_penalty``, memory), it returns a
         :class:`~hpn.heuristic.Heuristic`, whose ``h(node)`` and
         ``h_child(child, parent)`` give each node's h (a number; f = g + h).
-        A ``Heuristic`` subclass is such a factory. None (the default) is
-        :class:`~hpn.heuristic.GoalRegressionHeuristic`;
-        :class:`~hpn.heuristic.CountFalse` is the paper's original. A raise or
-        a non-number from it becomes :class:`~hpn.errors.InvalidDomain` naming it.
+        A ``Heuristic`` subclass is such a factory. A name picks a built-in
+        one from :data:`~hpn.heuristic.HEURISTICS`: ``"regression"``
+        (:class:`~hpn.heuristic.GoalRegressionHeuristic`, what None, the
+        default, uses), ``"count_false"`` (:class:`~hpn.heuristic.CountFalse`,
+        the paper's original) or ``"h_add"``
+        (:class:`~hpn.heuristic.RelaxedAdd`); an unknown name is an
+        :class:`~hpn.errors.InvalidConfig` listing the known ones. A raise or
+        a non-number from a factory of one's own becomes
+        :class:`~hpn.errors.InvalidDomain` naming it.
     """
 
     max_expansions: int = 4000
     max_seconds: float = 20.0
     reachieve_penalty: float = 1.0
-    heuristic: HeuristicFactory | None = None
+    heuristic: HeuristicFactory | str | None = None
 
     def __post_init__(self) -> None:
         check_int("PlannerConfig.max_expansions", self.max_expansions, 1)
         check_real("PlannerConfig.max_seconds", self.max_seconds, positive=True)
         check_real("PlannerConfig.reachieve_penalty", self.reachieve_penalty)
-        if self.heuristic is not None and not callable(self.heuristic):
-            raise InvalidConfig(f"PlannerConfig.heuristic must be callable (a heuristic factory) or None, "
-                                f"got {self.heuristic!r}")
+        h = self.heuristic
+        if isinstance(h, str):
+            try:
+                heuristic_named(h)
+            except InvalidConfig as e:
+                raise InvalidConfig(f"PlannerConfig.heuristic: {e}") from None
+        elif isinstance(h, Heuristic):
+            raise InvalidConfig(f"PlannerConfig.heuristic must be callable (a heuristic factory), a name or None, "
+                                f"got an instance of {type(h).__name__}, which is bound to one PLAN call's "
+                                f"inputs: give its class, {type(h).__name__}")
+        elif h is not None and not callable(h):
+            raise InvalidConfig(f"PlannerConfig.heuristic must be callable (a heuristic factory), a name "
+                                f"({', '.join(map(repr, HEURISTICS))}) or None, got {h!r}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -182,6 +209,7 @@ class _Search:
     __slots__ = (
         "_achievers",
         "_ranks",
+        "_side_achievers",
         "best_g",
         "checker",
         "closed",
@@ -196,6 +224,7 @@ class _Search:
         "memory",
         "open_heap",
         "rank",
+        "side_effects",
         "state",
     )
 
@@ -207,8 +236,10 @@ class _Search:
             state, evaluations, domain, levels, config.reachieve_penalty, memory))
         self.is_true = evaluations.is_true
         self.rank = domain.call("goal_order", state) if domain.goal_order is not None else None
+        self.side_effects = any(op.side_effects is not None for op in domain.operators)
         self._ranks: dict[Fluent, Any] = {}
         self._achievers: dict[Fluent, tuple[Operator, ...]] = {}
+        self._side_achievers: dict[Fluent, tuple[Operator, ...]] = {}
         # Entries: (f, h, FIFO counter, node, resume); resume=True continues a partial expansion.
         self.open_heap: list[tuple[float, float, int, SearchNode, bool]] = []
         self.best_g: dict[Goal, float] = {}
@@ -326,27 +357,70 @@ class _Search:
         return ops
 
     def push_successors(self, node: SearchNode, f: Fluent) -> int | None:
-        """Push the successors of ``node`` that achieve ``f``; return how many (None: out of time)."""
+        """Push the successors of ``node`` that achieve ``f``; return how many (None: out of time).
+
+        Those are the instances of ``f``'s achievers and, for a false ``f``,
+        the instances achieving another false fluent of the goal whose
+        declared side effects entail ``f`` (:meth:`credited`).
+        """
         pushed = 0
         extra = self.config.reachieve_penalty if self.is_true(f) else 0.0
-        deadline, best_g, h_child = self.deadline, self.best_g, self.heuristic.h_child  # read per candidate
+        deadline = self.deadline  # read per candidate
         for op in self.achievers(f):
             for inst in op.instances(f, self.state, node.goal, self.levels.level(f, op), deadline):
                 if time.perf_counter() > deadline:
                     return None
-                r = self.pre_image(node, inst)
-                if r is None:
-                    continue
-                pre, new = r
-                g = node.g + op.cost + extra
-                if g >= best_g.get(pre, float("inf")):
-                    continue
-                best_g[pre] = g
-                child = SearchNode(pre, g, 0.0, node, inst, new)
-                child.h = h_child(child, node)
-                self.push(child)
-                pushed += 1
+                pushed += self.push_child(node, inst, op.cost + extra)
+        if self.side_effects and not extra:
+            more = self.credited(node, f)
+            if more is None:
+                return None
+            pushed += more
         return pushed
+
+    def credited(self, node: SearchNode, f: Fluent) -> int | None:
+        """Push the instances achieving another false fluent of ``node``'s goal whose side effects entail ``f``.
+
+        A step that makes two goal fluents true (a Label that also dusts the
+        book) is then a successor whichever of the two is expanded first: the
+        search no longer depends on the goal order to find the shorter plan.
+        Only operators that declare ``side_effects`` are asked, so a domain
+        without them searches as before. Returns how many were pushed (None:
+        out of time).
+        """
+        pushed = 0
+        deadline = self.deadline
+        others = [g for g in node.false if g != f and self.side_achievers(g)]
+        for g in sorted(others, key=Fluent.sort_key):  # canonical order: pushes do not depend on hashing
+            for op in self.side_achievers(g):
+                for inst in op.instances(g, self.state, node.goal, self.levels.level(g, op), deadline):
+                    if time.perf_counter() > deadline:
+                        return None
+                    if any(e.entails(f) for e in inst.effects()[1:]):
+                        pushed += self.push_child(node, inst, op.cost)
+        return pushed
+
+    def side_achievers(self, g: Fluent) -> tuple[Operator, ...]:
+        """The achievers of ``g`` that declare side effects (computed once per fluent)."""
+        ops = self._side_achievers.get(g)
+        if ops is None:
+            ops = self._side_achievers[g] = tuple(op for op in self.achievers(g) if op.side_effects is not None)
+        return ops
+
+    def push_child(self, node: SearchNode, inst: OperatorInstance, cost: float) -> bool:
+        """Push the successor of ``node`` through ``inst`` at ``cost``; False if it is a dead end or no better."""
+        r = self.pre_image(node, inst)
+        if r is None:
+            return False
+        pre, new = r
+        g = node.g + cost
+        if g >= self.best_g.get(pre, float("inf")):
+            return False
+        self.best_g[pre] = g
+        child = SearchNode(pre, g, 0.0, node, inst, new)
+        child.h = self.heuristic.h_child(child, node)
+        self.push(child)
+        return True
 
     def pre_image(self, node: SearchNode, inst: OperatorInstance) -> tuple[Goal, tuple[Fluent, ...]] | None:
         """The pre-image of ``node``'s goal under ``inst`` and its new fluents; None (counted) if it is a dead end."""
