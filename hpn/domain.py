@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import functools
+import inspect
+import math
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from hpn.errors import HPNError, InvalidDomain
@@ -13,8 +16,14 @@ from hpn.operators.base import Operator
 #: Given the current state, build a test that returns None for a feasible set of
 #: fluents, or a sentence saying why it can never hold.
 CheckerFactory = Callable[[Any], Callable[[Iterable[Fluent]], "str | None"]]
-#: Raise InvalidProblem if a goal names things the state does not have.
-GoalValidator = Callable[[Goal, Any], None]
+#: Raise InvalidProblem if a goal names things the state does not have: ``(goal, state)``, or
+#: ``(goal, state, deadline=...)`` for one that watches the PLAN call's deadline.
+GoalValidator = Callable[..., None]
+#: Raise InvalidProblem if a state is one the domain's worlds refuse: ``(state)`` or ``(state, deadline=...)``.
+StateValidator = Callable[..., None]
+
+#: The hooks that may take the deadline of the PLAN call (or HPN run) that validates.
+VALIDATORS = ("validate_state", "validate_goal")
 
 
 @dataclass(frozen=True, eq=False)
@@ -31,7 +40,27 @@ class Domain:
         Optional whole-goal feasibility test, built once per PLAN call from
         the current state (pairwise ``contradicts`` is always applied too).
     validate_goal:
-        Optional check that a goal only names known things.
+        Optional check that a goal only names known things (run on every
+        PLAN call's goal): ``validate_goal(goal, state)`` raises
+        :class:`~hpn.errors.InvalidProblem`, or
+        :class:`~hpn.errors.InconsistentGoal` for one that can never hold.
+    validate_state:
+        Optional check that a state is one the domain's worlds accept
+        (objects on the floor, not overlapping, positive sizes):
+        ``validate_state(state)`` raises :class:`~hpn.errors.InvalidProblem`
+        naming the object or region. :func:`~hpn.planner.plan` runs it before
+        searching; :func:`~hpn.hpn` once per run, on the first observation
+        (later observations come from the world, which may report what its
+        own start check would refuse, such as boxes touching within the
+        contact tolerance).
+
+        Either validator may declare a parameter named ``deadline``: it is
+        then passed the deadline of the PLAN call (or of the run) as a
+        :func:`time.perf_counter` value (``math.inf`` for none). One that
+        does long work checks it between steps and raises
+        :class:`TimeoutError` saying what it was doing once the clock passes
+        it; the caller reports a time-budget failure (``PlanningFailure``
+        with ``reason="time budget"``; an unsolved run) instead.
     goal_order:
         Optional search control, built once per PLAN call from the current
         state: ``goal_order(state)`` returns a key function on fluents; the
@@ -58,6 +87,9 @@ class Domain:
     validate_goal: GoalValidator | None = None
     explain: Callable[[Any, Any, Any], Any] | None = None
     goal_order: Callable[[Any], Callable[[Fluent], Any]] | None = None
+    validate_state: StateValidator | None = None
+    #: The validators that take the deadline (read from their signatures once).
+    _takes_deadline: frozenset[str] = field(init=False, repr=False, default=frozenset())
 
     def __post_init__(self) -> None:
         if isinstance(self.operators, Operator) or not isinstance(self.operators, Iterable):
@@ -74,19 +106,43 @@ class Domain:
             if op.name in names:
                 raise InvalidDomain(f"domain {self.name!r}: two operators are named {op.name!r}")
             names.add(op.name)
-        for hook in ("checker", "validate_goal", "explain", "goal_order"):
+        for hook in ("checker", "validate_goal", "explain", "goal_order", "validate_state"):
             fn = getattr(self, hook)
             if fn is not None and not callable(fn):
                 raise InvalidDomain(f"domain {self.name!r}: {hook} must be callable")
+        # Read once: whether each validator takes the deadline (inspecting a signature is not free).
+        object.__setattr__(self, "_takes_deadline",
+                           frozenset(h for h in VALIDATORS if _takes_deadline(getattr(self, h))))
 
     def call(self, hook: str, *args: Any) -> Any:
         """Call the hook named ``hook`` with ``args``; a raise (not an HPNError) becomes InvalidDomain naming it."""
+        return self._guarded(hook, getattr(self, hook), args, HPNError)
+
+    def _guarded(self, hook: str, fn: Callable[..., Any], args: tuple[Any, ...],
+                 passing: type[BaseException] | tuple[type[BaseException], ...]) -> Any:
         try:
-            return getattr(self, hook)(*args)
-        except HPNError:
+            return fn(*args)
+        except passing:
             raise
         except Exception as e:
             raise InvalidDomain(f"domain {self.name!r}: {hook} raised {type(e).__name__}: {e}") from e
+
+    def validate(self, hook: str, *args: Any, deadline: float = math.inf) -> None:
+        """Run the validator ``hook`` (``"validate_state"`` or ``"validate_goal"``) on ``args`` if the
+        domain has one, passing ``deadline`` to one that takes it.
+
+        A :class:`TimeoutError` it raises (the deadline passed) propagates for
+        the caller to report as its time budget running out; any other raise
+        that is not an :class:`~hpn.errors.HPNError` is an InvalidDomain naming the hook.
+        """
+        if hook not in VALIDATORS:
+            raise KeyError(f"{hook!r} is not a validator; validators: {', '.join(VALIDATORS)}")
+        fn = getattr(self, hook)
+        if fn is None:
+            return
+        if hook in self._takes_deadline:
+            fn = functools.partial(fn, deadline=deadline)
+        self._guarded(hook, fn, args, (HPNError, TimeoutError))
 
     def feasibility_test(self, state: Any) -> Callable[[Iterable[Fluent]], str | None] | None:
         """The checker built for ``state`` (None without one), wrapped so that a raise or a result other
@@ -122,3 +178,14 @@ class Domain:
             if op.name == name:
                 return op
         raise KeyError(f"domain {self.name!r} has no operator {name!r}")
+
+
+def _takes_deadline(fn: Callable[..., Any] | None) -> bool:
+    """Whether ``fn`` has a parameter named ``deadline`` that can be passed by keyword."""
+    if fn is None:
+        return False
+    try:
+        p = inspect.signature(fn).parameters.get("deadline")
+    except (TypeError, ValueError):  # a callable without a signature (some builtins)
+        return False
+    return p is not None and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)

@@ -228,6 +228,7 @@ class _Executive:
         self._state_type: type | None = None  # the first observation's: every later one must match
         self.state = self._observed("at the start")
         self._state_type = type(self.state)
+        self._out_of_time = ""  # set if validating the start ran out of the run's time
         self._values = Evaluations(self.state)  # fluent values on self.state (new on observing)
         self._read_first_state()
         # Per goal, the fluent found false last time: usually still false, so a monitored
@@ -292,9 +293,12 @@ class _Executive:
         :meth:`observe`).
         """
         try:
-            if self.domain.validate_goal is not None:
-                self.domain.call("validate_goal", self.goal, self.state)
+            # The state once per run (later observations come from the world); both against the run's clock.
+            self.domain.validate("validate_state", self.state, deadline=self.deadline)
+            self.domain.validate("validate_goal", self.goal, self.state, deadline=self.deadline)
             check_evaluable(self.goal, self.state, self._values.holds)
+        except TimeoutError as e:
+            self._out_of_time = f"time budget ({self.config.max_seconds:g} s) exhausted while {e}"
         except (InvalidDomain, InvalidProblem) as e:
             # Only the wrappers of a raise (domain.call, check_evaluable); a subclass (InconsistentGoal)
             # is the domain's own verdict.
@@ -377,6 +381,8 @@ class _Executive:
             raise
 
     def _run(self) -> HPNResult:
+        if self._out_of_time:
+            return self.result(False, self._out_of_time)
         if (why := _faults(self.state)) is not None:
             return self.result(False, why)
         cfg = self.config
@@ -514,7 +520,7 @@ class _Executive:
         self.false_in(g)
         try:
             try:
-                p = plan(self.state, g, self.domain, levels, cfg, self.memory, self._values)
+                p = plan(self.state, g, self.domain, levels, cfg, self.memory, self._values, check_state=False)
             except InconsistentGoal as bad:
                 if parent is None and not self.tree.records:
                     raise  # the user's goal itself: refused before any work

@@ -23,7 +23,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-from hpn.errors import InvalidInput, InvalidProblem
+from hpn.errors import InvalidConfig, InvalidInput, InvalidProblem
 from hpn.problems import Problem
 from hpn.world.base import World
 
@@ -90,20 +90,35 @@ class Kitchen:
         problem: Problem = mod.make(name, objects=objects, cook=cook, seed=seed)
         return problem
 
+    def disturbance_config(self, world: str) -> type:
+        """The class of ``world``'s disturbance config: the kinematic world's ``Faults``, the physics world's
+        ``Disturbances`` (each kitchen has its own)."""
+        mod = self.module(_check_world(world))
+        config: type = mod.Faults if world == "kinematic" else mod.Disturbances
+        return config
+
     def disturbances(self, world: str, seed: int, disturb: bool = True) -> Any:
         """The disturbance config of ``world``: its ``default(seed)`` if ``disturb``, else none at all."""
-        mod = self.module(_check_world(world))
-        config = mod.Faults if world == "kinematic" else mod.Disturbances
+        if not isinstance(disturb, bool):
+            raise InvalidConfig(f"disturb must be True or False, got {disturb!r}")
+        config: Any = self.disturbance_config(world)
         return config.default(seed) if disturb else config()
 
     def make_world(self, state: Any, world: str = "kinematic", *, disturb: bool = False, seed: int = 0,
                    faults: Any = None) -> World:
         """The ``world`` (``"kinematic"`` or ``"physics"``) of this kitchen, starting in ``state``.
 
-        Disturbances: ``faults`` if given (a ``Faults`` or ``Disturbances`` of
-        that world), else the world's ``default(seed)`` if ``disturb``, else none.
+        Disturbances: ``faults`` if given, else the world's ``default(seed)`` if
+        ``disturb``, else none. ``faults`` must be that world's own config
+        (:meth:`disturbance_config`: this kitchen's ``Faults`` for the
+        kinematic world, its ``Disturbances`` for the physics world); anything
+        else is an :class:`~hpn.errors.InvalidConfig` naming the type expected.
         """
         mod = self.module(_check_world(world))
+        expected = self.disturbance_config(world)
+        if faults is not None and not isinstance(faults, expected):
+            raise InvalidConfig(f"faults: the {self.name} {world} world takes a {_qualified(expected)} "
+                                f"(or None), got {type(faults).__name__} {faults!r}")
         config = faults if faults is not None else self.disturbances(world, seed, disturb)
         if world == "kinematic":
             made: World = mod.KinematicWorld(state, config)
@@ -136,6 +151,11 @@ class Kitchen:
         saved: Path = self.module("replay").save_movie(path, world.frames, problem.state,
                                                        max_frames=max_frames or self.movie_frames)
         return saved
+
+
+def _qualified(t: type) -> str:
+    """``module.Name``: every world calls its config ``Faults`` or ``Disturbances``."""
+    return f"{t.__module__}.{t.__qualname__}"
 
 
 def _check_world(world: str) -> str:

@@ -102,6 +102,8 @@ def plan(
     config: PlannerConfig = PlannerConfig(),
     memory: Memory | None = None,
     evaluations: Evaluations | None = None,
+    *,
+    check_state: bool = True,
 ) -> Plan:
     """Return a plan achieving ``goal`` from ``state``; raise :class:`PlanningFailure` if none.
 
@@ -113,10 +115,16 @@ def plan(
     at ``config.max_expansions`` expansions or ``config.max_seconds`` seconds,
     whichever comes first; the clock is read between successors and between
     generator candidates, so a slow generator or heuristic cannot overrun it
-    by more than one candidate.
+    by more than one candidate. Validation counts against ``max_seconds``
+    too: the domain's validators are passed the deadline when they take one
+    (see :class:`~hpn.domain.Domain`), and the clock is read once they are
+    done; running out there is the same ``PlanningFailure`` (``reason="time
+    budget"``, no expansions).
 
-    Raises :class:`~hpn.errors.InvalidProblem` for a malformed goal (or one
-    the domain's ``validate_goal`` refuses, or whose fluents cannot be
+    Raises :class:`~hpn.errors.InvalidProblem` for a state the domain's
+    ``validate_state`` refuses (unless ``check_state`` is False: the
+    executive checks only its first observation), for a malformed goal (or
+    one the domain's ``validate_goal`` refuses, or whose fluents cannot be
     evaluated on ``state``) and :class:`~hpn.errors.InconsistentGoal` for a
     goal that can never hold.
 
@@ -127,7 +135,6 @@ def plan(
     True
     """
     t0 = time.perf_counter()
-    deadline = t0 + config.max_seconds
     goal = as_goal(goal)
     if not isinstance(domain, Domain):
         raise InvalidDomain(f"plan() needs a Domain, got {type(domain).__name__}")
@@ -135,18 +142,26 @@ def plan(
         raise InvalidConfig(f"levels must be a Levels, got {type(levels).__name__}")
     if not isinstance(config, PlannerConfig):
         raise InvalidConfig(f"config must be a PlannerConfig, got {type(config).__name__}")
-    if domain.validate_goal is not None:
-        domain.call("validate_goal", goal, state)
+    if not isinstance(check_state, bool):
+        raise InvalidConfig(f"check_state must be True or False, got {check_state!r}")
+    deadline = t0 + config.max_seconds
     if evaluations is None:
         evaluations = Evaluations(state)
     elif not isinstance(evaluations, Evaluations) or evaluations.state is not state:
         raise InvalidConfig("evaluations must be an Evaluations made for this very state object")
+    try:
+        if check_state:
+            domain.validate("validate_state", state, deadline=deadline)
+        domain.validate("validate_goal", goal, state, deadline=deadline)
+    except TimeoutError as e:  # the goal was not checked: it may not even be readable on the state
+        raise _out_of_time(goal, tuple(goal), str(e)) from None
     check_evaluable(goal, state, evaluations.holds)
     try:
+        if time.perf_counter() > deadline:
+            raise TimeoutError("validating the state and the goal")
         return _search(state, goal, domain, levels, config, memory, t0, deadline, evaluations)
     except TimeoutError as e:  # raised by the quadratic goal checks when the budget runs out
-        raise PlanningFailure(f"no plan for {_short(goal.false_in(state))} (time budget ran out while {e})",
-                              unachieved=goal.false_in(state), reason="time budget") from None
+        raise _out_of_time(goal, goal.false_in(state), str(e)) from None
     except HPNError:
         raise
     except Exception as e:  # a fluent's _entails / _contradicts, called unguarded on the hot path
@@ -154,6 +169,12 @@ def plan(
         if bad is None:
             raise
         raise bad from e
+
+
+def _out_of_time(goal: Goal, unachieved: tuple[Fluent, ...], doing: str) -> PlanningFailure:
+    """The failure of a PLAN call whose time budget ran out before the search expanded anything."""
+    return PlanningFailure(f"no plan for {_short(unachieved)} (time budget ran out while {doing})",
+                           unachieved=unachieved, reason="time budget")
 
 
 def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: PlannerConfig,

@@ -46,7 +46,7 @@ from hpn.world.commands import Transfer
 from hpn.world.kitchen_1d.state import Obj, State
 
 __all__ = ["domain", "regress_clearx_through_pickplace", "regress_placement_through_pickplace",
-           "validate_kitchen_goal"]
+           "validate_kitchen_goal", "validate_kitchen_state"]
 
 
 def _offenders(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Obj, ...]]:
@@ -112,7 +112,23 @@ def domain(state: State) -> Domain:
         checker=lambda s: s.memo("ordering", OrderingChecker.for_state),
         validate_goal=validate_kitchen_goal,
         goal_order=lambda s: s.memo("counter_order", counter_order),
+        validate_state=validate_kitchen_state,
     )
+
+
+def validate_kitchen_state(state: State) -> None:
+    """The worlds' start check (:func:`~hpn.world.kitchen_1d.kinematic.check_layout`), once per state object."""
+    from hpn.world.kitchen_1d.kinematic import check_layout  # loads numpy: only when planning
+
+    if not isinstance(state, State):
+        # A TypeError, as reading a state of another shape raises: the executive blames the world.
+        raise TypeError(f"the 1-D kitchen plans on a hpn.world.kitchen_1d.state.State, got {type(state).__name__}")
+
+    def check(s: State) -> bool:
+        check_layout(s)
+        return True
+
+    state.memo("layout checked", check)
 
 
 def counter_order(state: State) -> Callable[[Fluent], float]:

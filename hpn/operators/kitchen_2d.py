@@ -13,8 +13,13 @@ definitional (no primitive).
 
 from __future__ import annotations
 
+import math
+import time
 from collections.abc import Iterable
 from functools import lru_cache
+from typing import Any
+
+import shapely
 
 from hpn.domain import Domain
 from hpn.errors import InconsistentGoal, InvalidProblem
@@ -29,12 +34,12 @@ from hpn.generators.kitchen_2d import (
     generate_start_poses,
 )
 from hpn.geometry.plane import PLANE, Area, Box, sweep
-from hpn.numbers import CLEAR, EPS
+from hpn.numbers import CLEAR, EPS, TOL
 from hpn.operators.base import REJECT, Bindings, Choose, Operator, Pre, Reject
 from hpn.operators.kitchen import kitchen_operators
-from hpn.world.kitchen_2d.state import ROBOT_RADIUS, Carry, Drive, FloorPlan, State
+from hpn.world.kitchen_2d.state import Carry, Drive, FloorPlan, State, base_fits, check_layout
 
-__all__ = ["domain", "validate_kitchen_2d_goal"]
+__all__ = ["domain", "validate_kitchen_2d_goal", "validate_kitchen_2d_state"]
 
 
 def _offenders(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Box, ...]]:
@@ -112,66 +117,129 @@ def domain(state: State) -> Domain:
         "kitchen_2d",
         (pick_place, *shared, drive),
         validate_goal=validate_kitchen_2d_goal,
+        validate_state=validate_kitchen_2d_state,
     )
 
 
-def validate_kitchen_2d_goal(goal: Goal, state: State) -> None:
-    """Refuse goals naming unknown objects or regions, wrong sizes, or placements that cannot fit.
+def validate_kitchen_2d_state(state: State, deadline: float = math.inf) -> None:
+    """The worlds' start check (:func:`~hpn.world.kitchen_2d.state.check_layout`), once per state object."""
+    if not isinstance(state, State):
+        # A TypeError, as reading a state of another shape raises: the executive blames the world.
+        raise TypeError(f"the 2-D kitchen plans on a hpn.world.kitchen_2d.state.State, got {type(state).__name__}")
+    def check(s: State) -> bool:
+        check_layout(s, deadline)
+        return True
 
-    Raises :class:`~hpn.errors.InvalidProblem` for names and sizes, and
+    state.memo("layout checked", check)
+
+
+def validate_kitchen_2d_goal(goal: Goal, state: State, deadline: float = math.inf) -> None:
+    """Refuse goals naming unknown objects or areas, wrong sizes, or placements that cannot fit.
+
+    Raises :class:`~hpn.errors.InvalidProblem` for names and sizes (every
+    area a fluent names, its ``region`` or ``span``, must be one of the floor
+    plan's regions, or be unnamed, a swept volume, and lie on the floor), and
     :class:`~hpn.errors.InconsistentGoal` for work that can never be done: an
     ``In`` whose object does not fit in the region, a pose off the free
     floor, washing (cooking) in a kitchen without a sink (stove) or with one
     too small for the object.
+
+    The names and sizes of every fluent are checked first; then the free
+    floor, one fluent at a time in canonical order, reading the clock before
+    each: once ``time.perf_counter()`` passes ``deadline`` it raises
+    :class:`TimeoutError` (the PLAN call reports its time budget spent).
     """
+    fluents = sorted(goal, key=Fluent.sort_key)
+    for f in fluents:
+        _check_names(f, state)
+    for f in fluents:
+        if deadline < math.inf and time.perf_counter() > deadline:
+            raise TimeoutError(f"validating the goal (at {f})")
+        _check_free_floor(f, state)
+
+
+def _check_names(f: Fluent, state: State) -> None:
+    """The cheap part of :func:`validate_kitchen_2d_goal`: names, sizes, areas, what the kitchen lacks."""
+    for name in sorted(f.objects()):
+        if name not in state:
+            raise InvalidProblem(f"goal fluent {f} names object {name!r}, which is not in the kitchen "
+                                 f"(objects: {', '.join(state.names)})")
+    if isinstance(f, Holding):
+        if f.obj is not None:
+            raise InconsistentGoal(f"{f} can never hold between primitives: a carry sets its box down", (f,))
+        return
+    obj = getattr(f, "obj", None)
+    if obj is not None:
+        if not isinstance(obj, Box):
+            raise InvalidProblem(f"goal fluent {f}: {obj!r} is not a 2-D object (use problem.obj(name))")
+        t = state[obj.name]
+        if abs(obj.w - t.w) > EPS or abs(obj.h - t.h) > EPS:
+            raise InvalidProblem(f"goal fluent {f}: {obj.name} is {t.w:g} × {t.h:g}, not {obj.w:g} × {obj.h:g}")
+    for field in ("region", "span"):
+        area = getattr(f, field, None)
+        if area is not None:
+            _check_area(f, field, area, state)
+    if isinstance(f, In) and f._range() is None:
+        raise InconsistentGoal(f"{f} can never hold: {f.obj} ({f.obj.w:g} × {f.obj.h:g}) does not fit in "
+                               f"{f.region!r}", (f,))
+    if isinstance(f, (Clean, Cooked)):
+        o = state[f.obj.name]
+        visits = [] if o.clean else [("sink", "washed")]
+        if isinstance(f, Cooked) and not o.cooked:
+            visits.append(("stove", "cooked"))
+        for where, done in visits:
+            if where not in state.region_names:
+                raise InconsistentGoal(f"{f} can never hold: {o.name} must be {done}, and this kitchen has "
+                                       f"no region named {where!r}", (f,))
+            if In(o.obj, state.region(where))._range() is None:
+                raise InconsistentGoal(f"{f} can never hold: {o.name} does not fit in the {where}", (f,))
+
+
+def _check_area(f: Fluent, field: str, area: object, state: State) -> None:
+    """A fluent's ``region`` or ``span``: one of the plan's regions, or an unnamed area on the floor."""
+    if not isinstance(area, Area):
+        raise InvalidProblem(f"goal fluent {f}: {field} {area!r} is not a 2-D area (use problem.region(name))")
+    if area.name:
+        if area not in state.plan.regions:
+            raise InvalidProblem(f"goal fluent {f} names region {area!r}, which is not in the kitchen "
+                                 f"(regions: {', '.join(state.region_names)})")
+    elif not _on_floor(state.plan, area):
+        raise InvalidProblem(f"goal fluent {f}: its {field} {area!r} is not on the floor "
+                             f"(floor: {_bounds(state.plan.floor)})")
+
+
+@lru_cache(maxsize=4096)
+def _on_floor(plan: FloorPlan, area: Area) -> bool:
+    """Whether ``area`` lies on the floor of ``plan``, within the contact tolerance (a box may start
+    touching a wall, so a swept volume may poke into it by that much)."""
+    return bool(_floor_within_contact(plan).covers(area.geom))
+
+
+@lru_cache(maxsize=64)
+def _floor_within_contact(plan: FloorPlan) -> Any:
+    from hpn.geometry.minkowski import dilate_box
+
+    g = dilate_box(plan.floor.geom, CLEAR + TOL, CLEAR + TOL)
+    shapely.prepare(g)
+    return g
+
+
+def _bounds(a: Area) -> str:
+    x0, y0, x1, y1 = a.bounds
+    return f"{x0:g}..{x1:g} × {y0:g}..{y1:g}"
+
+
+def _check_free_floor(f: Fluent, state: State) -> None:
+    """The geometric part of :func:`validate_kitchen_2d_goal`: can the fluent hold on the free floor?"""
     from hpn.world.kitchen_2d.roadmap import roadmap
 
-    regions = set(state.plan.regions)
-    for f in goal:
-        for name in sorted(f.objects()):
-            if name not in state:
-                raise InvalidProblem(f"goal fluent {f} names object {name!r}, which is not in the kitchen "
-                                     f"(objects: {', '.join(state.names)})")
-        if isinstance(f, Holding):
-            if f.obj is not None:
-                raise InconsistentGoal(f"{f} can never hold between primitives: a carry sets its box down", (f,))
-            continue
-        obj = getattr(f, "obj", None)
-        if obj is not None:
-            if not isinstance(obj, Box):
-                raise InvalidProblem(f"goal fluent {f}: {obj!r} is not a 2-D object (use problem.obj(name))")
-            t = state[obj.name]
-            if abs(obj.w - t.w) > EPS or abs(obj.h - t.h) > EPS:
-                raise InvalidProblem(f"goal fluent {f}: {obj.name} is {t.w:g} × {t.h:g}, not {obj.w:g} × {obj.h:g}")
-        region = getattr(f, "region", None)
-        if region is not None and region.name and region not in regions:
-            raise InvalidProblem(f"goal fluent {f} names region {region!r}, which is not in the kitchen "
-                                 f"(regions: {', '.join(state.region_names)})")
-        if isinstance(f, In) and f._range() is None:
-            raise InconsistentGoal(f"{f} can never hold: {f.obj} ({f.obj.w:g} × {f.obj.h:g}) does not fit in "
-                                   f"{f.region!r}", (f,))
-        if isinstance(f, In) and not _reachable_inside(state, f.obj, f.region):
-            raise InconsistentGoal(f"{f} can never hold: no place for {f.obj} in {f.region!r} is on the free floor "
-                                   "(walls or fixed furniture cover it)", (f,))
-        if isinstance(f, ObjLoc) and not roadmap(state.plan, f.obj.w, f.obj.h).reachable(f.loc):
-            raise InconsistentGoal(f"{f} can never hold: the pose is off the free floor for {f.obj}", (f,))
-        if isinstance(f, RobotAt):
-            import shapely
-
-            if not state.plan.free().covers(shapely.Point(f.pose).buffer(ROBOT_RADIUS - EPS)):
-                raise InconsistentGoal(f"{f} can never hold: the base cannot stand there", (f,))
-        if isinstance(f, (Clean, Cooked)):
-            o = state[f.obj.name]
-            visits = [] if o.clean else [("sink", "washed")]
-            if isinstance(f, Cooked) and not o.cooked:
-                visits.append(("stove", "cooked"))
-            for where, done in visits:
-                if where not in state.region_names:
-                    raise InconsistentGoal(f"{f} can never hold: {o.name} must be {done}, and this kitchen has "
-                                           f"no region named {where!r}", (f,))
-                if In(o.obj, state.region(where))._range() is None:
-                    raise InconsistentGoal(f"{f} can never hold: {o.name} does not fit in the {where}", (f,))
-
+    if isinstance(f, In) and not _reachable_inside(state, f.obj, f.region):
+        raise InconsistentGoal(f"{f} can never hold: no place for {f.obj} in {f.region!r} is on the free floor "
+                               "(walls or fixed furniture cover it)", (f,))
+    if isinstance(f, ObjLoc) and not roadmap(state.plan, f.obj.w, f.obj.h).reachable(f.loc):
+        raise InconsistentGoal(f"{f} can never hold: the pose is off the free floor for {f.obj}", (f,))
+    if isinstance(f, RobotAt) and not base_fits(state.plan.free(), f.pose):
+        raise InconsistentGoal(f"{f} can never hold: the base cannot stand there", (f,))
 
 
 def _reachable_inside(state: State, obj: Box, region: Area) -> bool:

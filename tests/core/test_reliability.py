@@ -445,7 +445,8 @@ class Blind(KinematicWorld):
      "observe\\(\\) raised RuntimeError after primitive 1: camera unplugged"),
     ("None", "observe\\(\\) returned None at the start", "observe\\(\\) returned None after primitive 1"),
     ("dict", ("Blind.observe\\(\\) returned a builtins.dict at the start .* which the domain cannot read: "
-              "domain 'kitchen_1d': validate_goal raised AttributeError"),
+              "domain 'kitchen_1d': validate_state raised TypeError: the 1-D kitchen plans on a "
+              "hpn.world.kitchen_1d.state.State, got dict"),
      "returned a builtins.dict after primitive 1 .* its first observation was a hpn.world.kitchen_1d.state.State"),
     ("2-D", "returned a hpn.world.kitchen_2d.state.State at the start .* cannot read",
      ("returned a hpn.world.kitchen_2d.state.State after primitive 1 .* first observation was a "

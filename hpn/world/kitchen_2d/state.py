@@ -20,8 +20,11 @@ fast twin) and :mod:`hpn.world.kitchen_2d.physics` (pymunk, seen from above).
 
 from __future__ import annotations
 
+import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from typing import Any, ClassVar, TypeVar
 
 import shapely
@@ -30,7 +33,7 @@ from hpn.errors import InvalidProblem
 from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect, snap_pose
 from hpn.numbers import EPS, TOL, is_real, number_error, snap
 
-__all__ = ["Thing", "FloorPlan", "State", "Carry", "Drive", "Frame", "Body", "ROBOT_RADIUS", "check_layout"]
+__all__ = ["Thing", "FloorPlan", "State", "Carry", "Drive", "Frame", "Body", "ROBOT_RADIUS", "base_fits", "check_layout", "free_spot"]
 
 T = TypeVar("T")
 
@@ -132,11 +135,17 @@ class State:
     """A snapshot of the 2-D kitchen: floor plan, boxes, the robot's pose and what it holds.
 
     Objects are kept sorted by name so that equal states are equal tuples.
+    ``robot`` is the base's centre; left out (None), it is
+    :func:`free_spot` of the floor plan: a spot where the base stands on the
+    free floor, the same for every state of one plan (a floor with no room
+    for the base is an :class:`~hpn.errors.InvalidProblem` saying to pass
+    ``robot=``). It is not checked against the boxes: the base drives under
+    them.
     """
 
     plan: FloorPlan
     objects: tuple[Thing, ...]
-    robot: Pose = (0.0, 0.0)
+    robot: Pose = None  # type: ignore[assignment]  # None: free_spot(plan), set in __post_init__
     held: str | None = None
     #: What the world reports broken; while any is present HPN stops, quoting them.
     faults: tuple[str, ...] = ()
@@ -151,7 +160,8 @@ class State:
             raise InvalidProblem(f"state objects must be a tuple of Thing, got {self.objects!r}")
         objs = tuple(sorted(self.objects, key=lambda o: o.name))
         object.__setattr__(self, "objects", objs)
-        object.__setattr__(self, "robot", snap_pose(self.robot, "robot pose"))
+        robot = free_spot(self.plan) if self.robot is None else snap_pose(self.robot, "robot pose")
+        object.__setattr__(self, "robot", robot)
         object.__setattr__(self, "_index", {o.name: o for o in objs})
         object.__setattr__(self, "_regions", {r.name: r for r in self.plan.regions})
         object.__setattr__(self, "_memo", {})
@@ -193,17 +203,28 @@ class State:
         return replace(self, objects=tuple(obj if o.name == obj.name else o for o in self.objects))
 
 
-def check_layout(state: State) -> None:
-    """Raise :class:`InvalidProblem` naming the object or region if the layout is impossible."""
+def check_layout(state: State, deadline: float = math.inf) -> None:
+    """Raise :class:`InvalidProblem` naming the object or region if the layout is impossible.
+
+    Impossible: a region off the floor; the robot base not on the free floor;
+    a box of non-positive size, smaller than the base, or not on the free
+    floor (in a wall, in fixed furniture, off the floor); two boxes
+    overlapping by more than the pose tolerance. Raises :class:`TimeoutError`
+    once ``time.perf_counter()`` passes ``deadline`` (read between objects).
+    """
     if not isinstance(state, State):
         raise InvalidProblem(f"a 2-D kitchen needs a hpn.world.kitchen_2d.state.State, got {type(state).__name__}")
     free = state.plan.free()
     for r in state.plan.regions:
         if not state.plan.floor.covers_geom(r.geom):
             raise InvalidProblem(f"region {r.name!r} lies outside the floor")
-    if not free.covers(shapely.Point(state.robot).buffer(ROBOT_RADIUS - EPS)):
+    if not base_fits(free, state.robot):
         raise InvalidProblem(f"the robot at {state.robot} is not on the free floor")
     for o in state.objects:
+        _past(deadline, "checking the layout")
+        for side in ("w", "h"):
+            if getattr(o, side) <= 0:
+                raise InvalidProblem(f"object {o.name!r}: {side} must be positive, got {getattr(o, side):g}")
         if o.w <= 2 * ROBOT_RADIUS or o.h <= 2 * ROBOT_RADIUS:
             raise InvalidProblem(f"object {o.name!r} ({o.w:g} × {o.h:g}) is smaller than the robot base "
                                  f"(diameter {2 * ROBOT_RADIUS:g}), which must fit under it")
@@ -213,10 +234,45 @@ def check_layout(state: State) -> None:
                                  "(in a wall or fixed furniture)")
     objs = state.objects
     for i, a in enumerate(objs):
+        _past(deadline, "checking the layout")
         for b in objs[i + 1:]:
             if PLANE.footprints_overlap(a.rect, b.rect, TOL + EPS):
                 raise InvalidProblem(f"objects {a.name!r} and {b.name!r} overlap at the start "
                                      f"(touching objects may overlap by at most {1000 * TOL:g} mm)")
+
+
+def _past(deadline: float, doing: str) -> None:
+    if deadline < math.inf and time.perf_counter() > deadline:
+        raise TimeoutError(doing)
+
+
+def base_fits(free: Any, p: Pose) -> bool:
+    """Whether the robot base centred at ``p`` stands on the free floor ``free``."""
+    return bool(free.covers(shapely.Point(p).buffer(ROBOT_RADIUS - EPS)))
+
+
+@lru_cache(maxsize=64)
+def free_spot(plan: FloorPlan) -> Pose:
+    """A spot where the robot base stands on the free floor of ``plan``, the same every time.
+
+    shapely's ``point_on_surface`` of the free floor eroded by the square
+    around the base (:func:`~hpn.geometry.minkowski.erode_box`, exact for any
+    polygon), else by the base's disc (a round buffer), snapped; raises
+    :class:`InvalidProblem` if the base fits nowhere.
+    """
+    from hpn.geometry.minkowski import erode_box
+
+    free = plan.free()
+    r = ROBOT_RADIUS + TOL
+    for room in (erode_box(free, r, r), free.buffer(-r)):
+        if room.is_empty:
+            continue
+        c = room.point_on_surface()
+        p = snap_pose((c.x, c.y))
+        if base_fits(free, p):
+            return p
+    raise InvalidProblem(f"the robot base (radius {ROBOT_RADIUS:g}) fits nowhere on the free floor; "
+                         "pass robot=(x, y)")
 
 
 @dataclass(frozen=True, slots=True)
