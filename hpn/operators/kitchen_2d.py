@@ -230,9 +230,15 @@ def _bounds(a: Area) -> str:
 
 
 def _check_free_floor(f: Fluent, state: State) -> None:
-    """The geometric part of :func:`validate_kitchen_2d_goal`: can the fluent hold on the free floor?"""
+    """The geometric part of :func:`validate_kitchen_2d_goal`: can the fluent hold on the free floor?
+
+    One that holds now can (the named problems' ``In(o, pantry)`` for boxes in
+    the pantry): it costs no free-space geometry.
+    """
     from hpn.world.kitchen_2d.roadmap import roadmap
 
+    if isinstance(f, (In, ObjLoc, RobotAt)) and f.holds(state):
+        return
     if isinstance(f, In) and not _reachable_inside(state, f.obj, f.region):
         raise InconsistentGoal(f"{f} can never hold: no place for {f.obj} in {f.region!r} is on the free floor "
                                "(walls or fixed furniture cover it)", (f,))
