@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from hpn.errors import HPNError, InvalidDomain
-from hpn.fluents.base import Fluent, Goal
+from hpn.fluents.base import Fluent
 from hpn.operators.base import Operator
 
 #: Given the current state, build a test that returns None for a feasible set of
