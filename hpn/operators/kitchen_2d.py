@@ -239,13 +239,33 @@ def _check_free_floor(f: Fluent, state: State) -> None:
 
     if isinstance(f, (In, ObjLoc, RobotAt)) and f.holds(state):
         return
-    if isinstance(f, In) and not _reachable_inside(state, f.obj, f.region):
+    # Exact geometry proves most placements possible at once; only where it finds no place does the
+    # free-floor search (which builds the box size's roadmap, seconds on a large floor) decide.
+    if isinstance(f, In) and not _fits_inside(state.plan, f.obj, f.region) \
+            and not _reachable_inside(state, f.obj, f.region):
         raise InconsistentGoal(f"{f} can never hold: no place for {f.obj} in {f.region!r} is on the free floor "
                                "(walls or fixed furniture cover it)", (f,))
-    if isinstance(f, ObjLoc) and not roadmap(state.plan, f.obj.w, f.obj.h).reachable(f.loc):
+    if isinstance(f, ObjLoc) and not _fits_at(state.plan, f.obj, f.loc) \
+            and not roadmap(state.plan, f.obj.w, f.obj.h).reachable(f.loc):
         raise InconsistentGoal(f"{f} can never hold: the pose is off the free floor for {f.obj}", (f,))
     if isinstance(f, RobotAt) and not base_fits(state.plan.free(), f.pose):
         raise InconsistentGoal(f"{f} can never hold: the base cannot stand there", (f,))
+
+
+def _fits_at(plan: FloorPlan, obj: Box, pose: tuple[float, float]) -> bool:
+    """Whether ``obj`` at ``pose`` lies on the free floor (the worlds' start check: within the pose tolerance)."""
+    x0, y0, x1, y1 = PLANE.footprint(obj, pose)
+    return bool(plan.free().covers(shapely.box(x0 + TOL, y0 + TOL, x1 - TOL, y1 - TOL)))
+
+
+@lru_cache(maxsize=4096)
+def _fits_inside(plan: FloorPlan, obj: Box, region: Area) -> bool:
+    """Whether some place puts ``obj`` inside ``region`` and on the free floor (both within the pose
+    tolerance): the part of the region on the free floor, eroded by the box (exact), is not empty."""
+    from hpn.geometry.minkowski import erode_box
+
+    room = region.geom.intersection(plan.free())
+    return not room.is_empty and not erode_box(room, obj.w / 2 - TOL, obj.h / 2 - TOL).is_empty
 
 
 def _reachable_inside(state: State, obj: Box, region: Area) -> bool:

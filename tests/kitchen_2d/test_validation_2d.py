@@ -11,7 +11,7 @@ import shapely
 
 from hpn import hpn, kitchens, plan
 from hpn.domain import Domain
-from hpn.errors import InvalidConfig, InvalidProblem
+from hpn.errors import InconsistentGoal, InvalidConfig, InvalidProblem
 from hpn.fluents.base import Goal
 from hpn.fluents.placement import ClearX, In, ObjLoc, Overlaps
 from hpn.geometry.line import Interval
@@ -205,3 +205,35 @@ def test_a_floor_with_no_room_for_the_base_says_to_pass_the_robot_pose() -> None
                                              "pass robot=\\(x, y\\)"):
         State(narrow, ())
     assert State(narrow, (), (1.0, 0.1)).robot == (1.0, 0.1)  # given: kept (check_layout judges it)
+
+
+# ---------------------------------------------------------------- the free floor, without a roadmap
+
+def test_placements_exact_geometry_proves_possible_build_no_roadmap(monkeypatch: Any) -> None:
+    """Before: every In or ObjLoc goal built its box size's roadmap (11 s on a 180 × 120 m floor)."""
+    import hpn.operators.kitchen_2d as ops
+    import hpn.world.kitchen_2d.roadmap as rm
+
+    asked: list[str] = []
+
+    class NoPlace:
+        def reachable(self, p: Any) -> bool:
+            return False
+
+    monkeypatch.setattr(rm, "roadmap", lambda *a: asked.append("roadmap") or NoPlace())
+    monkeypatch.setattr(ops, "_reachable_inside", lambda *a: asked.append("search") or False)
+    a = SWAP.obj("a")
+    validate_kitchen_2d_goal(Goal.of(In(a, SWAP.state.region("counter")), ObjLoc(a, (1.6, 3.0))), SWAP.state)
+    assert asked == []
+    # A region that walls or furniture cover entirely: exact geometry finds no place, the search decides.
+    nook = Area.rect(3.05, 1.75, 3.95, 2.35, "nook")  # inside the island
+    plan_ = FloorPlan(PLAN.floor, PLAN.obstacles, (*PLAN.regions, nook))
+    s = State(plan_, SWAP.state.objects, SWAP.state.robot)
+    with pytest.raises(InconsistentGoal, match="In\\(a, nook\\) can never hold: no place for a in nook is on the "
+                                               "free floor"):
+        validate_kitchen_2d_goal(Goal.of(In(a, nook)), s)
+    assert asked == ["search"]
+    asked.clear()
+    with pytest.raises(InconsistentGoal, match="the pose is off the free floor for a"):
+        validate_kitchen_2d_goal(Goal.of(ObjLoc(a, (3.5, 2.0))), s)
+    assert asked == ["roadmap"]
