@@ -126,6 +126,7 @@ def validate_kitchen_2d_state(state: State, deadline: float = math.inf) -> None:
     if not isinstance(state, State):
         # A TypeError, as reading a state of another shape raises: the executive blames the world.
         raise TypeError(f"the 2-D kitchen plans on a hpn.world.kitchen_2d.state.State, got {type(state).__name__}")
+
     def check(s: State) -> bool:
         check_layout(s, deadline)
         return True
