@@ -28,7 +28,7 @@ import statistics
 import sys
 import time
 import traceback
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from multiprocessing import Pool
 from typing import Any
 
@@ -65,9 +65,6 @@ class Case:
     #: The witness as moves: ("carry", name, target, waypoint-chains) | ("wash", name) | ("cook", name)
     moves: list[tuple]
     notes: str = ""
-    #: Regions a goal may ask to be cleared / left, names of boxes the goal may pin in place.
-    stay_ok: bool = True
-    waypoints: list[tuple[float, float]] = field(default_factory=list)
 
 
 def _sizes(rng: np.random.Generator, n: int, lo: float = 0.3, hi: float = 0.6) -> list[tuple[float, float]]:
@@ -343,7 +340,10 @@ def fam_touching(rng: np.random.Generator) -> Case | None:
     state = State(plan, tuple(things), _robot(plan, rng))
     # Rotate the places: b0 -> b1's place, ..., last -> b0's; the witness parks the last one first.
     park = (r2(W - w / 2 - 0.3), r2(H - h / 2 - 0.3))
-    up = lambda p: (p[0], r2(p[1] + h + 0.1))  # noqa: E731
+
+    def up(p: tuple[float, float]) -> tuple[float, float]:
+        return (p[0], r2(p[1] + h + 0.1))
+
     moves = [("carry", things[-1].name, park, [[up(things[-1].pose)]])]
     for i in range(n - 2, -1, -1):
         nxt = things[i + 1].pose
@@ -431,7 +431,7 @@ def _candidate_paths(p: tuple, q: tuple, chains: list[list[tuple]]) -> list[list
                     out.append([p, *pre, *c, *post, q])
     seen, uniq = set(), []
     for path in out:
-        path = [path[0]] + [b for a, b in zip(path, path[1:]) if a != b]
+        path = [path[0]] + [b for a, b in itertools.pairwise(path) if a != b]
         k = tuple(path)
         if len(path) >= 2 and k not in seen:
             seen.add(k)
@@ -553,7 +553,21 @@ def run_case(args: tuple[int, int, float]) -> dict[str, Any]:
     return rec
 
 
-def case_code(seed: int, i: int) -> str:
+HEADER = [
+    "import shapely",
+    "from hpn import HPNConfig, hpn",
+    "from hpn.fluents.base import Goal",
+    "from hpn.fluents.kitchen import Clean, Cooked",
+    "from hpn.fluents.placement import ClearX, In, ObjLoc, Overlaps",
+    "from hpn.geometry.plane import Area",
+    "from hpn.operators.kitchen_2d import domain",
+    "from hpn.world.commands import RunCook, RunWash",
+    "from hpn.world.kitchen_2d.kinematic import KinematicWorld",
+    "from hpn.world.kitchen_2d.state import Carry, FloorPlan, State, Thing",
+]
+
+
+def case_code(seed: int, i: int, header: bool = True) -> str:
     """Python code (public API only) building case ``i``'s start state, witness and goal, and running HPN."""
     b = build(seed, i)
     if isinstance(b[0], str):
@@ -584,16 +598,9 @@ def case_code(seed: int, i: int) -> str:
 
     lines = [
         f"# case {i} (seed {seed}): {case.family}, {case.notes}",
-        "import shapely",
-        "from hpn import HPNConfig, hpn",
-        "from hpn.fluents.base import Goal",
-        "from hpn.fluents.kitchen import Clean, Cooked",
-        "from hpn.fluents.placement import ClearX, In, ObjLoc, Overlaps",
-        "from hpn.geometry.plane import Area",
-        "from hpn.operators.kitchen_2d import domain",
-        "from hpn.world.commands import RunCook, RunWash",
-        "from hpn.world.kitchen_2d.kinematic import KinematicWorld",
-        "from hpn.world.kitchen_2d.state import Carry, FloorPlan, State, Thing",
+        *(HEADER if header else []),
+    ]
+    lines += [
         f"plan = FloorPlan({area(s.plan.floor)},",
         f"                 ({''.join(area(a) + ', ' for a in s.plan.obstacles)}),",
         f"                 ({''.join(area(a) + ', ' for a in s.plan.regions)}))",
@@ -771,10 +778,11 @@ def main() -> None:
     ap.add_argument("--only", type=int, nargs="*", help="run only these case numbers")
     ap.add_argument("--json", help="write every record here")
     ap.add_argument("--malformed", action="store_true", help="also try malformed input")
-    ap.add_argument("--code", type=int, help="print the code reproducing case CODE and stop")
+    ap.add_argument("--code", type=int, nargs="+", help="print the code reproducing these cases and stop")
     a = ap.parse_args()
     if a.code is not None:
-        print(case_code(a.seed, a.code))
+        for k, i in enumerate(a.code):
+            print(case_code(a.seed, i, header=k == 0), end="\n\n")
         return
     idx = a.only if a.only else list(range(a.n))
     jobs = [(a.seed, i, a.budget) for i in idx]
