@@ -31,7 +31,7 @@ from hpn.fluents.base import Goal
 from hpn.fluents.kitchen import Clean, Cooked
 from hpn.fluents.placement import ClearX, In, ObjLoc
 from hpn.geometry.minkowski import dilate_box, erode_box
-from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect
+from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect, sweep
 from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.operators.base import Bindings
 from hpn.world.kitchen_2d.roadmap import roadmap, vertices
@@ -325,7 +325,34 @@ def generate_park_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]
     work = [r for r in state.plan.regions if r.name in SURFACE_EXCLUDED]
     surfaces = [r for r in state.plan.regions if r.name not in SURFACE_EXCLUDED and r not in reserved]
     keep_out = _kept_out(obj, [b.span, *work, *reserved])
+    # A span that is where another box is to end (PickPlace's "destination clear"): that box's way
+    # there is no place to park either, when there is room elsewhere.
+    ways = _ways_in(b.span, obj, state, goal)
+    if ways:
+        out = _waiting_places(obj, state, goal, here, shapely.union(keep_out, _kept_out(obj, ways)), surfaces, 3)
+        if out:
+            return out
     return _waiting_places(obj, state, goal, here, keep_out, surfaces, 3)
+
+
+def _ways_in(span: Area, obj: Box, state: State, goal: Iterable[Any]) -> list[Area]:
+    """The swept volumes of the routes by which the boxes the goal lets into ``span`` (a box's
+    footprint) would come there from where they are now."""
+    out = []
+    for f in goal:
+        if not isinstance(f, ClearX) or f.span != span:
+            continue
+        for name in sorted(f.excluded):
+            if name == obj.name or name not in state:
+                continue
+            o = state[name]
+            x0, y0, x1, y1 = span.bounds
+            if abs((x1 - x0) - o.w) > EPS or abs((y1 - y0) - o.h) > EPS or PLANE.overlaps(span, o.rect, CLEAR):
+                continue  # not this box's footprint, or it is there already
+            routes = generate_routes(Bindings.of(obj=o.obj, l_start=o.pose, loc=(snap((x0 + x1) / 2), snap((y0 + y1) / 2))),
+                                     state, Goal.of())
+            out += [sweep(o.w, o.h, r) for r in list(routes)[:1]]
+    return out
 
 
 def generate_start_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]:

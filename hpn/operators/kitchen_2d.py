@@ -60,6 +60,11 @@ def _offenders(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Box, ...
     return [now, tuple(state[n].obj for n in sorted({*p, *later}))]
 
 
+def _footprint(obj: Box, loc: tuple[float, float]) -> Area:
+    """The area ``obj`` takes at ``loc``."""
+    return sweep(obj.w, obj.h, [loc])
+
+
 def _meets(a: Area, r: Area) -> bool:
     return bool(a.geom.intersects(r.geom)) and a.geom.intersection(r.geom).area > CLEAR * CLEAR
 
@@ -95,6 +100,9 @@ def domain(state: State) -> Domain:
         choose=(Choose("l_start", generate_start_poses, limit=3, level=1),
                 Choose("path", generate_routes, limit=2, level=1)),
         pre=(
+            # Where the box ends must be clear already at the abstract level, so that a place chosen
+            # for another box earlier in the plan keeps off it (the route waits for level 1).
+            Pre(0, lambda b: ClearX(_footprint(b.obj, b.loc), frozenset({b.obj.name})), "destination clear"),
             Pre(1, lambda b: ObjLoc(b.obj, b.l_start), "at start"),
             Pre(1, lambda b: ClearX(sweep(b.obj.w, b.obj.h, b.path), frozenset({b.obj.name})), "route clear"),
         ),

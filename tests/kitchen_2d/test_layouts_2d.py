@@ -42,8 +42,9 @@ KNOWN_UNSOLVED: frozenset[str] = frozenset()
 
 #: Layouts solved with more primitives than their witness, with the count (exact: a change either way
 #: must be deliberate). alcove_back: the abstract plan puts b in the alcove's free front slot before a
-#: (the back one is blocked by clutter c), so b is moved out again to let a in (3 by hand).
-MORE_THAN_HAND = {"alcove_back_box0.4": 7, "alcove_back_box0.5": 7}
+#: (the back one is blocked by clutter c), so b is moved out again to let a in (3 by hand; 7 before
+#: PickPlace asked for its destination clear at level 0).
+MORE_THAN_HAND = {"alcove_back_box0.4": 8, "alcove_back_box0.5": 8}
 
 #: HPN's budget here: 40 PLAN calls (deterministic; the layouts solved today take at most 17), so that a
 #: layout that replans without end (storage_l_slack5) fails in seconds instead of minutes.
