@@ -5,20 +5,70 @@ Part of the core: it imports no kitchen module.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Any, Protocol, TypeVar
+from collections.abc import Collection, Sequence
+from typing import Any, Protocol, Self, TypeVar
 
+from hpn.errors import InvalidInput
 from hpn.world.commands import Outcome
 
 S = TypeVar("S", covariant=True)
+
+
+class Fault(str):
+    """A fault message that names the objects it concerns.
+
+    A ``str`` (so a state typed ``tuple[str, ...]`` holds it, and it reads as
+    its message) with one more attribute, ``objects``: the names of the world
+    objects the fault is about (a box turned, two boxes pressed into each
+    other). A fault with no objects, like a plain string, concerns everything.
+
+    >>> f = Fault("c1 and c3 are pressed into each other", ("c3", "c1"))
+    >>> f, f.objects, f.text
+    ('c1 and c3 are pressed into each other', ('c1', 'c3'), 'c1 and c3 are pressed into each other')
+    >>> concerns("the sink overflowed") is None
+    True
+    """
+
+    objects: tuple[str, ...]
+
+    def __new__(cls, text: str, objects: Collection[str] = ()) -> Self:
+        if not isinstance(text, str) or not text:
+            raise InvalidInput(f"Fault text must be a non-empty message, got {text!r}")
+        if isinstance(objects, str) or not isinstance(objects, Collection) or \
+                not all(isinstance(n, str) and n for n in objects):
+            raise InvalidInput(f"Fault objects must be a collection of object names, got {objects!r}")
+        self = super().__new__(cls, text)
+        self.objects = tuple(sorted(set(objects)))
+        return self
+
+    @property
+    def text(self) -> str:
+        """The message, as a plain string."""
+        return str.__str__(self)
+
+    def __getnewargs__(self) -> tuple[str, tuple[str, ...]]:  # type: ignore[override]
+        return (self.text, self.objects)
+
+
+def concerns(fault: object) -> frozenset[str] | None:
+    """The names of the objects a fault concerns; None when it concerns everything.
+
+    A :class:`Fault` naming objects concerns those; anything else (a plain
+    message, a Fault with no objects) concerns everything.
+    """
+    objects = getattr(fault, "objects", ())
+    if isinstance(fault, Fault) and objects:
+        return frozenset(objects)
+    return None
 
 
 class ReportsFaults(Protocol):
     """An observed state that can say what the world saw but cannot map onto its model.
 
     ``faults`` holds one message per fault (both kitchens' states: a
-    ``tuple[str, ...]``, empty while all is well). See :class:`World` for what
-    the executive does with it.
+    ``tuple[str, ...]``, empty while all is well), each a plain string or a
+    :class:`Fault` naming the objects it concerns. See :class:`World` for
+    what the executive does with it.
     """
 
     @property
@@ -63,13 +113,17 @@ class World(Protocol[S]):
     state may carry a sequence of messages ``faults`` saying what the world
     perceived but cannot map onto the domain's model (the kitchens: a box off
     the counter or the floor, tipped or turned, pressed into its neighbour).
-    Such a state is one no fluent can be trusted in, so it is not a failed
-    command to replan around: the executive reads ``getattr(state, "faults",
-    ())`` on the start state and after every primitive, and if it is non-empty
-    it stops the run, unsolved, with ``HPNResult.failure`` quoting every
-    message. A state without the attribute (a dict, your own dataclass) never
-    reports a fault. A command that failed says so in its :class:`Outcome`,
-    not in ``faults``.
+    The executive reads ``getattr(state, "faults", ())`` on the start state
+    and after every primitive. A message that is a :class:`Fault` naming
+    objects concerns only those: while none of them is an object the goal
+    mentions, the run goes on, and the objects are planned around like any
+    other (the state reports their real poses). Any other message (a plain
+    string, a Fault with no objects) concerns everything, as does a Fault
+    about an object the goal mentions: the run stops, unsolved, with
+    ``HPNResult.failure`` quoting every message. A run that fails for another
+    reason while faults are reported quotes them too. A state without the
+    attribute (a dict, your own dataclass) never reports a fault. A command
+    that failed says so in its :class:`Outcome`, not in ``faults``.
     """
 
     def observe(self) -> S:

@@ -245,26 +245,30 @@ class RigidBodyWorld(ABC):
             if (body.position - c.position).length < 1e-4 and body.velocity.length < self.config.settle_speed:
                 return
 
-    def _contacts(self, body: pymunk.Body, out: list[str]) -> bool:
-        """Add to ``out`` the boxes touching ``body`` not yet in it; say whether it touches anything else.
+    def _contacts(self, body: pymunk.Body, out: list[str]) -> float | None:
+        """Add to ``out`` the boxes touching ``body`` not yet in it; say how deep it is in anything else.
 
-        Anything else is static: a wall, the counter, fixed furniture.
+        Anything else is static: a wall, the counter, fixed furniture. Returns
+        None when ``body`` touches nothing static, else the deepest penetration
+        (m) of its contacts with static shapes (0 or a little more, the
+        solver's slop, for a box resting against a wall).
         """
-        fixed = False
+        depth: float | None = None
 
         def seen(arb: pymunk.Arbiter) -> None:
-            nonlocal fixed
+            nonlocal depth
             for shape in arb.shapes:
                 if shape.body is body:
                     continue
                 other = self._names_by_body.get(id(shape.body))
                 if other is None:
-                    fixed = True
+                    deepest = max((-p.distance for p in arb.contact_point_set.points), default=0.0)
+                    depth = max(depth or 0.0, deepest)
                 elif other not in out:
                     out.append(other)
 
         body.each_arbiter(seen)
-        return fixed
+        return depth
 
     # ------------------------------------------------------------------ stepping
     def _step(self) -> None:

@@ -14,12 +14,12 @@ import shapely
 
 from hpn.checks import check_real
 from hpn.errors import InvalidInput
-from hpn.geometry.plane import PLANE, Area, Pose, snap_pose, sweep
+from hpn.geometry.plane import PLANE, Area, Pose, Rect, snap_pose, sweep
 from hpn.numbers import CLEAR, EPS, TOL, snap
 from hpn.world.commands import Outcome
 from hpn.world.kitchen import kinematic
 from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled
-from hpn.world.kitchen_2d.state import ROBOT_RADIUS, Carry, Drive, State, Thing, check_layout
+from hpn.world.kitchen_2d.state import ROBOT_RADIUS, Carry, Drive, FloorPlan, State, Thing, check_layout
 
 
 @dataclass(frozen=True, slots=True)
@@ -72,6 +72,36 @@ class TraceEntry:
     disturbed: tuple[str, ...] = ()
 
 
+def on_free_floor(plan: FloorPlan, w: float, h: float, path: tuple[Pose, ...], margin: float) -> bool:
+    """Whether a ``w`` × ``h`` box moved along ``path`` overlaps walls and fixed furniture by at most ``margin``.
+
+    "Overlaps by more than ``margin``" is the rule of
+    :meth:`~hpn.geometry.plane.Plane.overlaps` (and so of ``ClearX``): the
+    box shrunk by ``margin`` on every side meets them. So the box's sweep,
+    shrunk so, must lie on the free floor: exact for walls at any angle, and a
+    box flush against a wall (0 mm, or up to ``margin`` into it) may leave it.
+    """
+    inner = sweep(w - 2 * margin, h - 2 * margin, path)
+    return bool(plan.free().covers(inner.geom))
+
+
+def blockers(plan: FloorPlan, rect: Rect, margin: float, path: tuple[Pose, ...] | None = None) -> str:
+    """Name what the box ``rect`` (moved along ``path``, if given) overlaps by more than ``margin``.
+
+    Fixed furniture by name ("fixed furniture" when it has none), and "the
+    wall" for the edge of the floor; "a wall or fixed furniture" if nothing is
+    found (an overlap within rounding).
+    """
+    x0, y0, x1, y1 = rect
+    w, h = x1 - x0 - 2 * margin, y1 - y0 - 2 * margin
+    inner = sweep(w, h, path if path is not None else (((x0 + x1) / 2, (y0 + y1) / 2),)).geom
+    names = [o.name or "fixed furniture" for o in plan.obstacles
+             if inner.intersects(o.geom) and inner.intersection(o.geom).area > 0]
+    if not plan.floor.geom.covers(inner):
+        names.append("the wall")
+    return ", ".join(dict.fromkeys(names)) or "a wall or fixed furniture"
+
+
 def collisions(state: State, name: str, path: tuple[Pose, ...]) -> tuple[str, ...]:
     """The boxes (other than ``name``) that carrying ``name`` along ``path`` would hit."""
     o = state[name]
@@ -108,10 +138,9 @@ class KinematicWorld(kinematic.KinematicWorld[State]):
             path = command.path
             if len(path) < 2 or PLANE.pose_gap(path[0], o.pose) > TOL + EPS:
                 return Outcome(False, "not at start", f"{o.name} is at ({o.x:g}, {o.y:g}), not at the path's start")
-            vol = sweep(o.w, o.h, path)
             # The same contact tolerance as ClearX, against walls too.
-            if not s.plan.free().covers(vol.geom.buffer(-CLEAR, join_style="mitre")):
-                return Outcome(False, "collision", f"{o.name} would hit a wall or fixed furniture")
+            if not on_free_floor(s.plan, o.w, o.h, path, CLEAR):
+                return Outcome(False, "collision", f"{o.name} would hit {blockers(s.plan, o.rect, CLEAR, path)}")
             hit = collisions(s, o.name, path)
             if hit:
                 return Outcome(False, "collision", f"{o.name} would hit {', '.join(hit)}", hit)
@@ -154,7 +183,6 @@ class KinematicWorld(kinematic.KinematicWorld[State]):
     @staticmethod
     def _free_at(s: State, o: Thing, frac: float, dx: float, dy: float) -> bool:
         path = (o.pose, (o.x + frac * dx, o.y + frac * dy))
-        vol = sweep(o.w, o.h, path)
-        if not s.plan.free().covers(vol.geom.buffer(-TOL, join_style="mitre")):
+        if not on_free_floor(s.plan, o.w, o.h, path, TOL):
             return False
-        return not any(n != o.name for n in PLANE.offenders(s, vol, EPS))
+        return not any(n != o.name for n in PLANE.offenders(s, sweep(o.w, o.h, path), EPS))

@@ -36,14 +36,16 @@ from hpn.checks import check_real
 from hpn.errors import InvalidInput
 from hpn.geometry.plane import PLANE, sweep
 from hpn.numbers import CLEAR, EPS, TOL, snap
+from hpn.world.base import Fault
 from hpn.world.commands import Outcome
 from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled
 from hpn.world.kitchen.rigid import RigidBodyWorld, new_space
-from hpn.world.kitchen_2d.kinematic import TraceEntry
+from hpn.world.kitchen_2d.kinematic import TraceEntry, blockers
 from hpn.world.kitchen_2d.state import (
     ROBOT_RADIUS,
     Carry,
     Drive,
+    FloorPlan,
     Frame,
     State,
     Thing,
@@ -56,6 +58,8 @@ __all__ = ["PhysicsConfig", "Shove", "Disturbances", "PhysicsWorld", "Frame", "B
 _WALL, _BOX, _ROBOT = 0b001, 0b010, 0b100
 #: A box displaced more than this while touching the carried one was pushed: a collision.
 _PUSHED = 2 * TOL
+#: A carried box this far (m) from the base's centre was stopped (it rides about one step behind).
+_STUCK = 0.05
 #: Turned more than this (rad) is not a pose of the model.
 _TURNED = 0.05
 _G = 9.81
@@ -196,13 +200,7 @@ class PhysicsWorld(RigidBodyWorld):
         self._sweep: tuple[tuple[float, float], ...] = ()
         space = new_space((0.0, 0.0))  # seen from above: no gravity
         static = space.static_body
-        walls: list[pymunk.Shape] = []
-        for ring in _rings(s.plan.floor.geom):
-            for a, b in zip(ring, ring[1:]):
-                walls.append(pymunk.Segment(static, a, b, 0.0))
-        for ob in s.plan.obstacles:
-            for ring in _rings(ob.geom):
-                walls.append(pymunk.Poly(static, ring[:-1]))
+        walls: list[pymunk.Shape] = [pymunk.Poly(static, piece) for piece in _blocked_pieces(s.plan)]
         for w in walls:
             w.friction = 0.5
             w.elasticity = 0.0
@@ -247,20 +245,20 @@ class PhysicsWorld(RigidBodyWorld):
             clean, cooked = self._attrs[name]
             x, y = float(body.position.x), float(body.position.y)
             if not (math.isfinite(x) and math.isfinite(y)):
-                faults.append(f"{name}: the simulation diverged")
+                faults.append(Fault(f"{name}: the simulation diverged", (name,)))
                 x, y = self.initial[name].x, self.initial[name].y
             turned = abs(math.remainder(float(body.angle), 2 * math.pi))
             if turned > _TURNED and name != self._held:
-                faults.append(f"{name} turned by {turned:.2f} rad (boxes do not rotate in this model)")
+                faults.append(Fault(f"{name} turned by {turned:.2f} rad (boxes do not rotate in this model)", (name,)))
             t = Thing(name, x, y, w, h, clean, cooked)
             x0, y0, x1, y1 = t.rect
             if not free.covers(shapely.box(x0 + CLEAR, y0 + CLEAR, x1 - CLEAR, y1 - CLEAR)):
-                faults.append(f"{name} is pressed into a wall or off the floor at ({x:.3f}, {y:.3f})")
+                faults.append(Fault(f"{name} is pressed into a wall or off the floor at ({x:.3f}, {y:.3f})", (name,)))
             things.append(t)
         for i, a in enumerate(things):
             for b in things[i + 1:]:
                 if PLANE.footprints_overlap(a.rect, b.rect, CLEAR + TOL):
-                    faults.append(f"{a.name} and {b.name} are pressed into each other")
+                    faults.append(Fault(f"{a.name} and {b.name} are pressed into each other", (a.name, b.name)))
         rx, ry = float(self._carrier.position.x), float(self._carrier.position.y)
         return State(self.initial.plan, tuple(things), (rx, ry), self._held, tuple(faults))
 
@@ -322,12 +320,11 @@ class PhysicsWorld(RigidBodyWorld):
         self._held = cmd.obj
         before = {n: (float(b.position.x), float(b.position.y)) for n, b in self._bodies.items()}
         touched: list[str] = []
-        hit_wall = False
+        stop: _Stop | None = None
         try:
             for p in path[1:]:
-                stop = self._move(p, cfg.carry_speed, watch=body, touched=touched)
-                if stop:
-                    hit_wall = hit_wall or stop == "wall"
+                stop = self._move(p, cfg.carry_speed, watch=body, touched=touched, before=before)
+                if stop is not None:
                     break
             self._hold(body)
         finally:
@@ -338,13 +335,12 @@ class PhysicsWorld(RigidBodyWorld):
             self._held = None
         self._settle()
         self._path, self._sweep = (), ()
-        pushed = [n for n in touched if math.dist(before[n], (float(self._bodies[n].position.x),
-                                                             float(self._bodies[n].position.y))) > _PUSHED]
+        pushed = [n for n in touched if _displaced(before[n], self._bodies[n]) > _PUSHED]
         if pushed:
             return Outcome(False, "collision", f"{cmd.obj} hit {', '.join(pushed)} while being carried",
                            tuple(pushed))
-        if hit_wall:
-            return Outcome(False, "collision", f"{cmd.obj} hit a wall or fixed furniture")
+        if stop is not None:
+            return Outcome(False, "collision", f"{cmd.obj} {stop.what}", stop.boxes)
         return Outcome(True)
 
     def _inside(self, region: Any, obj: Any) -> bool:
@@ -356,14 +352,24 @@ class PhysicsWorld(RigidBodyWorld):
 
     # ------------------------------------------------------------------ controller
     def _move(self, goal: tuple[float, float], speed: float, *, watch: pymunk.Body | None = None,
-              touched: list[str] | None = None) -> str:
+              touched: list[str] | None = None, before: dict[str, tuple[float, float]] | None = None,
+              ) -> _Stop | None:
         """Drive the base to ``goal`` in a straight line (bounded speed, braking before the goal).
 
-        Returns "" when it got there, "box" or "wall" when the watched (carried) box was stopped.
+        With ``watch`` (the carried box), ``touched`` (the boxes it touched so
+        far) and ``before`` (every box's pose when the carry began), the carry
+        stops at a collision: the box pushed into a wall or fixed furniture by
+        more than the contact tolerance CLEAR, another box pushed by more than
+        ``_PUSHED``, or the box left behind the base (stopped). A resting
+        contact the box moves away from or slides along is none of these. On a
+        stop the base backs off, box in hand, to where the box was last clear,
+        and the stop is returned; None when the base got to ``goal``.
         """
         r, dt, acc = self._carrier, self.config.dt, self.config.accel
         v_now = 0.0
         limit = self._t + 60.0
+        # Where the carried box was last clear (the base backs off to put it there again).
+        clear_at = (float(watch.position.x), float(watch.position.y)) if watch is not None else goal
         while True:
             dx, dy = goal[0] - r.position.x, goal[1] - r.position.y
             dist = math.hypot(dx, dy)
@@ -372,20 +378,43 @@ class PhysicsWorld(RigidBodyWorld):
                 self._step()
                 r.velocity = (0.0, 0.0)
                 r.position = goal
-                return ""
+                return None
             v_now = min(speed, v_now + acc * dt, math.sqrt(2.0 * acc * dist))
             r.velocity = (dx / dist * v_now, dy / dist * v_now)
             self._step()
-            if watch is not None and touched is not None:
-                if self._contacts(watch, touched):
+            if watch is not None and touched is not None and before is not None:
+                stop = self._stopped(watch, touched, before, self._t > limit)
+                if stop is not None:
                     r.velocity = (0.0, 0.0)
-                    return "wall"
-                if (watch.position - r.position).length > 0.05:
-                    r.velocity = (0.0, 0.0)
-                    return "box"
-            if self._t > limit:
+                    self._move(clear_at, speed)
+                    return stop
+                clear_at = (float(watch.position.x), float(watch.position.y))
+            elif self._t > limit:
                 r.velocity = (0.0, 0.0)
-                return "wall"
+                return _Stop("did not get there in a minute")
+
+    def _stopped(self, body: pymunk.Body, touched: list[str], before: dict[str, tuple[float, float]],
+                 late: bool) -> _Stop | None:
+        """Whether the carried ``body`` just collided (see :meth:`_move`), and with what."""
+        depth = self._contacts(body, touched)
+        if depth is not None and depth > CLEAR:
+            return _Stop(f"hit {self._walls_at(body)} (pressed {1000 * depth:.1f} mm into it)")
+        pushed = tuple(n for n in touched if _displaced(before[n], self._bodies[n]) > _PUSHED)
+        if pushed:
+            return _Stop(f"hit {', '.join(pushed)} while being carried", pushed)
+        if late or (body.position - self._carrier.position).length > _STUCK:
+            now: list[str] = []
+            self._contacts(body, now)
+            what = ", ".join(now) if now else self._walls_at(body)
+            return _Stop(f"was stopped by {what} while being carried", tuple(now))
+        return None
+
+    def _walls_at(self, body: pymunk.Body) -> str:
+        """Name the walls and fixed furniture the box of ``body`` presses into now."""
+        name = self._names_by_body[id(body)]
+        w, h = self._sizes[name]
+        x, y = float(body.position.x), float(body.position.y)
+        return blockers(self.initial.plan, (x - w / 2, y - h / 2, x + w / 2, y + h / 2), CLEAR / 2)
 
     def _settle(self) -> None:
         cfg = self.config
@@ -406,6 +435,68 @@ class PhysicsWorld(RigidBodyWorld):
                      self._path, self._sweep)
 
 
-def _rings(geom: Any) -> list[list[tuple[float, float]]]:
-    polys = getattr(geom, "geoms", [geom])
-    return [[(float(x), float(y)) for x, y in p.exterior.coords] for p in polys]
+@dataclass(frozen=True, slots=True)
+class _Stop:
+    """Why a carry stopped short: what the box did (``"hit the wall"``) and the boxes it names."""
+
+    what: str
+    boxes: tuple[str, ...] = ()
+
+
+def _displaced(start: tuple[float, float], body: pymunk.Body) -> float:
+    return math.dist(start, (float(body.position.x), float(body.position.y)))
+
+
+#: How far beyond the floor's bounds the static pieces reach (m): thick enough that nothing tunnels.
+_MARGIN = 1.0
+
+
+def _blocked_pieces(plan: FloorPlan) -> list[list[tuple[float, float]]]:
+    """Convex pieces covering everything that is not free floor, near the floor: the static shapes.
+
+    The blocked part is a box around the floor minus the free floor (the
+    floor minus the obstacles), so every ring of the floor (its outline, its
+    holes, every part of a multi-part floor) and of every obstacle is a wall,
+    and a non-convex obstacle (an L-shaped island) keeps its notch: pymunk
+    turns a ``Poly`` into its convex hull, so each piece must be convex.
+    """
+    return _convex_pieces(_blocked(plan))
+
+
+def _blocked(plan: FloorPlan) -> Any:
+    import shapely
+
+    x0, y0, x1, y1 = plan.floor.bounds
+    around = shapely.box(x0 - _MARGIN, y0 - _MARGIN, x1 + _MARGIN, y1 + _MARGIN)
+    return around.difference(plan.free())
+
+
+def _convex_pieces(geom: Any) -> list[list[tuple[float, float]]]:
+    """An exact convex decomposition of a polygonal geometry (holes and several parts allowed).
+
+    A constrained Delaunay triangulation (no new vertices), then neighbouring
+    pieces merged while their union stays convex (Hertel and Mehlhorn's
+    greedy rule: at most four times the fewest pieces). Deterministic: pieces
+    are merged in the triangulation's order.
+    """
+    import shapely
+
+    tris = shapely.get_parts(shapely.constrained_delaunay_triangles(geom))
+    pieces = [t for t in tris if t.area > EPS * EPS]
+    merged = True
+    while merged:
+        merged = False
+        for i, a in enumerate(pieces):
+            for j in range(i + 1, len(pieces)):
+                b = pieces[j]
+                if shapely.intersection(a, b).length <= EPS:
+                    continue  # not neighbours along an edge
+                u = shapely.union(a, b)
+                if u.geom_type == "Polygon" and u.convex_hull.area - u.area <= EPS * max(1.0, u.area):
+                    pieces[i] = u.convex_hull
+                    del pieces[j]
+                    merged = True
+                    break
+            if merged:
+                break
+    return [[(float(x), float(y)) for x, y in p.exterior.coords[:-1]] for p in pieces]
