@@ -55,7 +55,7 @@ from hpn.memory import Failure, Memory
 from hpn.operators.base import OperatorInstance
 from hpn.plan_tree import PlanRecord, PlanTree
 from hpn.planner import Evaluations, Plan, PlannerConfig, plan
-from hpn.world.base import World
+from hpn.world.base import World, concerns
 from hpn.world.commands import Outcome
 
 
@@ -92,6 +92,11 @@ class HPNConfig:
         How often one step may be started in one frame before the frame is
         replanned, and how often one ground primitive may fail before its
         binding is excluded (a first failure is retried: slips are transient).
+    failure_tol:
+        How far the numbers of two failed ground primitives (poses, in the
+        kitchens: metres) may differ for them to count as the same failure
+        (:mod:`hpn.memory`), and how close a candidate must be to an excluded
+        binding to be excluded with it. 0 matches exactly.
     """
 
     planner: PlannerConfig = PlannerConfig()
@@ -101,6 +106,7 @@ class HPNConfig:
     max_primitive_steps: int = 2000
     max_seconds: float = 600.0
     max_attempts: int = 2
+    failure_tol: float = 0.01
 
     def __post_init__(self) -> None:
         for name in ("planner", "fallback"):
@@ -112,6 +118,7 @@ class HPNConfig:
         check_int("HPNConfig.max_primitive_steps", self.max_primitive_steps, 0)
         check_int("HPNConfig.max_attempts", self.max_attempts, 1)
         check_real("HPNConfig.max_seconds", self.max_seconds, positive=True)
+        check_real("HPNConfig.failure_tol", self.failure_tol, lo=0.0)
 
     @property
     def search(self) -> PlannerConfig:
@@ -221,7 +228,7 @@ class _Executive:
         self.world, self.goal, self.domain, self.config = world, goal, domain, config
         self.deadline = time.perf_counter() + config.max_seconds
         self.tree = PlanTree()
-        self.memory = Memory(failures=self.tree.failures)
+        self.memory = Memory(failures=self.tree.failures, tol=config.failure_tol)
         self.stack: list[_Frame] = []
         self.steps_run = 0
         self.state: Any = None
@@ -230,6 +237,8 @@ class _Executive:
         self._state_type = type(self.state)
         self._values = Evaluations(self.state)  # fluent values on self.state (new on observing)
         self._read_first_state()
+        # The objects the goal mentions: a fault about any other object is planned around.
+        self.needed: frozenset[str] = frozenset().union(*(f.objects() for f in goal))
         # Per goal, the fluent found false last time: usually still false, so a monitored
         # pre-image that does not hold is usually answered by one lookup (a watched literal).
         self._witness: dict[Goal, Fluent] = {}
@@ -358,6 +367,9 @@ class _Executive:
             msg += f"; the world last refused {world.instance} (step {world.step + 1} of plan {world.plan}): {world.reason}"
         if msg and failures and failures[-1] is not world:
             msg += f"; last failure: {failures[-1]}"
+        faults = tuple(map(str, getattr(self.state, "faults", None) or ()))
+        if msg and not solved and faults and not msg.startswith("the world reports a fault"):
+            msg += "; the world reports faults it planned around: " + "; ".join(faults)
         unachieved = () if solved else self._unachieved()
         return HPNResult(solved, self.goal, self.state, self.tree, self.steps_run, msg, unachieved)
 
@@ -377,7 +389,7 @@ class _Executive:
             raise
 
     def _run(self) -> HPNResult:
-        if (why := _faults(self.state)) is not None:
+        if (why := _faults(self.state, self.needed)) is not None:
             return self.result(False, why)
         cfg = self.config
         left_envelope = ""  # set when a frame was popped: the parent's next refinement is a replan
@@ -434,7 +446,7 @@ class _Executive:
                 # A concrete definitional step does nothing: its subgoal is checked next round.
             if err is not None:
                 return self.result(False, str(err))
-            if (why := _faults(self.state)) is not None:
+            if (why := _faults(self.state, self.needed)) is not None:
                 return self.result(False, why)
         if not self.holds(self.goal):
             return self.result(False, "HPN finished its plans but the goal does not hold")
@@ -491,7 +503,8 @@ class _Executive:
             explained: tuple[Fluent, ...] = ()
             if outcome is not None and self.domain.explain is not None:
                 explained = _explained(self.domain, inst, outcome, self.state)
-            learned, again = self.memory.primitive_failed(inst, self.config.max_attempts, explained)
+            why = (outcome.fault if outcome is not None and not outcome.ok else "no effect")
+            learned, again = self.memory.primitive_failed(inst, self.config.max_attempts, explained, why)
         self.memory.failures.append(Failure(frame.record, j, repr(inst), reason, self.steps_run, learned, kind))
         return again
 
@@ -598,10 +611,17 @@ def _holds_raised(f: Fluent | None, e: Exception) -> InvalidDomain:
     return InvalidDomain(f"{type(f).__name__}.holds raised {type(e).__name__} on {f}: {e}")
 
 
-def _faults(state: Any) -> str | None:
-    """Why the observed state can no longer satisfy any goal (``State.faults``), or None."""
+def _faults(state: Any, needed: frozenset[str]) -> str | None:
+    """Why the observed state can no longer satisfy the goal (``State.faults``), or None.
+
+    A fault concerning only objects the goal does not mention (``needed``) is
+    planned around, not a reason to stop (see :class:`~hpn.world.base.World`).
+    """
     faults = getattr(state, "faults", ())
     if not faults:
+        return None
+    fatal = [f for f in faults if (c := concerns(f)) is None or c & needed]
+    if not fatal:
         return None
     return "the world reports a fault, so the goal cannot hold: " + "; ".join(map(str, faults))
 

@@ -56,10 +56,15 @@ from hpn.world.kitchen_2d.state import Body as Body
 __all__ = ["PhysicsConfig", "Shove", "Disturbances", "PhysicsWorld", "Frame", "Body"]
 
 _WALL, _BOX, _ROBOT = 0b001, 0b010, 0b100
-#: A box displaced more than this while touching the carried one was pushed: a collision.
-_PUSHED = 2 * TOL
-#: A carried box this far (m) from the base's centre was stopped (it rides about one step behind).
+#: A box displaced more than this (along either axis) while touching the carried one was pushed: a
+#: collision. The contact rule lets a sweep overlap a box by CLEAR, which pushes it by as much; TOL
+#: more is the settling noise.
+_PUSHED = CLEAR + TOL
+#: A carried box this far (m) behind where it rides (one step behind the base's centre) was stopped.
 _STUCK = 0.05
+#: The grasp's error bias (the fraction of a box's drift from the base left after a second): pymunk's
+#: default (0.18%) corrects 10% a step, so a box braked against a wall rode 5 mm ahead of the base, into it.
+_GRIP_BIAS = 1e-12
 #: Turned more than this (rad) is not a pose of the model.
 _TURNED = 0.05
 _G = 9.81
@@ -315,15 +320,15 @@ class PhysicsWorld(RigidBodyWorld):
         slide.max_force, turn.max_force = 0.0, 0.0
         self._carrier.position = body.position
         pivot = pymunk.PivotJoint(self._carrier, body, (0.0, 0.0), (0.0, 0.0))
+        pivot.error_bias = _GRIP_BIAS
         gear = pymunk.GearJoint(self._carrier, body, 0.0, 1.0)
         self._space.add(pivot, gear)
         self._held = cmd.obj
         before = {n: (float(b.position.x), float(b.position.y)) for n, b in self._bodies.items()}
-        touched: list[str] = []
         stop: _Stop | None = None
         try:
             for p in path[1:]:
-                stop = self._move(p, cfg.carry_speed, watch=body, touched=touched, before=before)
+                stop = self._move(p, cfg.carry_speed, watch=body, before=before)
                 if stop is not None:
                     break
             self._hold(body)
@@ -335,10 +340,6 @@ class PhysicsWorld(RigidBodyWorld):
             self._held = None
         self._settle()
         self._path, self._sweep = (), ()
-        pushed = [n for n in touched if _displaced(before[n], self._bodies[n]) > _PUSHED]
-        if pushed:
-            return Outcome(False, "collision", f"{cmd.obj} hit {', '.join(pushed)} while being carried",
-                           tuple(pushed))
         if stop is not None:
             return Outcome(False, "collision", f"{cmd.obj} {stop.what}", stop.boxes)
         return Outcome(True)
@@ -352,15 +353,14 @@ class PhysicsWorld(RigidBodyWorld):
 
     # ------------------------------------------------------------------ controller
     def _move(self, goal: tuple[float, float], speed: float, *, watch: pymunk.Body | None = None,
-              touched: list[str] | None = None, before: dict[str, tuple[float, float]] | None = None,
-              ) -> _Stop | None:
+              before: dict[str, tuple[float, float]] | None = None) -> _Stop | None:
         """Drive the base to ``goal`` in a straight line (bounded speed, braking before the goal).
 
-        With ``watch`` (the carried box), ``touched`` (the boxes it touched so
-        far) and ``before`` (every box's pose when the carry began), the carry
-        stops at a collision: the box pushed into a wall or fixed furniture by
-        more than the contact tolerance CLEAR, another box pushed by more than
-        ``_PUSHED``, or the box left behind the base (stopped). A resting
+        With ``watch`` (the carried box) and ``before`` (every box's pose when
+        the carry began), the carry stops at a collision: the box pushed into a
+        wall or fixed furniture by more than the contact tolerance CLEAR, a box
+        it touches pushed by more than ``_PUSHED``, or the box left behind the
+        base (stopped). A resting
         contact the box moves away from or slides along is none of these. On a
         stop the base backs off, box in hand, to where the box was last clear,
         and the stop is returned; None when the base got to ``goal``.
@@ -373,17 +373,19 @@ class PhysicsWorld(RigidBodyWorld):
         while True:
             dx, dy = goal[0] - r.position.x, goal[1] - r.position.y
             dist = math.hypot(dx, dy)
-            if dist <= max(speed, v_now) * dt + 1e-9:
+            # Braking before the goal bounds the last step's speed too: a base that stopped dead from
+            # full speed let a carried box overshoot by a step (1 cm), into a wall it was set down against.
+            v_now = min(speed, v_now + acc * dt, math.sqrt(2.0 * acc * dist))
+            if dist <= v_now * dt + 1e-9:
                 r.velocity = (dx / dt, dy / dt)
                 self._step()
                 r.velocity = (0.0, 0.0)
                 r.position = goal
                 return None
-            v_now = min(speed, v_now + acc * dt, math.sqrt(2.0 * acc * dist))
             r.velocity = (dx / dist * v_now, dy / dist * v_now)
             self._step()
-            if watch is not None and touched is not None and before is not None:
-                stop = self._stopped(watch, touched, before, self._t > limit)
+            if watch is not None and before is not None:
+                stop = self._stopped(watch, before, self._t > limit, _STUCK + v_now * dt)
                 if stop is not None:
                     r.velocity = (0.0, 0.0)
                     self._move(clear_at, speed)
@@ -393,18 +395,21 @@ class PhysicsWorld(RigidBodyWorld):
                 r.velocity = (0.0, 0.0)
                 return _Stop("did not get there in a minute")
 
-    def _stopped(self, body: pymunk.Body, touched: list[str], before: dict[str, tuple[float, float]],
-                 late: bool) -> _Stop | None:
-        """Whether the carried ``body`` just collided (see :meth:`_move`), and with what."""
-        depth = self._contacts(body, touched)
+    def _stopped(self, body: pymunk.Body, before: dict[str, tuple[float, float]], late: bool,
+                 behind: float) -> _Stop | None:
+        """Whether the carried ``body`` just collided (see :meth:`_move`), and with what.
+
+        The box rides about one step behind the base; ``behind`` (m) farther is stopped.
+        """
+        now: list[str] = []
+        depth = self._contacts(body, now)
         if depth is not None and depth > CLEAR:
             return _Stop(f"hit {self._walls_at(body)} (pressed {1000 * depth:.1f} mm into it)")
-        pushed = tuple(n for n in touched if _displaced(before[n], self._bodies[n]) > _PUSHED)
+        # Pushed while touching it: a box grazed within CLEAR may slide on a little once it is left.
+        pushed = tuple(n for n in now if _displaced(before[n], self._bodies[n]) > _PUSHED)
         if pushed:
             return _Stop(f"hit {', '.join(pushed)} while being carried", pushed)
-        if late or (body.position - self._carrier.position).length > _STUCK:
-            now: list[str] = []
-            self._contacts(body, now)
+        if late or (body.position - self._carrier.position).length > behind:
             what = ", ".join(now) if now else self._walls_at(body)
             return _Stop(f"was stopped by {what} while being carried", tuple(now))
         return None
@@ -444,7 +449,8 @@ class _Stop:
 
 
 def _displaced(start: tuple[float, float], body: pymunk.Body) -> float:
-    return math.dist(start, (float(body.position.x), float(body.position.y)))
+    """How far ``body`` moved from ``start`` along either axis (the model's pose gap)."""
+    return PLANE.pose_gap(start, (float(body.position.x), float(body.position.y)))
 
 
 #: How far beyond the floor's bounds the static pieces reach (m): thick enough that nothing tunnels.
