@@ -20,6 +20,10 @@ abstract step). Two things the 2011 pseudo-code leaves out are added:
   abstract instance, and the frame above replans without them; when nothing
   is left the run ends quoting the world's reason and naming the step.
 
+A world's perception faults (``State.faults``, see :class:`~hpn.world.base.World`)
+stop the run only when they concern the goal: a :class:`~hpn.world.base.Fault`
+about objects the goal never mentions is planned around.
+
 Budgets hold: the whole run stops at ``max_seconds`` (each PLAN call gets at
 most the time left), ``max_plan_calls`` or ``max_primitive_steps``; a
 primitive cannot be interrupted, so the run may overrun ``max_seconds`` by one

@@ -19,7 +19,7 @@ from hpn import (
 from hpn.fluents.kitchen import Cooked
 from hpn.geometry.line import swept_volume
 from hpn.problems import kitchen_1d as problems
-from hpn.world.commands import Transfer
+from hpn.world.commands import Outcome, Transfer
 from hpn.world.kitchen_1d.kinematic import Faults, KinematicWorld, Nudge
 from hpn.world.kitchen_1d.state import Obj, ObjectState
 
@@ -199,3 +199,113 @@ def test_max_expansions_is_the_number_of_nodes_expanded(name: str, kw: dict) -> 
     with pytest.raises(PlanningFailure, match="node budget") as info:
         plan(p.state, p.goal, p.domain(), Levels(flat=True), PlannerConfig(max_expansions=e - 1))
     assert info.value.expansions == e - 1
+
+
+# --- failure memory within a pose tolerance ---
+def nudged_on_refusal():  # noqa: ANN201
+    """The 2-D swap in a world that refuses every carry of a to where it first tried to put it, and nudges a
+    by up to 2 mm each time (as a physics world's refused carry may): no two refusals have equal bindings."""
+    import math
+
+    from hpn.problems import kitchen_2d as problems_2d
+    from hpn.world.kitchen_2d.kinematic import KinematicWorld as KinematicWorld2D
+    from hpn.world.kitchen_2d.state import Carry
+
+    class Nudging(KinematicWorld2D):
+        refused = 0
+        blocked: tuple[float, float] | None = None
+
+        def _act(self, command):  # type: ignore[no-untyped-def]
+            if isinstance(command, Carry) and command.obj == "a":
+                self.blocked = self.blocked or command.target
+                if math.dist(command.target, self.blocked) < 0.05:
+                    self.refused += 1
+                    a = self._state["a"]
+                    x = round(self.initial["a"].x + 0.002 * math.sin(self.refused), 6)
+                    self._state = self._state.with_object(a.at((x, a.y)))
+                    return Outcome(False, "collision", "a would hit the wall")
+            return super()._act(command)
+
+    p = problems_2d.make("swap")
+    return p, Nudging(p.state)
+
+
+def test_a_refusal_that_nudges_the_box_is_still_the_same_failure() -> None:
+    p, world = nudged_on_refusal()
+    r = hpn(world, p.goal, p.domain())
+    assert r.solved, r.failure
+    assert world.refused == 2  # tried, retried from 1.7 mm away, excluded with everything within 1 cm
+    assert r.primitive_steps <= 6
+    refused = [f for f in r.failures if f.kind == "primitive"]
+    assert [f.learned.split(" ")[0] for f in refused] == ["retry", "excluded"]
+    assert "and any within 0.01 of it" in refused[-1].learned
+
+
+def test_exact_failure_memory_never_sees_a_nudged_box_fail_twice() -> None:
+    """The same world with failure_tol=0: each refusal is a new binding, retried until the budget ends."""
+    p, world = nudged_on_refusal()
+    r = hpn(world, p.goal, p.domain(), HPNConfig(failure_tol=0.0, max_primitive_steps=60))
+    assert not r.solved and "primitive-step budget (60) exhausted" in r.failure
+    assert world.refused == 60
+
+
+def test_failure_tol_is_validated() -> None:
+    from hpn import InvalidConfig
+
+    with pytest.raises(InvalidConfig, match="HPNConfig.failure_tol must be >= 0"):
+        HPNConfig(failure_tol=-0.001)
+
+
+# --- faults about other objects ---
+class Reporting(KinematicWorld):
+    """A 1-D kitchen whose every observation carries the given faults."""
+
+    def __init__(self, state, faults) -> None:  # type: ignore[no-untyped-def]
+        super().__init__(state)
+        self.reported = faults
+
+    def observe(self):  # type: ignore[no-untyped-def]
+        from dataclasses import replace
+
+        return replace(super().observe(), faults=self.reported)
+
+
+def test_a_fault_about_an_object_the_goal_never_mentions_is_planned_around() -> None:
+    from hpn.world.base import Fault
+
+    p = problems.make("wash", seed=0)
+    needed = set().union(*(f.objects() for f in p.goal))
+    other = next(n for n in p.state.names if n not in needed)
+    clean = hpn(KinematicWorld(p.state), p.goal, p.domain())
+    r = hpn(Reporting(p.state, (Fault(f"{other} cracked", (other,)),)), p.goal, p.domain())
+    assert r.solved and r.primitive_steps == clean.primitive_steps
+
+
+@pytest.mark.parametrize("fault", ["goal object", "plain string", "no objects"])
+def test_a_fault_about_the_goal_or_everything_ends_the_run_quoting_it(fault: str) -> None:
+    from hpn.world.base import Fault
+
+    p = problems.make("wash", seed=0)
+    mine = sorted(set().union(*(f.objects() for f in p.goal)))[0]
+    made = {"goal object": Fault(f"{mine} cracked", (mine, "zz")), "plain string": f"{mine} cracked",
+            "no objects": Fault(f"{mine} cracked")}[fault]
+    r = hpn(Reporting(p.state, (made,)), p.goal, p.domain())
+    assert not r.solved and r.primitive_steps == 0
+    assert r.failure == f"the world reports a fault, so the goal cannot hold: {mine} cracked"
+
+
+def test_fault_values_are_checked_and_survive_pickling() -> None:
+    import pickle
+
+    from hpn import InvalidInput
+    from hpn.world.base import Fault, concerns
+
+    f = Fault("c2 and c1 are pressed into each other", ["c2", "c1"])
+    assert f == "c2 and c1 are pressed into each other" and f.objects == ("c1", "c2")
+    back = pickle.loads(pickle.dumps(f))
+    assert type(back) is Fault and back.objects == f.objects and concerns(back) == {"c1", "c2"}
+    assert concerns("plain") is None and concerns(Fault("x")) is None
+    with pytest.raises(InvalidInput, match="Fault objects must be a collection of object names"):
+        Fault("x", "c1")
+    with pytest.raises(InvalidInput, match="Fault text must be a non-empty message"):
+        Fault("")

@@ -172,3 +172,138 @@ def test_random_shoves_in_a_kitchen_with_no_box_are_refused_up_front(kitchen: st
     physics = k.module("physics")
     with pytest.raises(InvalidConfig, match="shove_rate > 0 needs a box to shove"):
         physics.PhysicsWorld(empty, disturb=physics.Disturbances(shove_rate=1.0))
+
+
+# ------------------------------------------------------------------ the closet: contact, memory
+def closet_swap():  # noqa: ANN201
+    """A kitchen with a closet off it (one doorway, 0.6 m), a box in the closet's corner, flush against two
+    walls, and a box in the kitchen: they trade places. Every carry ends or starts flush against a wall."""
+    import shapely
+
+    from hpn.fluents.base import Goal
+    from hpn.fluents.placement import ObjLoc
+    from hpn.geometry.plane import Area
+    from hpn.world.kitchen_2d.state import FloorPlan, State, Thing
+
+    floor = Area(shapely.union_all([shapely.box(0.0, 0.0, 5.0, 4.0), shapely.box(5.0, 1.7, 5.2, 2.3),
+                                    shapely.box(5.2, 1.4, 6.0, 2.6)]), "floor")
+    s = State(FloorPlan(floor), (Thing("a", 5.8, 1.6, 0.4, 0.4), Thing("b", 2.5, 2.0, 0.4, 0.4)), (1.0, 1.0))
+    goal = Goal.of(ObjLoc(s["a"].obj, (2.5, 2.0)), ObjLoc(s["b"].obj, (5.8, 1.6)))
+    return problems_2d.Problem("closet_swap", s, goal, "a and b trade places; a starts in the closet's corner")
+
+
+def test_a_swap_through_a_closet_runs_as_in_the_kinematic_world() -> None:
+    """Measured before: the physics world refused the first carry out of the corner (it counted the resting
+    contacts with the walls as collisions, or the box overshot into the wall it was set down against)."""
+    from hpn.world.kitchen_2d.kinematic import KinematicWorld
+
+    p = closet_swap()
+    kin = hpn(KinematicWorld(p.state), p.goal, p.domain())
+    r, w = run(p)
+    assert kin.solved and r.solved, r.failure
+    assert r.primitive_steps == kin.primitive_steps == 3  # out of the closet, b in, a to b's place
+    assert all(e.outcome.ok for e in w.trace), [e.outcome for e in w.trace if not e.outcome.ok]
+    assert not w.observe().faults
+
+
+# ------------------------------------------------------------------ faults about other objects
+def clutter_swap():  # noqa: ANN201
+    """swap, with two clutter boxes on the open floor that the goal never mentions."""
+    from dataclasses import replace
+
+    from hpn.world.kitchen_2d.state import Thing
+
+    p = problems_2d.make("swap")
+    s = replace(p.state, objects=(*p.state.objects, Thing("c1", 1.0, 0.6, 0.4, 0.4), Thing("c2", 1.6, 0.6, 0.4, 0.4)))
+    return problems_2d.Problem("clutter_swap", s, p.goal)
+
+
+class Scripted(PhysicsWorld):
+    """After the first primitive, :meth:`script` breaks something (a scripted fault, not a seeded one)."""
+
+    def execute(self, command):  # type: ignore[no-untyped-def]
+        out = super().execute(command)
+        if self._steps == 1:
+            self.script()
+        return out
+
+    def script(self) -> None:
+        raise NotImplementedError
+
+
+def test_clutter_pressed_together_mid_run_is_planned_around() -> None:
+    p = clutter_swap()
+
+    class Pressed(Scripted):
+        def script(self) -> None:  # c2 pressed 6 mm into c1: no longer a pose of the model
+            c1 = self._bodies["c1"]
+            self._bodies["c2"].position = (c1.position.x + 0.4 - 0.006, c1.position.y)
+
+    w = Pressed(p.state)
+    seen: list[tuple[str, ...]] = []
+    observe = w.observe
+
+    def watched():  # type: ignore[no-untyped-def]
+        s = observe()
+        seen.extend(f.objects for f in s.faults)
+        return s
+
+    w.observe = watched  # type: ignore[method-assign]
+    r = hpn(w, p.goal, p.domain())
+    assert ("c1", "c2") in seen  # perception did report it, naming both boxes
+    assert r.solved, r.failure
+    assert p.goal.holds(r.state) and r.primitive_steps == 3
+    assert abs(r.state["c2"].x - (r.state["c1"].x + 0.4)) < 0.01  # re-observed where it really is
+
+
+def test_the_goals_own_box_broken_ends_the_run_quoting_it() -> None:
+    p = clutter_swap()
+
+    class Turned(Scripted):
+        def script(self) -> None:
+            self._bodies["b"].angle = 0.3
+
+    w = Turned(p.state)
+    r = hpn(w, p.goal, p.domain())
+    assert not r.solved and r.primitive_steps == 1
+    assert r.failure.startswith("the world reports a fault, so the goal cannot hold: b turned by 0.30 rad")
+    assert w.observe().faults[0].objects == ("b",)
+
+
+# ------------------------------------------------------------------ disturbances happen
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_default_shoves_move_the_boxes_they_strike(seed: int) -> None:
+    from hpn.world.kitchen_2d.state import Drive
+
+    s = problems_2d.make("cook", objects=8, cook=4, seed=seed).state
+    w = PhysicsWorld(s, disturb=Disturbances.default(seed))
+    shoved = 0
+    for _ in range(40):
+        before = w.observe()
+        w.execute(Drive(before.robot))  # the base stays where it is: only a shove moves a box
+        after = w.observe()
+        for name in w.trace[-1].disturbed:
+            shoved += 1
+            assert max(abs(after[name].x - before[name].x), abs(after[name].y - before[name].y)) > 0.01
+        if not w.trace[-1].disturbed:
+            assert all(abs(after[n].x - before[n].x) + abs(after[n].y - before[n].y) < 1e-6 for n in s.names)
+    assert 2 <= shoved <= 15  # 15% of 40 primitives: about 6
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_default_kinematic_nudges_move_the_boxes_they_strike(seed: int) -> None:
+    from hpn.world.kitchen_2d.kinematic import Faults, KinematicWorld
+    from hpn.world.kitchen_2d.state import Drive
+
+    s = problems_2d.make("cook", objects=8, cook=4, seed=seed).state
+    w = KinematicWorld(s, Faults.default(seed))
+    nudged = moved = 0
+    for _ in range(40):
+        before = w.observe()
+        w.execute(Drive(before.robot))
+        after = w.observe()
+        changed = {n for n in s.names if after[n].pose != before[n].pose}
+        assert changed <= set(w.trace[-1].disturbed)  # nothing moves unless nudged
+        nudged += len(w.trace[-1].disturbed)
+        moved += len(changed)
+    assert nudged >= 2 and moved >= 1  # a nudge into a neighbour stops at contact: it may not move at all

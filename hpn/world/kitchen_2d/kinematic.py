@@ -1,7 +1,8 @@
 """The 2-D kitchen's kinematic world: the exact, fast twin of the physics world.
 
-:class:`KinematicWorld` refuses a :class:`Carry` whose swept volume overlaps another box
-(beyond the contact tolerance) or a wall as a collision naming what it hit; washing cleans only
+:class:`KinematicWorld` refuses a :class:`Carry` whose swept volume overlaps another box or a
+wall by more than the contact tolerance CLEAR (the rule of ``ClearX``, and of the physics
+world) as a collision naming what it hit; a box flush against either may leave it. Washing cleans only
 boxes in the sink, cooking cooks only clean boxes on the stove (same semantics as the 1-D kitchen).
 """
 

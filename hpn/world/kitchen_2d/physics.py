@@ -8,18 +8,28 @@ friction coefficient times the box's weight). The gear joint's bound is high:
 boxes do not turn (the 2-D kitchen's model has no rotation), and a box that
 turns anyway is reported by perception.
 
-Walls and fixed furniture are static shapes. The robot is a kinematic disc
-driven along its path by a controller with bounded speed and acceleration;
-an empty base collides with walls only (it passes under boxes). A grasp is a
-pivot and a gear joint between base and box; while a box is carried its floor
-friction is released. A carried box that pushes another box, or meets a wall,
-is a reported collision naming it (the carry stops there and the box is set
-down). Washing and cooking act only on boxes in the sink / on the stove, as in
+Walls and fixed furniture are static shapes: convex pieces of everything
+near the floor that is not free floor (so holes, a multi-part floor and a
+non-convex island are walled as they are; pymunk would turn one non-convex
+``Poly`` into its hull). The robot is a kinematic disc driven along its path
+by a controller with bounded speed and acceleration, braking into its last
+step; an empty base collides with walls only (it passes under boxes). A grasp
+is a pivot and a gear joint between base and box; while a box is carried its
+floor friction is released.
+
+Contact follows the kinematic world's rule (a sweep may overlap a wall or a
+box by the contact tolerance CLEAR): a carried box that is pressed more than
+CLEAR into a wall or fixed furniture, pushes a box it touches by more than
+CLEAR + TOL, or is stopped, is a reported collision naming what it hit; the
+base backs off to where the box was last clear and sets it down. A box flush
+against a wall or a box may leave it, slide along it or be set down against
+it. Washing and cooking act only on boxes in the sink / on the stove, as in
 the kinematic world.
 
 Perception (:meth:`PhysicsWorld.observe`) reads the bodies, never the
 commanded targets; what it cannot map onto the model (a box turned, off the
-floor, pressed into another) is a ``State.faults`` entry. Stepping, frames,
+floor, pressed into another) is a ``State.faults`` entry, a
+:class:`~hpn.world.base.Fault` naming the boxes it concerns. Stepping, frames,
 washing and cooking, shoves and contact bookkeeping are the rigid-body base
 both kitchens share (:class:`~hpn.world.kitchen.rigid.RigidBodyWorld`).
 """
