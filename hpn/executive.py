@@ -59,7 +59,7 @@ from hpn.memory import Failure, Memory
 from hpn.operators.base import OperatorInstance
 from hpn.plan_tree import PlanRecord, PlanTree
 from hpn.planner import Evaluations, Plan, PlannerConfig, plan
-from hpn.world.base import World, concerns
+from hpn.world.base import World, blocks_goal
 from hpn.world.commands import Outcome
 
 
@@ -618,13 +618,14 @@ def _holds_raised(f: Fluent | None, e: Exception) -> InvalidDomain:
 def _faults(state: Any, needed: frozenset[str]) -> str | None:
     """Why the observed state can no longer satisfy the goal (``State.faults``), or None.
 
-    A fault concerning only objects the goal does not mention (``needed``) is
-    planned around, not a reason to stop (see :class:`~hpn.world.base.World`).
+    A fault concerning only objects the goal does not mention (``needed``), or
+    leaving them usable, is planned around, not a reason to stop (see
+    :class:`~hpn.world.base.World`).
     """
     faults = getattr(state, "faults", ())
     if not faults:
         return None
-    fatal = [f for f in faults if (c := concerns(f)) is None or c & needed]
+    fatal = [f for f in faults if blocks_goal(f, needed)]
     if not fatal:
         return None
     return "the world reports a fault, so the goal cannot hold: " + "; ".join(map(str, faults))

@@ -18,27 +18,35 @@ class Fault(str):
     """A fault message that names the objects it concerns.
 
     A ``str`` (so a state typed ``tuple[str, ...]`` holds it, and it reads as
-    its message) with one more attribute, ``objects``: the names of the world
-    objects the fault is about (a box turned, two boxes pressed into each
-    other). A fault with no objects, like a plain string, concerns everything.
+    its message) with two more attributes: ``objects``, the names of the
+    world objects the fault is about (a box turned, two boxes pressed into
+    each other), and ``usable``: whether those objects are still what the
+    model says they are, only out of its tolerances (two boxes pressed a few
+    millimetres into each other are still two boxes, at the poses the state
+    reports), so that HPN may plan with them even when the goal needs them.
+    A fault with no objects, like a plain string, concerns everything.
 
-    >>> f = Fault("c1 and c3 are pressed into each other", ("c3", "c1"))
-    >>> f, f.objects, f.text
-    ('c1 and c3 are pressed into each other', ('c1', 'c3'), 'c1 and c3 are pressed into each other')
+    >>> f = Fault("c1 and c3 are pressed into each other", ("c3", "c1"), usable=True)
+    >>> f, f.objects, f.usable
+    ('c1 and c3 are pressed into each other', ('c1', 'c3'), True)
     >>> concerns("the sink overflowed") is None
     True
     """
 
     objects: tuple[str, ...]
+    usable: bool
 
-    def __new__(cls, text: str, objects: Collection[str] = ()) -> Self:
+    def __new__(cls, text: str, objects: Collection[str] = (), usable: bool = False) -> Self:
         if not isinstance(text, str) or not text:
             raise InvalidInput(f"Fault text must be a non-empty message, got {text!r}")
         if isinstance(objects, str) or not isinstance(objects, Collection) or \
                 not all(isinstance(n, str) and n for n in objects):
             raise InvalidInput(f"Fault objects must be a collection of object names, got {objects!r}")
+        if not isinstance(usable, bool):
+            raise InvalidInput(f"Fault usable must be True or False, got {usable!r}")
         self = super().__new__(cls, text)
         self.objects = tuple(sorted(set(objects)))
+        self.usable = usable and bool(self.objects)
         return self
 
     @property
@@ -46,8 +54,21 @@ class Fault(str):
         """The message, as a plain string."""
         return str.__str__(self)
 
-    def __getnewargs__(self) -> tuple[str, tuple[str, ...]]:  # type: ignore[override]
-        return (self.text, self.objects)
+    def __getnewargs__(self) -> tuple[str, tuple[str, ...], bool]:  # type: ignore[override]
+        return (self.text, self.objects, self.usable)
+
+
+def blocks_goal(fault: object, needed: Collection[str]) -> bool:
+    """Whether ``fault`` stops a run whose goal mentions the objects ``needed``.
+
+    A :class:`Fault` naming objects stops it only if one of them is needed and
+    the fault does not leave them ``usable``; any other fault (a plain
+    message, a Fault with no objects) stops every run.
+    """
+    names = concerns(fault)
+    if names is None:
+        return True
+    return not getattr(fault, "usable", False) and not names.isdisjoint(needed)
 
 
 def concerns(fault: object) -> frozenset[str] | None:
@@ -116,11 +137,12 @@ class World(Protocol[S]):
     The executive reads ``getattr(state, "faults", ())`` on the start state
     and after every primitive. A message that is a :class:`Fault` naming
     objects concerns only those: while none of them is an object the goal
-    mentions, the run goes on, and the objects are planned around like any
-    other (the state reports their real poses). Any other message (a plain
-    string, a Fault with no objects) concerns everything, as does a Fault
-    about an object the goal mentions: the run stops, unsolved, with
-    ``HPNResult.failure`` quoting every message. A run that fails for another
+    mentions, or the fault leaves them ``usable``, the run goes on, and the
+    objects are planned around, or moved, like any other (the state reports
+    their real poses). Any other message (a plain string, a Fault with no
+    objects) concerns everything, as does a Fault about an object the goal
+    mentions that is not usable: the run stops, unsolved, with
+    ``HPNResult.failure`` quoting every message (:func:`blocks_goal`). A run that fails for another
     reason while faults are reported quotes them too. A state without the
     attribute (a dict, your own dataclass) never reports a fault. A command
     that failed says so in its :class:`Outcome`, not in ``faults``.

@@ -270,15 +270,18 @@ class Reporting(KinematicWorld):
         return replace(super().observe(), faults=self.reported)
 
 
-def test_a_fault_about_an_object_the_goal_never_mentions_is_planned_around() -> None:
+def test_a_fault_about_an_object_the_goal_never_mentions_or_leaves_usable_is_planned_around() -> None:
     from hpn.world.base import Fault
 
     p = problems.make("wash", seed=0)
     needed = set().union(*(f.objects() for f in p.goal))
     other = next(n for n in p.state.names if n not in needed)
+    mine = sorted(needed)[0]
     clean = hpn(KinematicWorld(p.state), p.goal, p.domain())
-    r = hpn(Reporting(p.state, (Fault(f"{other} cracked", (other,)),)), p.goal, p.domain())
-    assert r.solved and r.primitive_steps == clean.primitive_steps
+    for fault in (Fault(f"{other} cracked", (other,)), Fault(f"{mine} is pressed into {other}", (mine, other),
+                                                             usable=True)):
+        r = hpn(Reporting(p.state, (fault,)), p.goal, p.domain())
+        assert r.solved and r.primitive_steps == clean.primitive_steps, fault
 
 
 @pytest.mark.parametrize("fault", ["goal object", "plain string", "no objects"])
@@ -300,12 +303,31 @@ def test_fault_values_are_checked_and_survive_pickling() -> None:
     from hpn import InvalidInput
     from hpn.world.base import Fault, concerns
 
-    f = Fault("c2 and c1 are pressed into each other", ["c2", "c1"])
-    assert f == "c2 and c1 are pressed into each other" and f.objects == ("c1", "c2")
+    f = Fault("c2 and c1 are pressed into each other", ["c2", "c1"], usable=True)
+    assert f == "c2 and c1 are pressed into each other" and f.objects == ("c1", "c2") and f.usable
     back = pickle.loads(pickle.dumps(f))
-    assert type(back) is Fault and back.objects == f.objects and concerns(back) == {"c1", "c2"}
-    assert concerns("plain") is None and concerns(Fault("x")) is None
+    assert type(back) is Fault and back.objects == f.objects and back.usable and concerns(back) == {"c1", "c2"}
+    assert concerns("plain") is None and concerns(Fault("x")) is None and not Fault("x", usable=True).usable
+    with pytest.raises(InvalidInput, match="Fault usable must be True or False"):
+        Fault("x", ("c1",), usable=1)  # type: ignore[arg-type]
     with pytest.raises(InvalidInput, match="Fault objects must be a collection of object names"):
         Fault("x", "c1")
     with pytest.raises(InvalidInput, match="Fault text must be a non-empty message"):
         Fault("")
+
+
+def test_a_run_that_fails_while_faults_are_planned_around_quotes_them() -> None:
+    from hpn.world.base import Fault
+
+    p = problems.make("wash", seed=0)
+    other = next(n for n in p.state.names if n not in set().union(*(f.objects() for f in p.goal)))
+
+    class JammedAndCracked(Reporting):
+        def execute(self, command):  # type: ignore[no-untyped-def]
+            if isinstance(command, Transfer):
+                return Outcome(False, "jammed", "the gripper is jammed")
+            return super().execute(command)
+
+    r = hpn(JammedAndCracked(p.state, (Fault(f"{other} cracked", (other,)),)), p.goal, p.domain())
+    assert not r.solved and "jammed" in r.failure
+    assert r.failure.endswith(f"; the world reports faults it planned around: {other} cracked")

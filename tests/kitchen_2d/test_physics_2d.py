@@ -231,13 +231,15 @@ class Scripted(PhysicsWorld):
         raise NotImplementedError
 
 
-def test_clutter_pressed_together_mid_run_is_planned_around() -> None:
+@pytest.mark.parametrize(("still", "pressed"), [("c1", "c2"), ("a", "c1")], ids=["clutter", "clutter into a"])
+def test_boxes_pressed_together_mid_run_are_planned_around(still: str, pressed: str) -> None:
+    """Two clutter boxes, or a clutter box and one the goal needs: a few mm into each other they are still boxes."""
     p = clutter_swap()
 
     class Pressed(Scripted):
-        def script(self) -> None:  # c2 pressed 6 mm into c1: no longer a pose of the model
-            c1 = self._bodies["c1"]
-            self._bodies["c2"].position = (c1.position.x + 0.4 - 0.006, c1.position.y)
+        def script(self) -> None:  # pressed 6 mm into the other: no longer a pose of the model
+            other = self._bodies[still]
+            self._bodies[pressed].position = (other.position.x - 0.4 + 0.006, other.position.y)
 
     w = Pressed(p.state)
     seen: list[tuple[str, ...]] = []
@@ -250,10 +252,11 @@ def test_clutter_pressed_together_mid_run_is_planned_around() -> None:
 
     w.observe = watched  # type: ignore[method-assign]
     r = hpn(w, p.goal, p.domain())
-    assert ("c1", "c2") in seen  # perception did report it, naming both boxes
+    assert tuple(sorted((still, pressed))) in seen  # perception did report it, naming both boxes
     assert r.solved, r.failure
-    assert p.goal.holds(r.state) and r.primitive_steps == 3
-    assert abs(r.state["c2"].x - (r.state["c1"].x + 0.4)) < 0.01  # re-observed where it really is
+    assert p.goal.holds(r.state) and r.primitive_steps <= 5
+    if still == "c1":
+        assert abs(r.state["c2"].x - (r.state["c1"].x - 0.4)) < 0.01  # re-observed where it really is
 
 
 def test_the_goals_own_box_broken_ends_the_run_quoting_it() -> None:

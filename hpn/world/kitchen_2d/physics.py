@@ -75,6 +75,9 @@ _STUCK = 0.05
 #: The grasp's error bias (the fraction of a box's drift from the base left after a second): pymunk's
 #: default (0.18%) corrects 10% a step, so a box braked against a wall rode 5 mm ahead of the base, into it.
 _GRIP_BIAS = 1e-12
+#: Pressed into a wall or a box by more than this (m), a box is no longer one the model can use where it
+#: is seen (its fault is not ``usable``); less, and it is still a box, a few mm out of the model's tolerance.
+_DEEP = 0.02
 #: Turned more than this (rad) is not a pose of the model.
 _TURNED = 0.05
 _G = 9.81
@@ -268,12 +271,17 @@ class PhysicsWorld(RigidBodyWorld):
             t = Thing(name, x, y, w, h, clean, cooked)
             x0, y0, x1, y1 = t.rect
             if not free.covers(shapely.box(x0 + CLEAR, y0 + CLEAR, x1 - CLEAR, y1 - CLEAR)):
-                faults.append(Fault(f"{name} is pressed into a wall or off the floor at ({x:.3f}, {y:.3f})", (name,)))
+                # A box on the floor, pressed a little into a wall, is still a box where it is seen.
+                on_floor = free.covers(shapely.box(x0 + _DEEP, y0 + _DEEP, x1 - _DEEP, y1 - _DEEP))
+                where = "pressed into a wall" if on_floor else "off the floor"
+                faults.append(Fault(f"{name} is {where} at ({x:.3f}, {y:.3f})", (name,), usable=on_floor))
             things.append(t)
         for i, a in enumerate(things):
             for b in things[i + 1:]:
                 if PLANE.footprints_overlap(a.rect, b.rect, CLEAR + TOL):
-                    faults.append(Fault(f"{a.name} and {b.name} are pressed into each other", (a.name, b.name)))
+                    deep = PLANE.footprints_overlap(a.rect, b.rect, _DEEP)
+                    faults.append(Fault(f"{a.name} and {b.name} are pressed into each other", (a.name, b.name),
+                                        usable=not deep))
         rx, ry = float(self._carrier.position.x), float(self._carrier.position.y)
         return State(self.initial.plan, tuple(things), (rx, ry), self._held, tuple(faults))
 
