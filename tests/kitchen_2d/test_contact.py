@@ -155,3 +155,18 @@ def test_holes_and_every_part_of_the_floor_are_walled() -> None:
     b = w.observe()["b"]
     assert b.x > 7.0 + 0.2 and b.x + 0.2 <= 8.0 + CLEAR
     assert not any("b" in f for f in w.observe().faults if "off the floor" in f)
+
+
+@pytest.mark.parametrize("world", WORLDS, ids=lambda w: w.__name__)
+@pytest.mark.parametrize("overlap", [0.003, 0.008])
+def test_a_box_the_sweep_grazes_within_clear_is_no_collision(world, overlap: float) -> None:  # type: ignore[no-untyped-def]
+    """b reaches ``overlap`` into a's sweep along its whole side: within CLEAR it is pushed aside (by no more
+    than CLEAR and the settling noise), beyond it the carry is refused naming b."""
+    s = state(box("a", 1.0, 1.5), box("b", 1.4 - overlap, 0.9))
+    w = world(s)
+    out = w.execute(Carry("a", ((1.0, 1.5), (1.0, 0.5))))
+    if overlap < CLEAR:
+        assert out.ok, out
+        assert moved(s, w.observe())["b"] <= CLEAR + TOL
+    else:
+        assert not out.ok and out.contacts == ("b",), out
