@@ -64,7 +64,9 @@ CASES = [
 @pytest.mark.parametrize("world", WORLDS, ids=lambda w: w.__name__)
 @pytest.mark.parametrize(("case", "things", "obj", "path", "refused", "named", "contacts"), CASES,
                          ids=[c[0] for c in CASES])
-def test_both_worlds_apply_one_contact_rule(world, case, things, obj, path, refused, named, contacts) -> None:  # type: ignore[no-untyped-def]
+def test_both_worlds_apply_one_contact_rule(world: type, case: str, things: list[Thing], obj: str,
+                                            path: list[tuple[float, float]], refused: bool, named: str,
+                                            contacts: tuple[str, ...]) -> None:
     s = state(*things)
     w = world(s)
     out = w.execute(Carry(obj, tuple(path)))
@@ -83,7 +85,7 @@ def test_both_worlds_apply_one_contact_rule(world, case, things, obj, path, refu
 
 
 @pytest.mark.parametrize("world", WORLDS, ids=lambda w: w.__name__)
-def test_a_box_set_down_flush_against_a_wall_is_not_a_collision(world) -> None:  # type: ignore[no-untyped-def]
+def test_a_box_set_down_flush_against_a_wall_is_not_a_collision(world: type) -> None:
     s = state(box("a", 1.0, 1.5))
     w = world(s)
     assert w.execute(Carry("a", ((1.0, 1.5), (0.2, 1.5)))).ok
@@ -159,7 +161,7 @@ def test_holes_and_every_part_of_the_floor_are_walled() -> None:
 
 @pytest.mark.parametrize("world", WORLDS, ids=lambda w: w.__name__)
 @pytest.mark.parametrize("overlap", [0.003, 0.008])
-def test_a_box_the_sweep_grazes_within_clear_is_no_collision(world, overlap: float) -> None:  # type: ignore[no-untyped-def]
+def test_a_box_the_sweep_grazes_within_clear_is_no_collision(world: type, overlap: float) -> None:
     """b reaches ``overlap`` into a's sweep along its whole side: within CLEAR it is pushed aside (by no more
     than CLEAR and the settling noise), beyond it the carry is refused naming b."""
     s = state(box("a", 1.0, 1.5), box("b", 1.4 - overlap, 0.9))

@@ -267,7 +267,8 @@ class PhysicsWorld(RigidBodyWorld):
                 x, y = self.initial[name].x, self.initial[name].y
             turned = abs(math.remainder(float(body.angle), 2 * math.pi))
             if turned > _TURNED and name != self._held:
-                faults.append(Fault(f"{name} turned by {turned:.2f} rad (boxes do not rotate in this model)", (name,)))
+                faults.append(Fault(f"{name} turned by {turned:.2f} rad (boxes do not rotate in this model)",
+                                    (name,)))
             t = Thing(name, x, y, w, h, clean, cooked)
             x0, y0, x1, y1 = t.rect
             if not free.covers(shapely.box(x0 + CLEAR, y0 + CLEAR, x1 - CLEAR, y1 - CLEAR)):
@@ -378,10 +379,10 @@ class PhysicsWorld(RigidBodyWorld):
         the carry began), the carry stops at a collision: the box pushed into a
         wall or fixed furniture by more than the contact tolerance CLEAR, a box
         it touches pushed by more than ``_PUSHED``, or the box left behind the
-        base (stopped). A resting
-        contact the box moves away from or slides along is none of these. On a
-        stop the base backs off, box in hand, to where the box was last clear,
-        and the stop is returned; None when the base got to ``goal``.
+        base (stopped). A resting contact the box moves away from or slides
+        along is none of these. On a stop the base backs off, box in hand, to
+        where the box was last clear, and the stop is returned; None when the
+        base got to ``goal``.
         """
         r, dt, acc = self._carrier, self.config.dt, self.config.accel
         v_now = 0.0
@@ -499,9 +500,10 @@ def _convex_pieces(geom: Any) -> list[list[tuple[float, float]]]:
     """An exact convex decomposition of a polygonal geometry (holes and several parts allowed).
 
     A constrained Delaunay triangulation (no new vertices), then neighbouring
-    pieces merged while their union stays convex (Hertel and Mehlhorn's
-    greedy rule: at most four times the fewest pieces). Deterministic: pieces
-    are merged in the triangulation's order.
+    pieces merged while their union stays convex (the idea of Hertel and
+    Mehlhorn's decomposition: drop the triangulation's diagonals that are not
+    needed for convexity). Deterministic: pieces are merged in the
+    triangulation's order.
     """
     import shapely
 
@@ -510,17 +512,32 @@ def _convex_pieces(geom: Any) -> list[list[tuple[float, float]]]:
     merged = True
     while merged:
         merged = False
-        for i, a in enumerate(pieces):
-            for j in range(i + 1, len(pieces)):
-                b = pieces[j]
-                if shapely.intersection(a, b).length <= EPS:
-                    continue  # not neighbours along an edge
-                u = shapely.union(a, b)
-                if u.geom_type == "Polygon" and u.convex_hull.area - u.area <= EPS * max(1.0, u.area):
-                    pieces[i] = u.convex_hull
-                    del pieces[j]
-                    merged = True
-                    break
-            if merged:
-                break
+        i = 0
+        while i < len(pieces):
+            j = i + 1
+            while j < len(pieces):
+                u = _convex_union(pieces[i], pieces[j])
+                if u is None:
+                    j += 1
+                    continue
+                pieces[i] = u
+                del pieces[j]
+                merged = True
+                j = i + 1
+            i += 1
     return [[(float(x), float(y)) for x, y in p.exterior.coords[:-1]] for p in pieces]
+
+
+def _convex_union(a: Any, b: Any) -> Any:
+    """The union of two convex pieces sharing an edge, if it is convex; else None."""
+    import shapely
+
+    (ax0, ay0, ax1, ay1), (bx0, by0, bx1, by1) = a.bounds, b.bounds
+    if ax0 > bx1 + EPS or bx0 > ax1 + EPS or ay0 > by1 + EPS or by0 > ay1 + EPS:
+        return None
+    if shapely.intersection(a, b).length <= EPS:
+        return None  # not neighbours along an edge
+    u = shapely.union(a, b)
+    if u.geom_type != "Polygon" or u.convex_hull.area - u.area > EPS * max(1.0, u.area):
+        return None
+    return u.convex_hull
