@@ -14,9 +14,14 @@ side; two boxes overlap by more than ``t`` when their intersection is wider
 and taller than ``t``. Moving a box by ``d`` in each coordinate changes either
 by at most ``d``; pose distance is the largest coordinate difference.
 
-Inference on polygons that are not boxes is conservative (see
-:mod:`hpn.fluents.placement`): placement sets are bounded by their bounding
-boxes, which may miss a consequence but never claims a false one.
+Every predicate is exact on any valid polygon (convex or not, with holes, in
+several parts) up to :data:`~hpn.numbers.EPS`: ``covers`` asks shapely whether
+the area covers the box shrunk by EPS, ``meets`` whether the interiors
+intersect, and the placements of a box in a region are the region eroded by the
+box exactly (:func:`hpn.geometry.minkowski.erode_box`), grown by the pose
+tolerance. Inference (see :mod:`hpn.fluents.placement`) uses those sets and
+their bounding boxes, always in the direction that may miss a consequence but
+never claims a false one.
 """
 
 from __future__ import annotations
@@ -26,13 +31,15 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any, ClassVar
 
+import numpy as np
 import shapely
 import shapely.errors
 from shapely.geometry import box as _shapely_box
 from shapely.geometry.base import BaseGeometry
 
 from hpn.errors import InvalidProblem
-from hpn.numbers import EPS, SNAP_DIGITS, TOL, is_real, number_error, snap
+from hpn.geometry.minkowski import dilate_box, erode_box
+from hpn.numbers import EPS, TOL, is_real, number_error, snap
 
 __all__ = ["Box", "Area", "Plane", "PLANE", "Placements", "sweep"]
 
@@ -93,20 +100,25 @@ class Plane:
 
     def always_overlaps(self, obj: Any, p: Placements, span: Area, more_than: float) -> bool:
         # At every placement the box's centre lies in the shrunk box (if that is not empty):
-        # an area covering every centre meets every shrunk box.
+        # an area covering every centre (within EPS, less than the shrunk box's half size) meets
+        # every shrunk box.
         if more_than >= min(obj.w, obj.h) / 2 - EPS:
             return False
         return span.covers(p.rect) if p.geom is None else span.covers_geom(p.geom)
 
     def never_overlaps(self, obj: Any, p: Placements, span: Area, more_than: float) -> bool:
+        # Every shrunk box centred in the placements lies inside their dilation by its half sizes.
         hw, hh = obj.w / 2 - more_than, obj.h / 2 - more_than
         if hw <= 0 or hh <= 0:
             return True
         x0, y0, x1, y1 = p.rect
-        return not span.meets((x0 - hw, y0 - hh, x1 + hw, y1 + hh))
+        if not span.meets((x0 - hw, y0 - hh, x1 + hw, y1 + hh)):
+            return True
+        return p.geom is not None and not span.meets_geom(_dilated(p.geom, hw, hh))
 
     def can_avoid(self, obj: Any, p: Placements, fp: Rect, more_than: float) -> bool:
-        # Centres putting the box more than `more_than` into fp form an open box around fp's centre.
+        # Centres putting the box more than `more_than` into fp form an open box around fp's centre;
+        # a set lies inside a box exactly when its bounding box does.
         fx, fy = (fp[0] + fp[2]) / 2, (fp[1] + fp[3]) / 2
         ax = (obj.w + fp[2] - fp[0]) / 2 - more_than
         ay = (obj.h + fp[3] - fp[1]) / 2 - more_than
@@ -115,6 +127,8 @@ class Plane:
         return not trapped
 
     def can_coexist(self, a: Any, pa: Placements, b: Any, pb: Placements, more_than: float) -> bool:
+        # The largest separation along an axis of two centres, one from each set, is that of
+        # their bounding boxes (a compact set reaches its bounding box on every side).
         ax0, ay0, ax1, ay1 = pa.rect
         bx0, by0, bx1, by1 = pb.rect
         dx = max(ax1 - bx0, bx1 - ax0)
@@ -122,11 +136,16 @@ class Plane:
         return dx >= (a.w + b.w) / 2 - more_than - EPS or dy >= (a.h + b.h) / 2 - more_than - EPS
 
     def placements_gap(self, pa: Placements, pb: Placements) -> float:
-        # The sets are the exact placements grown by the pose tolerance (TOL + EPS): two grown sets
-        # whose bounding boxes lie g apart come from exact sets at least g + 2 (TOL + EPS) apart.
+        # The sets are the exact placements grown by at least the pose tolerance (TOL + EPS): two
+        # grown sets g apart (in pose distance) come from exact sets at least g + 2 (TOL + EPS)
+        # apart. Bounding boxes g apart hold sets at least g apart; sets a euclidean distance d
+        # apart are at least d / sqrt(2) apart in pose distance.
         ax0, ay0, ax1, ay1 = pa.rect
         bx0, by0, bx1, by1 = pb.rect
-        return max(ax0 - bx1, bx0 - ax1, ay0 - by1, by0 - ay1) + 2 * (TOL + EPS)
+        gap = max(ax0 - bx1, bx0 - ax1, ay0 - by1, by0 - ay1)
+        if gap <= 0 and (pa.geom is not None or pb.geom is not None):
+            gap = max(gap, float(shapely.distance(pa.shape, pb.shape)) / 2 ** 0.5 - EPS)
+        return gap + 2 * (TOL + EPS)
 
     def within(self, inner: Area, outer: Area) -> bool:
         return _within(inner, outer)
@@ -179,13 +198,22 @@ class Box:
 class Area:
     """A region or swept volume on the plane: a shapely polygon, optionally named.
 
-    Equal when the names and the (snapped, normalised) geometries are; the
-    geometry is prepared for repeated predicates. ``Area.rect`` makes a box.
+    Any valid polygon or multi-polygon serves (convex or not, with holes, in
+    several parts); anything else is refused with an
+    :class:`~hpn.errors.InvalidProblem` naming the area. Its vertices are
+    rounded to a grid of ``EPS / 2`` (which moves none by more than EPS and
+    removes float residue, so that one area computed along two paths is one
+    fluent argument), then normalised. Equal when the names and the
+    geometries are; the geometry is prepared for repeated predicates.
+    ``Area.rect`` makes a box.
 
     >>> Area.rect(0, 0, 2, 1, "table")
     table
     >>> Area.rect(0, 0, 2, 1) == Area(shapely.box(0, 0, 2, 1))
     True
+    >>> L = Area(shapely.Polygon([(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)]))
+    >>> L.covers((0.1, 0.1, 0.5, 0.5)), L.covers((0.9, 0.9, 1.1, 1.1))
+    (True, False)
     """
 
     __slots__ = ("geom", "name", "bounds", "is_box", "_key", "_hash")
@@ -196,21 +224,27 @@ class Area:
             raise InvalidProblem(f"area name must be a string, got {name!r}")
         if not isinstance(geom, BaseGeometry) or geom.is_empty or geom.geom_type not in ("Polygon", "MultiPolygon"):
             raise InvalidProblem(f"area {name!r}: expected a non-empty shapely Polygon or MultiPolygon, got {geom!r}")
+        if not np.isfinite(shapely.get_coordinates(geom)).all():
+            raise InvalidProblem(f"area {name!r}: every coordinate must be a finite number: {geom.wkt[:80]}")
         if not geom.is_valid:
             raise InvalidProblem(f"area {name!r} is not a valid polygon ({shapely.is_valid_reason(geom)}): "
                                  f"{geom.wkt[:80]}")
         try:
-            g = shapely.normalize(shapely.set_precision(geom, 10 ** -SNAP_DIGITS))
+            g = shapely.normalize(shapely.set_precision(geom, _GRID))
         except shapely.errors.GEOSException as e:
             raise InvalidProblem(f"area {name!r}: {e}") from None
-        if g.is_empty or not g.is_valid or g.area <= 0:
+        if g.is_empty or not g.is_valid or g.area <= 0 or g.geom_type not in ("Polygon", "MultiPolygon"):
             raise InvalidProblem(f"area {name!r} has no area (or is not a valid polygon): {geom.wkt[:80]}")
+        moved = float(shapely.hausdorff_distance(g, geom))
+        if moved > EPS:
+            raise InvalidProblem(f"area {name!r} has parts thinner than {_GRID:g} m (rounding its vertices to that "
+                                 f"grid moves it by {moved:.3g} m): {geom.wkt[:80]}")
         shapely.prepare(g)
         self.geom = g
         self.name = name
-        b = tuple(snap(v) for v in g.bounds)
+        b = tuple(float(v) + 0.0 for v in g.bounds)
         self.bounds: Rect = b  # type: ignore[assignment]
-        self.is_box = g.geom_type == "Polygon" and abs(g.area - (b[2] - b[0]) * (b[3] - b[1])) <= 1e-12
+        self.is_box = _is_box(g, b)
         self._key = (name, shapely.to_wkb(g))
         self._hash = hash(self._key)
 
@@ -244,26 +278,31 @@ class Area:
         return float(self.geom.area)
 
     def meets(self, r: Rect) -> bool:
-        """Whether the interiors of this area and the box ``r`` intersect."""
+        """Whether the interiors of this area and the box ``r`` intersect (False for an empty box)."""
         x0, y0, x1, y1 = self.bounds
-        if r[0] >= x1 or r[2] <= x0 or r[1] >= y1 or r[3] <= y0:
+        if r[0] >= x1 or r[2] <= x0 or r[1] >= y1 or r[3] <= y0 or r[0] >= r[2] or r[1] >= r[3]:
             return False
         if self.is_box:
             return True
-        g = _shapely_box(*r)
+        return self.meets_geom(_shapely_box(*r))
+
+    def meets_geom(self, g: BaseGeometry) -> bool:
+        """Whether the interiors of this area and the polygonal geometry ``g`` intersect."""
         return bool(self.geom.intersects(g)) and not bool(self.geom.touches(g))
 
     def covers(self, r: Rect) -> bool:
-        """Whether the box ``r`` lies inside this area (within EPS)."""
+        """Whether the box ``r`` lies inside this area within EPS (whether the area covers ``r`` shrunk by EPS).
+
+        A box thinner than ``2 EPS`` shrinks to its middle line (or point).
+        """
+        s = _shrink(r, EPS)
         x0, y0, x1, y1 = self.bounds
-        if r[0] < x0 - EPS or r[2] > x1 + EPS or r[1] < y0 - EPS or r[3] > y1 + EPS:
+        if s[0] < x0 or s[2] > x1 or s[1] < y0 or s[3] > y1:
             return False
-        if self.is_box:
-            return True
-        return self.covers_geom(_shapely_box(*r))
+        return self.is_box or bool(self.geom.covers(_shape(s)))
 
     def covers_geom(self, g: BaseGeometry) -> bool:
-        """Whether geometry ``g`` lies inside this area (within EPS)."""
+        """Whether geometry ``g`` lies inside this area within EPS (inside the area dilated by an EPS box)."""
         if self.is_box:
             x0, y0, x1, y1 = self.bounds
             a0, b0, a1, b1 = g.bounds
@@ -271,11 +310,53 @@ class Area:
         return bool(_grown(self).covers(g))
 
 
+#: The grid area vertices are rounded to: it moves a vertex by at most EPS / 2 along each axis.
+_GRID = EPS / 2
+
+
+def _is_box(g: BaseGeometry, b: Rect) -> bool:
+    """Whether ``g`` is the box ``b``: one ring, every edge axis-aligned, every vertex on the box's sides."""
+    if g.geom_type != "Polygon" or len(g.interiors):
+        return False
+    xy = np.asarray(g.exterior.coords)
+    x, y = xy[:, 0], xy[:, 1]
+    on_side = (x == b[0]) | (x == b[2]) | (y == b[1]) | (y == b[3])
+    aligned = (x[1:] == x[:-1]) | (y[1:] == y[:-1])
+    return bool(on_side.all() and aligned.all())
+
+
+def _shrink(r: Rect, t: float) -> Rect:
+    """The box ``r`` shrunk by ``t`` on every side; a box thinner than ``2 t`` shrinks to its middle line."""
+    x0, y0, x1, y1 = r[0] + t, r[1] + t, r[2] - t, r[3] - t
+    if x0 > x1:
+        x0 = x1 = (r[0] + r[2]) / 2
+    if y0 > y1:
+        y0 = y1 = (r[1] + r[3]) / 2
+    return (x0, y0, x1, y1)
+
+
+def _shape(r: Rect) -> BaseGeometry:
+    """The box ``r`` as a shapely geometry: a polygon, or a segment or a point if it is that thin."""
+    x0, y0, x1, y1 = r
+    if x0 < x1 and y0 < y1:
+        return _shapely_box(x0, y0, x1, y1)
+    if x0 == x1 and y0 == y1:
+        return shapely.Point(x0, y0)
+    return shapely.LineString([(x0, y0), (x1, y1)])
+
+
 @lru_cache(maxsize=4096)
 def _grown(a: Area) -> BaseGeometry:
-    g = a.geom.buffer(EPS, join_style="mitre")
+    g = dilate_box(a.geom, EPS, EPS)
     shapely.prepare(g)
     return g
+
+
+@lru_cache(maxsize=16384)
+def _dilated(g: BaseGeometry, hw: float, hh: float) -> BaseGeometry:
+    d = dilate_box(g, hw, hh)
+    shapely.prepare(d)
+    return d
 
 
 @lru_cache(maxsize=65536)
@@ -288,33 +369,39 @@ class Placements:
     """Where a box's centre may be for the box to count as inside a region.
 
     ``rect`` bounds the set; ``geom`` is the set itself when the region is not
-    a box (None when ``rect`` is exact). The set is the region eroded by the
-    box's half sizes *less* the pose tolerance: a superset of every centre at
-    which ``In`` can hold on an observed state, which keeps inference sound.
+    a box (None when ``rect`` is exact). The set is the region eroded exactly
+    by the box's half sizes *less* the pose tolerance (and a few EPS): a
+    superset of every centre at which ``In`` can hold on an observed state,
+    which keeps inference sound.
     """
 
     rect: Rect
     geom: BaseGeometry | None = None
 
+    @property
+    def shape(self) -> BaseGeometry:
+        """The set as a shapely geometry (a polygon, or a segment or a point where it is that thin)."""
+        return _shape(self.rect) if self.geom is None else self.geom
+
+
+#: How much less than its half sizes a box's placements are eroded by: ``In`` holds on an observed
+#: state when the footprint shrunk by ``TOL + EPS`` is covered (within EPS, see :meth:`Area.covers`),
+#: and one EPS more absorbs the rounding of the erosion.
+_GROW = TOL + 3 * EPS
+
 
 @lru_cache(maxsize=16384)
 def _placements(w: float, h: float, region: Area) -> Placements | None:
-    hw, hh = w / 2 - TOL - EPS, h / 2 - TOL - EPS
+    hw, hh = max(w / 2 - _GROW, 0.0), max(h / 2 - _GROW, 0.0)
     x0, y0, x1, y1 = region.bounds
+    if x1 - x0 < 2 * hw or y1 - y0 < 2 * hh:
+        return None
     if region.is_box:
-        if x1 - x0 < 2 * hw or y1 - y0 < 2 * hh:
-            return None
         return Placements((x0 + hw, y0 + hh, x1 - hw, y1 - hh))
-    # Erode by a box: scale so the box is a unit square, erode with mitred corners, scale back.
-    g = shapely.affinity.scale(region.geom, 1 / (2 * hw), 1 / (2 * hh), origin=(0, 0))
-    g = g.buffer(-0.5, join_style="mitre")
+    g = erode_box(region.geom, hw, hh)
     if g.is_empty:
-        # Exactly fitting regions erode to a line or a point: keep what erosion lost to rounding.
-        g = shapely.affinity.scale(region.geom, 1 / (2 * hw), 1 / (2 * hh), origin=(0, 0)).buffer(
-            -0.5 + 1e-9, join_style="mitre")
-        if g.is_empty:
-            return None
-    g = shapely.affinity.scale(g, 2 * hw, 2 * hh, origin=(0, 0))
+        return None
+    shapely.prepare(g)
     b = g.bounds
     return Placements((float(b[0]), float(b[1]), float(b[2]), float(b[3])), g)
 

@@ -362,5 +362,8 @@ def test_overlap_is_a_depth_with_the_tolerances_of_holds() -> None:
 def test_a_placement_tol_outside_the_exact_ones_still_counts_as_in() -> None:
     r = Area.rect(0.2, 0.2, 1.4, 1.0)
     s = _at((1.2 + TOL, 0.6))  # TOL beyond the last exact placement
-    near = Area.rect(1.2 + 2 * TOL - 0.2 + 1e-7, 0.2, 2.0, 1.0)  # its exact placements start 2 TOL on
+    near = Area.rect(1.2 + 2 * TOL - 0.2, 0.2, 2.0, 1.0)  # its exact placements start 2 TOL on
     _agree(In(A, r), In(A, near), s)
+    # an area is kept to within EPS of what it was given: 1e-7 further on, the two cannot both hold
+    further = Area.rect(1.2 + 2 * TOL - 0.2 + 1e-7, 0.2, 2.0, 1.0)
+    assert not In(A, further).holds(s) and In(A, r).contradicts(In(A, further))
