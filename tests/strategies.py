@@ -584,3 +584,131 @@ def thermo_cases(draw: st.DrawFn) -> ThermoCase:
     temp = draw(st.sampled_from(marks).flatmap(lambda m: st.sampled_from((m - 1.0, m - 0.5, m, m + 0.5))))
     inst = OperatorInstance(op, AtLeast(t), Bindings.of(t=t), op.max_level)
     return ThermoCase(temp, Domain("thermo", (op,)), inst, Goal(frozenset(goal)), delta)
+
+
+# ------------------------------------------------------------------ polygons and boxes on the plane (2-D)
+
+import shapely as _shapely  # noqa: E402
+import shapely.affinity as _affinity  # noqa: E402
+
+from hpn.geometry.minkowski import erode_box as _erode_box  # noqa: E402
+from hpn.geometry.plane import Area as _Area  # noqa: E402
+
+#: The kinds of polygon :func:`plane_polygons` draws: every one valid by construction.
+POLYGON_KINDS = ("box", "convex", "triangle", "L", "U", "holed", "pinched_hole", "two_parts", "touching_parts",
+                 "slanted")
+#: Polygon vertices lie on a 5 cm grid (except the slanted kind, rotated off it), inside [0, 3] × [0, 3].
+_PG = 0.05
+#: How far a box drawn near an area is put from one of its vertices (each axis): at the tolerances.
+NEAR_OFFSETS = tuple(sorted({s * d for d in (0.0, 2e-6, TOL, SEP, CLEAR, CLEAR + TOL, 0.01, 0.1) for s in (1, -1)}))
+
+
+def _g(i: int) -> float:
+    return snap(i * _PG)
+
+
+@st.composite
+def _grid_rect(draw: st.DrawFn, lo: int = 0, hi: int = 60, min_side: int = 6, max_side: int = 30) -> tuple[int, ...]:
+    x0 = draw(st.integers(lo, hi - min_side))
+    y0 = draw(st.integers(lo, hi - min_side))
+    x1 = draw(st.integers(x0 + min_side, min(hi, x0 + max_side)))
+    y1 = draw(st.integers(y0 + min_side, min(hi, y0 + max_side)))
+    return x0, y0, x1, y1
+
+
+def _box(x0: int, y0: int, x1: int, y1: int) -> Any:
+    return _shapely.box(_g(x0), _g(y0), _g(x1), _g(y1))
+
+
+@st.composite
+def plane_polygons(draw: st.DrawFn, kind: str | None = None, name: str = "") -> _Area:
+    """A valid polygonal :class:`~hpn.geometry.plane.Area` of a drawn kind (see :data:`POLYGON_KINDS`).
+
+    Built so that it is valid without discarding: corners cut off a box (convex, slanted edges),
+    a triangle, a box with a corner or a notch cut out (L, U), with one or two holes (one of them
+    touching the outline at a point), two parts apart or touching at a corner, a rotated box.
+    """
+    kind = kind or draw(st.sampled_from(POLYGON_KINDS))
+    if kind == "box":
+        return _Area(_box(*draw(_grid_rect())), name)
+    if kind == "convex":
+        x0, y0, x1, y1 = draw(_grid_rect(min_side=8))
+        c = [draw(st.integers(0, 3)) for _ in range(8)]
+        pts = [(x0 + c[0], y0), (x1 - c[1], y0), (x1, y0 + c[2]), (x1, y1 - c[3]), (x1 - c[4], y1),
+               (x0 + c[5], y1), (x0, y1 - c[6]), (x0, y0 + c[7])]
+        return _Area(_shapely.Polygon([(_g(x), _g(y)) for x, y in pts]).convex_hull, name)
+    if kind == "triangle":
+        x0, y0, x1, y1 = draw(_grid_rect())
+        k = draw(st.integers(x0, x1))
+        pts = [(x0, y0), (x1, y0), (k, y1)] if draw(st.booleans()) else [(x0, y1), (x1, y1), (k, y0)]
+        return _Area(_shapely.Polygon([(_g(x), _g(y)) for x, y in pts]), name)
+    if kind in ("L", "U"):
+        x0, y0, x1, y1 = draw(_grid_rect(min_side=8))
+        ym = draw(st.integers(y0 + 2, y1 - 2))
+        if kind == "L":
+            xm = draw(st.integers(x0 + 2, x1 - 2))
+            cut = _box(xm, ym, x1, y1)
+        else:
+            xa = draw(st.integers(x0 + 2, x1 - 4))
+            cut = _box(xa, ym, draw(st.integers(xa + 2, x1 - 2)), y1)
+        g = _shapely.difference(_box(x0, y0, x1, y1), cut)
+        turn = draw(st.sampled_from((0, 90, 180, 270)))
+        return _Area(_affinity.rotate(g, turn, origin=(1.5, 1.5)) if turn else g, name)
+    if kind in ("holed", "pinched_hole"):
+        x0, y0, x1, y1 = draw(_grid_rect(min_side=10))
+        hx0 = draw(st.integers(x0 + 2, x1 - 4))
+        hy0 = draw(st.integers(y0 + 2, y1 - 4))
+        hx1 = draw(st.integers(hx0 + 2, x1 - 2))
+        hy1 = draw(st.integers(hy0 + 2, y1 - 2))
+        if kind == "holed":
+            hole = [(hx0, hy0), (hx1, hy0), (hx1, hy1), (hx0, hy1)]
+            if draw(st.booleans()):
+                hole = hole[:3]  # a triangular hole
+        else:  # a triangular hole with a vertex on the outline's bottom edge (valid: they touch at a point)
+            hole = [(hx0, hy1), ((hx0 + hx1) // 2, y0), (hx1, hy1)]
+        shell = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+        return _Area(_shapely.Polygon([(_g(x), _g(y)) for x, y in shell], [[(_g(x), _g(y)) for x, y in hole]]), name)
+    if kind in ("two_parts", "touching_parts"):
+        x0, y0, x1, y1 = draw(_grid_rect(hi=30, max_side=20))
+        if kind == "two_parts":
+            gap = draw(st.integers(1, 6))
+            dy = draw(st.integers(-y0, 30 - y1 + y0))
+            second = _box(x1 + gap, y0 + dy, x1 + gap + draw(st.integers(4, 20)), y1 + dy)
+        else:  # the second part's lower left corner on the first's upper right one
+            second = _box(x1, y1, x1 + draw(st.integers(4, 20)), y1 + draw(st.integers(4, 20)))
+        return _Area(_shapely.MultiPolygon([_box(x0, y0, x1, y1), second]), name)
+    # slanted: a box rotated about its centre, every edge off the axes and every vertex off the grid
+    x0, y0, x1, y1 = draw(_grid_rect(lo=10, hi=50, max_side=20))
+    angle = draw(st.sampled_from((10.0, 30.0, 45.0, 60.0, 75.0)))
+    return _Area(_affinity.rotate(_box(x0, y0, x1, y1), angle, origin="centroid"), name)
+
+
+def area_vertices(area: _Area) -> list[tuple[float, float]]:
+    """Every vertex of ``area`` (outlines and holes, every part)."""
+    return [(float(x), float(y)) for x, y in _shapely.get_coordinates(area.geom)]
+
+
+@st.composite
+def plane_boxes_near(draw: st.DrawFn, area: _Area) -> tuple[float, float, float, float]:
+    """A box footprint ``(x0, y0, x1, y1)`` (centre and size on the 1e-6 grid, like a state's boxes):
+    often with a corner or its centre at one of ``area``'s vertices, or centred at a vertex of where
+    the box just fits in ``area``, offset by a tolerance."""
+    w = snap(draw(st.integers(2, 32)) * 0.025)
+    h = snap(draw(st.integers(2, 32)) * 0.025)
+    how = draw(st.sampled_from(("corner", "corner", "centre", "placed", "anywhere")))
+    fits = _erode_box(area.geom, w / 2 - 1e-6, h / 2 - 1e-6) if how == "placed" else None
+    if fits is not None and not fits.is_empty:  # centred at a vertex of where the box just fits
+        vx, vy = draw(st.sampled_from(_shapely.get_coordinates(fits).tolist()))
+        x = vx + draw(st.sampled_from(NEAR_OFFSETS))
+        y = vy + draw(st.sampled_from(NEAR_OFFSETS))
+    elif how in ("anywhere", "placed"):
+        bx0, by0, bx1, by1 = area.bounds
+        x = bx0 - w / 2 + (bx1 - bx0 + w) * draw(st.integers(0, 100)) / 100
+        y = by0 - h / 2 + (by1 - by0 + h) * draw(st.integers(0, 100)) / 100
+    else:
+        vx, vy = draw(st.sampled_from(area_vertices(area)))
+        sx, sy = (0, 0) if how == "centre" else (draw(st.sampled_from((-1, 1))), draw(st.sampled_from((-1, 1))))
+        x = vx + sx * w / 2 + draw(st.sampled_from(NEAR_OFFSETS))
+        y = vy + sy * h / 2 + draw(st.sampled_from(NEAR_OFFSETS))
+    x, y = snap(x), snap(y)
+    return (x - w / 2, y - h / 2, x + w / 2, y + h / 2)

@@ -32,7 +32,11 @@ import numpy as np
 import shapely
 from shapely.geometry.base import BaseGeometry
 
-__all__ = ["dilate_box", "erode_box", "edge_sweeps"]
+__all__ = ["dilate_box", "erode_box", "edge_sweeps", "RESIDUE"]
+
+#: Width (m) under which a part of an erosion is float residue, not a place (twice its area over
+#: its perimeter is its width when it is a sliver).
+RESIDUE = 1e-12
 
 
 def edge_sweeps(geom: BaseGeometry, hw: float, hh: float) -> BaseGeometry:
@@ -62,13 +66,16 @@ def erode_box(geom: BaseGeometry, hw: float, hh: float) -> BaseGeometry:
 
     Empty when the box fits nowhere; a box that fits exactly erodes a region to
     a line or a point, which polygon arithmetic drops (ask with a box a hair
-    smaller).
+    smaller): so do the slivers of float residue it may leave there instead
+    (parts thinner than :data:`RESIDUE`).
     """
     if hw <= 0 and hh <= 0:
         return geom
     _check(hw, hh)
-    out = shapely.difference(geom, edge_sweeps(geom, hw, hh))
-    return _polygonal(out)
+    out = _polygonal(shapely.difference(geom, edge_sweeps(geom, hw, hh)))
+    parts = list(getattr(out, "geoms", [out]))
+    kept = [p for p in parts if not p.is_empty and 2 * p.area > RESIDUE * p.length]
+    return out if len(kept) == len(parts) else shapely.union_all(kept) if kept else shapely.Polygon()
 
 
 def _check(hw: float, hh: float) -> None:

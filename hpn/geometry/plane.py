@@ -203,7 +203,9 @@ class Area:
     :class:`~hpn.errors.InvalidProblem` naming the area. Its vertices are
     rounded to a grid of ``EPS / 2`` (which moves none by more than EPS and
     removes float residue, so that one area computed along two paths is one
-    fluent argument), then normalised. Equal when the names and the
+    fluent argument; slivers thinner than the grid, such as a polygon
+    operation leaves where a box fits exactly, vanish), then normalised.
+    Equal when the names and the
     geometries are; the geometry is prepared for repeated predicates.
     ``Area.rect`` makes a box.
 
@@ -230,15 +232,16 @@ class Area:
             raise InvalidProblem(f"area {name!r} is not a valid polygon ({shapely.is_valid_reason(geom)}): "
                                  f"{geom.wkt[:80]}")
         try:
-            g = shapely.normalize(shapely.set_precision(geom, _GRID))
+            g = shapely.normalize(shapely.transform(shapely.set_precision(geom, _GRID), _no_negative_zero))
         except shapely.errors.GEOSException as e:
             raise InvalidProblem(f"area {name!r}: {e}") from None
         if g.is_empty or not g.is_valid or g.area <= 0 or g.geom_type not in ("Polygon", "MultiPolygon"):
             raise InvalidProblem(f"area {name!r} has no area (or is not a valid polygon): {geom.wkt[:80]}")
-        moved = float(shapely.hausdorff_distance(g, geom))
-        if moved > EPS:
-            raise InvalidProblem(f"area {name!r} has parts thinner than {_GRID:g} m (rounding its vertices to that "
-                                 f"grid moves it by {moved:.3g} m): {geom.wkt[:80]}")
+        if g.geom_type == "MultiPolygon" and len(g.geoms) == 1:
+            g = g.geoms[0]  # one part left: one area, however it was spelled
+        if float(shapely.hausdorff_distance(g, geom)) > EPS and not _thin(shapely.symmetric_difference(g, geom)):
+            raise InvalidProblem(f"area {name!r}: rounding its vertices to a {_GRID:g} m grid moves it by more "
+                                 f"than {EPS:g} m: {geom.wkt[:80]}")
         shapely.prepare(g)
         self.geom = g
         self.name = name
@@ -314,9 +317,18 @@ class Area:
 _GRID = EPS / 2
 
 
+def _thin(g: BaseGeometry) -> bool:
+    """Whether every point of ``g`` lies within EPS of its boundary (nothing but slivers thinner than 2 EPS)."""
+    return bool(g.is_empty or g.buffer(-EPS, quad_segs=2).is_empty)
+
+
+def _no_negative_zero(xy: np.ndarray) -> np.ndarray:
+    return xy + 0.0  # -0.0 (a rounded -1e-17) becomes 0.0, so that equal areas have equal keys
+
+
 def _is_box(g: BaseGeometry, b: Rect) -> bool:
     """Whether ``g`` is the box ``b``: one ring, every edge axis-aligned, every vertex on the box's sides."""
-    if g.geom_type != "Polygon" or len(g.interiors):
+    if g.geom_type != "Polygon" or len(g.interiors) or g.area < (b[2] - b[0]) * (b[3] - b[1]) * (1 - 1e-9):
         return False
     xy = np.asarray(g.exterior.coords)
     x, y = xy[:, 0], xy[:, 1]

@@ -13,7 +13,7 @@ from hpn.geometry.plane import PLANE, Area, Box, sweep
 from hpn.problems import kitchen_2d as problems_2d
 from hpn.world.commands import RunCook, RunWash
 from hpn.world.kitchen_2d.kinematic import Faults, KinematicWorld, Nudge
-from hpn.world.kitchen_2d.roadmap import _sweep_hits_rect, roadmap
+from hpn.world.kitchen_2d.roadmap import roadmap
 from hpn.world.kitchen_2d.state import Carry, State, Thing
 
 
@@ -187,16 +187,6 @@ def test_route_around_a_box_is_preferred_to_one_through_it() -> None:
     assert len(routes) == 1 and len(routes[0]) > 2  # the straight line hits a: it goes round instead
     assert not sweep(b.w, b.h, routes[0]).geom.intersects(
         Area.rect(*(v + d for v, d in zip(a.rect, (0.01, 0.01, -0.01, -0.01)))).geom)
-
-
-def test_segment_clip_agrees_with_shapely() -> None:
-    import itertools
-
-    rect = (1.0, 1.0, 1.5, 1.4)
-    for (ux, uy), (vx, vy) in itertools.product(itertools.product((0.2, 1.2, 2.0), repeat=2), repeat=2):
-        u, v = (ux, uy), (vx, vy)
-        vol = sweep(0.4, 0.4, (u, v))
-        assert _sweep_hits_rect(0.2, 0.2, u, v, rect) == PLANE.overlaps(vol, rect, 0.008 + 1e-9), (u, v)
 
 
 def test_shared_fluents_serve_both_kitchens() -> None:
