@@ -712,3 +712,20 @@ def plane_boxes_near(draw: st.DrawFn, area: _Area) -> tuple[float, float, float,
         y = vy + sy * h / 2 + draw(st.sampled_from(NEAR_OFFSETS))
     x, y = snap(x), snap(y)
     return (x - w / 2, y - h / 2, x + w / 2, y + h / 2)
+
+
+def assert_inference_sound(f: Fluent, g: Fluent, states: Any) -> None:
+    """Symmetric contradiction; if ``f`` entails ``g``, ``g`` holds in every one of ``states`` where ``f``
+    does; if they contradict, none of ``states`` satisfies both (``states``: an iterable, or a function
+    making one, called only when there is something to check)."""
+    assert f.contradicts(g) == g.contradicts(f), (f, g)
+    entails, contradicts = f.entails(g), f.contradicts(g)
+    if not (entails or contradicts):
+        return
+    for w in states() if callable(states) else states:
+        if not f.holds(w):
+            continue
+        if entails:
+            assert g.holds(w), f"{f} entails {g} but it fails in {w.objects}"
+        if contradicts:
+            assert not g.holds(w), f"{f} contradicts {g} but both hold in {w.objects}"

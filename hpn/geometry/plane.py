@@ -17,8 +17,8 @@ by at most ``d``; pose distance is the largest coordinate difference.
 Every predicate is exact on any valid polygon (convex or not, with holes, in
 several parts) up to :data:`~hpn.numbers.EPS`: ``covers`` asks shapely whether
 the area covers the box shrunk by EPS, ``meets`` whether the interiors
-intersect, and the placements of a box in a region are the region eroded by the
-box exactly (:func:`hpn.geometry.minkowski.erode_box`), grown by the pose
+intersect, and the placements of a box in a region are the region eroded
+exactly (:func:`hpn.geometry.minkowski.erode_box`) by the box shrunk by the pose
 tolerance. Inference (see :mod:`hpn.fluents.placement`) uses those sets and
 their bounding boxes, always in the direction that may miss a consequence but
 never claims a false one.
@@ -232,6 +232,8 @@ class Area:
             raise InvalidProblem(f"area {name!r} is not a valid polygon ({shapely.is_valid_reason(geom)}): "
                                  f"{geom.wkt[:80]}")
         try:
+            # transform also drops the grid set_precision leaves on the geometry: with it, every later
+            # operation snaps to that grid (a 1e-6 grid made an EPS buffer of an L empty).
             g = shapely.normalize(shapely.transform(shapely.set_precision(geom, _GRID), _no_negative_zero))
         except shapely.errors.GEOSException as e:
             raise InvalidProblem(f"area {name!r}: {e}") from None

@@ -25,6 +25,7 @@ from hpn.geometry.plane import PLANE, Area, Box, sweep
 from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.operators.base import REJECT, Bindings
 from hpn.world.kitchen_2d.state import FloorPlan, State, Thing
+from tests.strategies import assert_inference_sound
 
 PLAN = FloorPlan(Area.rect(0, 0, 4, 3, "floor"), (), (
     Area.rect(0.2, 0.2, 1.4, 1.0, "table"),
@@ -226,17 +227,7 @@ def witnesses(a: Box, b: Box, f: Fluent, g: Fluent, base: tuple[tuple[float, flo
 @given(related_pairs(), st.tuples(coord_x, coord_y), st.tuples(coord_x, coord_y))
 def test_plane_inference_agrees_with_holds(case: tuple, qa: tuple, qb: tuple) -> None:
     a, b, f, g = case
-    assert f.contradicts(g) == g.contradicts(f), (f, g)
-    entails, contradicts = f.entails(g), f.contradicts(g)
-    if not (entails or contradicts):
-        return
-    for w in witnesses(a, b, f, g, (qa, qb)):
-        if not f.holds(w):
-            continue
-        if entails:
-            assert g.holds(w), f"{f} entails {g} but it fails in {w.objects}"
-        if contradicts:
-            assert not g.holds(w), f"{f} contradicts {g} but both hold in {w.objects}"
+    assert_inference_sound(f, g, lambda: witnesses(a, b, f, g, (qa, qb)))
 
 
 def test_the_pair_strategy_finds_entailments_and_contradictions() -> None:

@@ -14,6 +14,8 @@ Three kinds of check:
 from __future__ import annotations
 
 import itertools
+import warnings
+from typing import Any
 
 import pytest
 import shapely
@@ -28,7 +30,7 @@ from hpn.geometry.plane import PLANE, Area, Box, sweep
 from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.world.kitchen_2d.roadmap import _sweep_hits_rect
 from hpn.world.kitchen_2d.state import FloorPlan, State, Thing, check_layout
-from tests.strategies import POLYGON_KINDS, area_vertices, plane_boxes_near, plane_polygons
+from tests.strategies import POLYGON_KINDS, area_vertices, assert_inference_sound, plane_boxes_near, plane_polygons
 
 #: The answer may go either way only where it changes within this much of the tolerance asked.
 BAND = 4 * EPS
@@ -233,17 +235,7 @@ def _witnesses(f: Fluent, g: Fluent, extra: tuple[float, float]) -> list[State]:
 @given(fluent_pairs(), st.tuples(st.integers(0, 60), st.integers(0, 60)))
 def test_inference_on_any_polygon_is_sound(pair: tuple[Fluent, Fluent], q: tuple[int, int]) -> None:
     f, g = pair
-    assert f.contradicts(g) == g.contradicts(f), (f, g)
-    entails, contradicts = f.entails(g), f.contradicts(g)
-    if not (entails or contradicts):
-        return
-    for w in _witnesses(f, g, (q[0] * 0.05, q[1] * 0.05)):
-        if not f.holds(w):
-            continue
-        if entails:
-            assert g.holds(w), f"{f} entails {g} but it fails in {w.objects}"
-        if contradicts:
-            assert not g.holds(w), f"{f} contradicts {g} but both hold in {w.objects}"
+    assert_inference_sound(f, g, lambda: _witnesses(f, g, (q[0] * 0.05, q[1] * 0.05)))
 
 
 def test_inference_on_polygons_finds_consequences() -> None:
@@ -383,6 +375,20 @@ def test_a_bow_tie_is_refused_naming_the_area() -> None:
         Area(shapely.Polygon([(0, 0), (1, 1), (1, 0), (0, 1)]), "bow")
 
 
+@pytest.mark.parametrize("make", [
+    lambda: shapely.Polygon([(0, 0), (float("nan"), 0), (1, 1)]),
+    lambda: shapely.Polygon([(0, 0), (float("inf"), 0), (1, 1)]),
+    lambda: shapely.Polygon([(0, 0), (3, 0), (3, 3), (0, 3)], [[(1, 1), (4, 1), (4, 2), (1, 2)]]),  # hole out
+    lambda: shapely.MultiPolygon([shapely.box(0, 0, 2, 2), shapely.box(1, 1, 3, 3)]),  # parts overlapping
+], ids=["nan", "inf", "hole_outside", "parts_overlap"])
+def test_an_invalid_polygon_is_refused_naming_the_area(make: Any) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # shapely warns as it builds a ring with nan in it
+        geom = make()
+    with pytest.raises(InvalidProblem, match="'shelf'"):
+        Area(geom, "shelf")
+
+
 def test_a_sliver_thinner_than_the_grid_vanishes_and_nothing_else_does() -> None:
     part = shapely.box(2, 0, 3, 1e-10)  # as a difference leaves where a box fits exactly
     assert Area(shapely.MultiPolygon([shapely.box(0, 0, 1, 1), part])) == Area.rect(0, 0, 1, 1)
@@ -405,6 +411,8 @@ def test_an_area_is_its_polygon_within_eps(geom: shapely.Polygon) -> None:
     assert shapely.hausdorff_distance(a.geom, geom) <= EPS
     assert abs(a.area - geom.area) <= EPS * geom.length
     assert a.bounds == pytest.approx(geom.bounds, abs=EPS)
+    # no precision grid is left on the geometry (later operations would snap to it)
+    assert shapely.get_precision(a.geom) == 0.0 and not a.geom.buffer(EPS, join_style="mitre").is_empty
 
 
 def test_one_area_computed_along_two_paths_is_one_area() -> None:
