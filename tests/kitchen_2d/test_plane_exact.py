@@ -26,7 +26,7 @@ from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent
 from hpn.fluents.placement import ClearX, In, ObjLoc, Overlaps
 from hpn.geometry.minkowski import dilate_box, erode_box
-from hpn.geometry.plane import PLANE, Area, Box, sweep
+from hpn.geometry.plane import PLANE, Area, Box, Placements, sweep
 from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.world.kitchen_2d.roadmap import _sweep_hits_rect
 from hpn.world.kitchen_2d.state import FloorPlan, State, Thing, check_layout
@@ -160,9 +160,13 @@ A, B = Box("a", 0.4, 0.3), Box("b", 0.3, 0.5)
 def area_pairs(draw: st.DrawFn) -> tuple[Area, Area]:
     """An area and a second one: another drawn area, or the first grown, shrunk or shifted at a tolerance."""
     a = draw(plane_polygons())
-    how = draw(st.sampled_from(("other", "grown", "shrunk", "shifted", "same")))
+    how = draw(st.sampled_from(("other", "grown", "shrunk", "shifted", "same", "corner")))
     if how == "other":
         return a, draw(plane_polygons())
+    if how == "corner":  # a box over one corner of its bounding box: meets part of it
+        x0, y0, x1, y1 = a.bounds
+        fx, fy = draw(st.sampled_from((0.3, 0.5, 0.7))), draw(st.sampled_from((0.3, 0.5, 0.7)))
+        return a, Area.rect(x0 - 0.1, y0 - 0.1, snap(x0 + fx * (x1 - x0)), snap(y0 + fy * (y1 - y0)))
     if how == "same":
         return a, a
     d = draw(st.sampled_from((TOL, SEP, CLEAR, CLEAR + TOL, 0.05, 0.2)))
@@ -358,6 +362,10 @@ def test_inference_on_an_ell_at_its_edges() -> None:
     assert not In(S, ELL).entails(Overlaps(S, near, False)) and not In(S, ELL).contradicts(Overlaps(S, near, True))
     assert In(S, ELL).entails(In(S, Area(dilate_box(ELL.geom, TOL, TOL))))
     assert In(S, ELL).entails(Overlaps(S, ELL, True)) and In(S, ELL).contradicts(ClearX(ELL))
+    # A span meeting some of its placements but not covering them: no promise either way.
+    corner = Area.rect(0.0, 0.0, 1.0, 1.0)
+    assert not In(S, ELL).entails(Overlaps(S, corner, True)) and not In(S, ELL).contradicts(ClearX(corner))
+    assert In(S, ELL).holds(_box_at(1.8, 0.5)) and ClearX(corner).holds(_box_at(1.8, 0.5))
     # Two regions whose placements just meet (the upper arm's top TOL + TOL of the other's) agree.
     above = Area.rect(0.0, 1.6 + 2 * TOL, 1.0, 3.0)  # exact placements of S from y = 1.8 + 2 TOL
     s = _box_at(0.5, 1.8 + TOL)
@@ -366,6 +374,16 @@ def test_inference_on_an_ell_at_its_edges() -> None:
     # The hole of HOLED and the part between TWO's parts contradict being in them.
     assert In(S, HOLED).contradicts(In(S, Area.rect(1.0, 1.0, 2.0, 2.0)))
     assert In(S, TWO).contradicts(ObjLoc(S, (1.5, 0.5)))
+
+
+def test_placements_gap_is_at_most_the_pose_distance() -> None:
+    # Two triangles facing each other across a diagonal: their bounding boxes touch at (1, 1), the
+    # nearest points are (0.5, 0.5) and (1.5, 1.5), a euclidean sqrt 2 but a pose distance 1 apart.
+    pa = Placements((0.0, 0.0, 1.0, 1.0), shapely.Polygon([(0, 0), (1, 0), (0, 1)]))
+    pb = Placements((1.0, 1.0, 2.0, 2.0), shapely.Polygon([(2, 2), (1, 2), (2, 1)]))
+    gap = PLANE.placements_gap(pa, pb) - 2 * (TOL + EPS)
+    assert 0.5 < gap <= 1.0, gap
+    assert PLANE.placements_gap(pa, pa) <= 2 * (TOL + EPS)
 
 
 # ------------------------------------------------------------------ areas: what is accepted, what is kept
