@@ -386,6 +386,15 @@ def test_placements_gap_is_at_most_the_pose_distance() -> None:
     assert PLANE.placements_gap(pa, pa) <= 2 * (TOL + EPS)
 
 
+def test_an_exact_fit_erodes_to_nothing_not_to_a_sliver_of_residue() -> None:
+    # The upper part is 0.4 wide: a 0.4 box fits it on one line only, which erosion drops; float
+    # residue used to leave a polygon 2e-16 wide there, which no area can be made of.
+    two = shapely.MultiPolygon([shapely.box(0.7, 0.3, 1.1, 0.75), shapely.box(0.0, 0.0, 0.7, 0.3)])
+    assert erode_box(two, 0.2, 0.2).is_empty
+    left = erode_box(two, 0.1, 0.1)
+    assert left.area == pytest.approx(0.2 * 0.25 + 0.5 * 0.1) and Area(left).area == pytest.approx(left.area)
+
+
 # ------------------------------------------------------------------ areas: what is accepted, what is kept
 
 def test_a_bow_tie_is_refused_naming_the_area() -> None:
