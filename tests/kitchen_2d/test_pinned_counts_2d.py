@@ -31,35 +31,38 @@ Key = tuple[str, tuple[tuple[str, int], ...]]
 CASES: tuple[Key, ...] = (*((name, ()) for name in problems.names()), ("cook", (("objects", 16), ("cook", 8))))
 
 #: (problem, parameters) -> (primitive steps, expansions, PLAN calls, longest plan), kinematic world.
-#: Measured on the 0.2 m route lattice, before the exact visibility-graph free space.
+#: Measured on the exact free space (visibility-graph routes, placement-set vertices, PickPlace's
+#: level-0 "destination clear"); on the 0.2 m lattice before it: swap (3, 10, 6, 2), clean_and_tidy
+#: (22, 88, 44, 13), cook(16, 8) (57, 275, 115, 24).
 KINEMATIC: dict[Key, tuple[int, int, int, int]] = {
-    ("swap", ()): (3, 10, 6, 2),
-    ("wash", ()): (5, 20, 11, 3),
-    ("wash_all", ()): (11, 42, 22, 6),
-    ("clean_house", ()): (14, 54, 28, 5),
-    ("clean_and_tidy", ()): (22, 88, 44, 13),
-    ("cook", ()): (25, 94, 48, 12),
-    ("mirror", ()): (6, 21, 11, 4),
-    ("pass", ()): (5, 15, 8, 4),
-    ("cook", (("objects", 16), ("cook", 8))): (57, 275, 115, 24),
+    ("swap", ()): (3, 12, 6, 4),
+    ("wash", ()): (5, 23, 12, 3),
+    ("wash_all", ()): (11, 44, 22, 6),
+    ("clean_house", ()): (14, 58, 28, 5),
+    ("clean_and_tidy", ()): (24, 104, 49, 13),
+    ("cook", ()): (25, 99, 48, 12),
+    ("mirror", ()): (6, 28, 11, 8),
+    ("pass", ()): (5, 22, 8, 6),
+    ("cook", (("objects", 16), ("cook", 8))): (52, 211, 101, 24),
 }
 
-#: The same in the physics world without disturbances.
+#: The same in the physics world without disturbances: now the kinematic world's counts on every
+#: problem (routes leave a contact without pressing into it, so no box is nudged out of its place).
 PHYSICS: dict[Key, tuple[int, int, int, int]] = {
-    ("swap", ()): (3, 10, 6, 2),
-    ("wash", ()): (5, 20, 11, 3),
-    ("wash_all", ()): (11, 42, 22, 6),
-    ("clean_house", ()): (14, 54, 28, 5),
-    ("clean_and_tidy", ()): (22, 88, 44, 13),
-    ("cook", ()): (25, 94, 48, 12),
-    ("mirror", ()): (6, 21, 11, 4),
-    ("pass", ()): (5, 15, 8, 4),
-    ("cook", (("objects", 16), ("cook", 8))): (57, 275, 115, 24),
+    ("swap", ()): (3, 12, 6, 4),
+    ("wash", ()): (5, 23, 12, 3),
+    ("wash_all", ()): (11, 44, 22, 6),
+    ("clean_house", ()): (14, 58, 28, 5),
+    ("clean_and_tidy", ()): (24, 104, 49, 13),
+    ("cook", ()): (25, 99, 48, 12),
+    ("mirror", ()): (6, 28, 11, 8),
+    ("pass", ()): (5, 22, 8, 6),
+    ("cook", (("objects", 16), ("cook", 8))): (52, 211, 101, 24),
 }
 
 #: Physics with ``Disturbances.default(0)``: (steps, expansions, PLAN calls, longest plan, shoves).
 DISTURBED: dict[Key, tuple[int, int, int, int, int]] = {
-    ("clean_and_tidy", ()): (22, 88, 44, 13, 4),
+    ("clean_and_tidy", ()): (25, 105, 50, 13, 4),
 }
 
 #: Each problem's goal, its fluents as strings (sorted).

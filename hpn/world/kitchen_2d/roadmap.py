@@ -184,16 +184,22 @@ class Roadmap:
         # start in a contact within the tolerance.
         if self._exact.covers_segment(a, b) and not q.blocked(a, np.array([b]))[0]:
             direct = (a, b)
-            if not q.hits(a, b):
+            if not q.pushes(a, np.array([b]), a)[0] and not q.pushes(a, np.array([b]), b)[0]:
                 return [direct]
             out.append(direct)
         # A box standing at the destination is hit by every route: no clear one to look for.
         occupied = bool(q.hit_matrix(b, np.array([b]), CLEAR + EPS)[0].any()) if len(others) else False
         if not occupied:
-            for space, gap in ((self._roomy, BOX_ROOM), (self._tight, MARGIN)):
-                clear = q.search(self._clear_space(state, name, space, gap, avoid), clear=True)
-                if clear is not None:
-                    return [clear]
+            # First routes that leave (and end in) a contact without pressing into it any deeper, then
+            # ones that use the contact tolerance (the worlds' rule, which in physics nudges the box
+            # touched), before any that hit a box.
+            for strict in (True, False):
+                for space, gap in ((self._roomy, BOX_ROOM), (self._tight, MARGIN)):
+                    clear = q.search(self._clear_space(state, name, space, gap, avoid), clear=True, strict=strict)
+                    if clear is not None:
+                        return [clear]
+            if out and not q.hits(a, b):
+                return out
         for space in (self._roomy, self._tight):
             fewest = q.search(space, clear=False)
             if fewest is not None:
@@ -241,6 +247,19 @@ class _Query:
             return np.zeros((len(vs), len(r)), dtype=bool)
         return _segments_hit(np.asarray(u, dtype=float), vs, r, self.hw - t, self.hh - t)
 
+    def pushes(self, u: Pose, vs: np.ndarray, end: Pose) -> np.ndarray:
+        """Which carries ``u → vs[k]`` press into a box deeper than the box at ``end`` already does."""
+        if len(self.others) == 0 or len(vs) == 0:
+            return np.zeros(len(vs), dtype=bool)
+        x0, y0 = end[0] - self.hw, end[1] - self.hh
+        x1, y1 = end[0] + self.hw, end[1] + self.hh
+        r = self.others
+        depth = np.maximum(np.minimum(np.minimum(x1, r[:, 2]) - np.maximum(x0, r[:, 0]),
+                                      np.minimum(y1, r[:, 3]) - np.maximum(y0, r[:, 1])), 0.0) + 1e-9
+        # Overlap by more than depth_i: the rect shrunk by depth_i, grown by the half sizes.
+        shrunk = r + np.stack([depth, depth, -depth, -depth], axis=1)
+        return _segments_hit(np.asarray(u, dtype=float), vs, shrunk, self.hw, self.hh).any(axis=1)
+
     def blocked(self, u: Pose, vs: np.ndarray) -> np.ndarray:
         if len(self.walls) == 0:
             return np.zeros(len(vs), dtype=bool)
@@ -250,7 +269,7 @@ class _Query:
         row = self.hit_matrix(u, np.array([v], dtype=float), CLEAR + EPS)[0]
         return frozenset(n for n, h in zip(self.names, row) if h)
 
-    def search(self, space: _Space, *, clear: bool) -> tuple[Pose, ...] | None:
+    def search(self, space: _Space, *, clear: bool, strict: bool = False) -> tuple[Pose, ...] | None:
         """A* over the visibility graph of ``space`` (see :meth:`Roadmap.routes`)."""
         rm = self.rm
         gap = BOX_ROOM if space is rm._roomy else MARGIN
@@ -304,7 +323,13 @@ class _Query:
             at_end = np.isin(js, ends) | (i in ends)
             if at_end.any():
                 bad = np.zeros(len(js), dtype=bool)
-                bad[at_end] = self.hit_matrix(u, vs[at_end], CLEAR + EPS).any(axis=1)
+                if strict:  # no deeper into a box than the end already is
+                    for e in ends:
+                        sel = at_end & ((js == e) | (i == e))
+                        if sel.any():
+                            bad[sel] |= self.pushes(u, vs[sel], nodes[e])
+                else:
+                    bad[at_end] = self.hit_matrix(u, vs[at_end], CLEAR + EPS).any(axis=1)
                 js, length = js[~bad], length[~bad]
             return js, length
 
