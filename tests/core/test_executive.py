@@ -242,11 +242,16 @@ def test_a_refusal_that_nudges_the_box_is_still_the_same_failure() -> None:
 
 
 def test_exact_failure_memory_never_sees_a_nudged_box_fail_twice() -> None:
-    """The same world with failure_tol=0: each refusal is a new binding, retried until the budget ends."""
+    """The same world with failure_tol=0: each refusal is a new binding. (On the 0.2 m lattice every
+    retry went back to the refused place until the budget ended, 60 of 60 refused; the exact free space
+    offers other places, so exact memory gets there too, but with twice the refusals.)"""
     p, world = nudged_on_refusal()
     r = hpn(world, p.goal, p.domain(), HPNConfig(failure_tol=0.0, max_primitive_steps=60))
-    assert not r.solved and "primitive-step budget (60) exhausted" in r.failure
-    assert world.refused == 60
+    assert r.solved, r.failure
+    assert world.refused == 4 and r.primitive_steps == 7
+    refused = [f for f in r.failures if f.kind == "primitive"]
+    assert [f.learned.split(" ")[0] for f in refused] == ["retry", "retry", "excluded", "retry"]
+    assert not any("and any within" in f.learned for f in refused)
 
 
 def test_failure_tol_is_validated() -> None:
