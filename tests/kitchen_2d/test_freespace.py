@@ -22,7 +22,7 @@ from hpn.geometry.plane import Area
 from hpn.numbers import CLEAR
 from hpn.operators.kitchen_2d import domain
 from hpn.world.kitchen_2d.kinematic import KinematicWorld, collisions
-from hpn.world.kitchen_2d.roadmap import MARGIN, ROOM, roadmap
+from hpn.world.kitchen_2d.roadmap import MARGIN, roadmap
 from hpn.world.kitchen_2d.state import Carry, FloorPlan, State, Thing
 
 
@@ -69,16 +69,31 @@ def test_a_doorway_the_world_would_refuse_is_not_routed():
 
 
 def test_routes_keep_room_from_walls_when_there_is_room():
+    # A 1 m doorway, a 0.4 m box going round its jamb: the bend keeps 3 cm (ROOM) from the wall.
     s = _doorway(0.4, 1.0, 2.0)
     (route,) = roadmap(s.plan, 0.4, 0.4).routes(s, "a", s["a"].pose, (4.8, 0.5))
-    free = s.plan.free()
-    vol = shapely.LineString(route).buffer(0.2, cap_style="square", join_style="mitre")
-    # Every bend keeps ROOM from the wall (up to rounding); a route grazing the doorway's jamb would not.
+    assert len(route) >= 3, route
+    walls = shapely.union_all([o.geom for o in s.plan.obstacles])
     for p in route[1:-1]:
         box = shapely.box(p[0] - 0.2, p[1] - 0.2, p[0] + 0.2, p[1] + 0.2)
-        assert free.exterior.distance(box) >= ROOM - 1e-6 or min(
-            box.distance(o.geom) for o in s.plan.obstacles) >= ROOM - 1e-6
-    assert vol.is_valid
+        assert box.distance(walls) >= 0.03 - 1e-6, (p, box.distance(walls))
+
+
+def test_places_keep_a_gap_between_boxes_when_the_region_has_room_for_one():
+    # 2% slack over three 0.4 m boxes: 24 mm, no room for 2 cm gaps, room for 2 mm ones (SEP).
+    from hpn.numbers import SEP
+
+    bw, k = 0.4, 3
+    region = Area.rect(6 - k * bw * 1.02, 4 - bw * 1.02, 6, 4, "store")
+    plan = FloorPlan(Area.rect(0, 0, 6, 4, "floor"), (), (region,))
+    s = State(plan, tuple(Thing(f"b{i}", 0.6 + 0.6 * i, 1.0, bw, bw) for i in range(k)), robot=(0.3, 0.3))
+    w = KinematicWorld(s)
+    r = hpn(w, [In(o.obj, region) for o in s.objects], domain(s))
+    assert r.solved and r.primitive_steps == k
+    end = w.observe()
+    gaps = [shapely.box(*a.rect).distance(shapely.box(*b.rect)) for i, a in enumerate(end.objects)
+            for b in end.objects[i + 1:]]
+    assert min(gaps) >= SEP - 1e-6, gaps
 
 
 def _random_plan(draw_walls: list[tuple[float, float, float, float]]) -> FloorPlan:
