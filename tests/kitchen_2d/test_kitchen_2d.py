@@ -197,3 +197,25 @@ def test_shared_fluents_serve_both_kitchens() -> None:
 
     assert kitchen.ObjLoc is ObjLoc and kitchen.In is In and kitchen.ClearX is ClearX
     assert Clean(Box("a", 0.4, 0.4)) != Clean(Box("a", 0.4, 0.5))
+
+
+def test_robot_fluents_at_their_tolerance_edges() -> None:
+    """RobotAt holds within the pose tolerance (TOL) and not beyond; two RobotAt contradict beyond 2 TOL;
+    Holding holds for what the state holds and contradicts any other."""
+    from dataclasses import replace
+
+    from hpn.fluents.kitchen_2d import Holding, RobotAt
+    from hpn.numbers import TOL
+
+    s = problems_2d.make("swap").state
+    x, y = s.robot
+    for d, expect in ((TOL - 1e-5, True), (TOL + 1e-5, False), (-TOL + 1e-5, True), (-TOL - 1e-5, False)):
+        assert RobotAt((x + d, y)).holds(s) is expect, d
+        assert RobotAt((x, y + d)).holds(s) is expect, d
+    assert not RobotAt((x, y)).contradicts(RobotAt((x + 2 * TOL - 1e-5, y)))
+    assert RobotAt((x, y)).contradicts(RobotAt((x + 2 * TOL + 1e-5, y)))
+    assert Holding(None).holds(s) and not Holding("a").holds(s)
+    held = replace(s, held="a")
+    assert Holding("a").holds(held) and not Holding(None).holds(held) and not Holding("b").holds(held)
+    assert Holding("a").contradicts(Holding("b")) and Holding("a").contradicts(Holding(None))
+    assert not Holding("a").contradicts(Holding("a"))
