@@ -161,7 +161,12 @@ def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose,
         t = CLEAR + TOL + 4 * EPS
         over = dilate_box(area.geom, max(obj.w / 2 - t, 0.0), max(obj.h / 2 - t, 0.0))
         over = erode_box(over, _SNAP_INSET, _SNAP_INSET)
-    for gap in GAPS:
+    pending = inside and any(isinstance(f, In) and f.region == area and f.obj != obj and not f.holds(state)
+                             for f in goal)
+    # Inside a region boxes are packed 2 mm (SEP) from walls and each other: a roomy gap for this box
+    # may leave too little room for the ones after it, which the abstract plan, choosing this place
+    # before or after theirs, does not know about.
+    for gap in GAPS[1:] if inside else GAPS:
         space = rm.placement_space(area, gap) if inside else shapely.intersection(over, rm.space(gap))
         if space.is_empty:
             continue
@@ -183,7 +188,6 @@ def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose,
                 return sum(PLANE.footprints_overlap(_grow(PLANE.footprint(obj, p), gap), o.rect, 0.0) for o in settled)
 
             blocked.sort(key=moves_settled)
-            pending = any(isinstance(f, In) and f.region == area and f.obj != obj and not f.holds(state) for f in goal)
             if pending and free and depth is not None and not depth.is_empty:
                 # More boxes are to come in: a deeper place that only clutter blocks (clutter that must
                 # make room anyway) beats a free one nearer the mouth, which would wall the rest off.

@@ -202,3 +202,31 @@ def test_placement_space_is_the_region_eroded_on_the_free_floor():
                 assert region.geom.boundary.distance(box) < 1e-5 or box.distance(
                     shapely.box(0, 0, 0.5, 0.5)) < 1e-5, (x, y)
     assert math.isclose(CLEAR, 0.004)
+
+
+@settings(max_examples=12, deadline=None)
+@given(widths=st.lists(st.integers(300, 600), min_size=2, max_size=4),
+       slack=st.sampled_from([0.02, 0.05, 0.1]), against_wall=st.booleans())
+def test_a_packing_along_an_edge_is_found(widths, slack, against_wall):
+    """A witness packs boxes of random widths side by side along a strip region with 2-10% slack (the
+    family of packings the place generator expresses: along the region's edges); HPN, asked to put
+    every box in the region from a row outside it, finds a packing, one carry per box."""
+    ws = [w / 1000 for w in widths]
+    depth = 0.4
+    length = sum(ws) * (1 + slack)
+    y1 = 4.0 if against_wall else 3.6
+    region = Area.rect(6 - length, y1 - depth * (1 + slack), 6, y1, "strip")
+    plan = FloorPlan(Area.rect(0, 0, 6, 4, "floor"), (), (region,))
+    # The witness: the boxes side by side from the strip's left end, each at its own slot.
+    x, slots = 6 - length, []
+    for w in ws:
+        slots.append((round(x + w / 2, 6), round(y1 - depth * (1 + slack) / 2, 6)))
+        x += w * (1 + slack)
+    things = tuple(Thing(f"b{i}", 0.5 + 0.7 * i, 1.0, w, depth) for i, w in enumerate(ws))
+    s = State(plan, things, robot=(0.3, 0.3))
+    witness = KinematicWorld(s)
+    for t, slot in zip(things, slots):
+        assert witness.execute(Carry(t.name, (t.pose, (t.x, 2.0), (slot[0], 2.0), slot))).ok
+    goal = [In(t.obj, region) for t in things]
+    assert all(f.holds(witness.observe()) for f in goal)
+    assert _put_away(s, region) == (True, len(ws))
