@@ -46,9 +46,8 @@ __all__ = [
     "generate_start_poses",
 ]
 
-#: Gap (m) a chosen place keeps from other boxes: more than the contact tolerance, so
-#: the planner never chooses a place that counts as touching (zero-slack regions excepted:
-#: the gap then shrinks to what the region leaves).
+#: Gap (m) a parking place keeps from walls and other boxes when there is room (places inside
+#: a region keep SEP, 2 mm: see ``_places``).
 GAP = 0.02
 #: Regions that are never parking places: work happens there.
 SURFACE_EXCLUDED = ("sink", "stove")
