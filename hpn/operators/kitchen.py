@@ -17,6 +17,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from hpn.errors import InconsistentGoal
 from hpn.fluents.base import Fluent
 from hpn.fluents.kitchen import Clean, Cooked
 from hpn.fluents.placement import ClearX, In, ObjLoc, Overlaps
@@ -99,3 +100,19 @@ def kitchen_operators(*, places: Generator, parking: Generator, overlapping: Gen
                             pre=(Pre(0, lambda b: Clean(b.obj), "clean"), Pre(1, lambda b: In(b.obj, stove), "on stove")),
                             primitive=lambda b: RunCook(b.obj.name), disturbs=work_disturbs))
     return tuple(ops)
+
+
+def work_visits(f: Fluent, obj: Any, region_names: tuple[str, ...]) -> list[tuple[str, str]]:
+    """The work regions a ``Clean`` or ``Cooked`` goal fluent about ``obj`` (its observed state, with
+    ``clean`` and ``cooked``) still needs: ``[("sink", "washed"), ("stove", "cooked")]`` or a part.
+
+    Raises :class:`~hpn.errors.InconsistentGoal` when the kitchen has no region of that name.
+    """
+    visits = [] if obj.clean else [("sink", "washed")]
+    if isinstance(f, Cooked) and not obj.cooked:
+        visits.append(("stove", "cooked"))
+    for region, done in visits:
+        if region not in region_names:
+            raise InconsistentGoal(f"{f} can never hold: {obj.name} must be {done}, and this kitchen has no "
+                                   f"region named {region!r} (regions: {', '.join(region_names)})", (f,))
+    return visits

@@ -41,7 +41,7 @@ from hpn.generators.kitchen_1d import (
 from hpn.geometry.line import Interval, swept_volume
 from hpn.numbers import CLEAR, EPS
 from hpn.operators.base import Bindings, Choose, Operator, Pre
-from hpn.operators.kitchen import kitchen_operators
+from hpn.operators.kitchen import kitchen_operators, work_visits
 from hpn.world.commands import Transfer
 from hpn.world.kitchen_1d.state import Obj, State
 
@@ -200,15 +200,7 @@ def validate_kitchen_goal(goal: Goal, state: State) -> None:
         if not isinstance(f, (Clean, Cooked)):
             continue
         o = state[f.obj.name]
-        visits = []
-        if not o.clean:
-            visits.append(("sink", "washed"))
-        if isinstance(f, Cooked) and not o.cooked:
-            visits.append(("stove", "cooked"))
-        for region, done in visits:
-            if region not in state.region_names:
-                raise InconsistentGoal(f"{f} can never hold: {o.name} must be {done}, and this kitchen has no "
-                                       f"region named {region!r} (regions: {', '.join(state.region_names)})", (f,))
+        visits = work_visits(f, o, state.region_names)
         for region, done in visits:
             why = check([In(f.obj, state.region(region))])
             if why is not None:

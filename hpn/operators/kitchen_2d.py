@@ -36,7 +36,7 @@ from hpn.generators.kitchen_2d import (
 from hpn.geometry.plane import PLANE, Area, Box, sweep
 from hpn.numbers import CLEAR, EPS, TOL
 from hpn.operators.base import REJECT, Bindings, Choose, Operator, Pre, Reject
-from hpn.operators.kitchen import kitchen_operators
+from hpn.operators.kitchen import kitchen_operators, work_visits
 from hpn.world.kitchen_2d.state import Carry, Drive, FloorPlan, State, base_fits, check_layout
 
 __all__ = ["domain", "validate_kitchen_2d_goal", "validate_kitchen_2d_state"]
@@ -193,13 +193,7 @@ def _check_names(f: Fluent, state: State) -> None:
                                f"{f.region!r}", (f,))
     if isinstance(f, (Clean, Cooked)):
         o = state[f.obj.name]
-        visits = [] if o.clean else [("sink", "washed")]
-        if isinstance(f, Cooked) and not o.cooked:
-            visits.append(("stove", "cooked"))
-        for where, done in visits:
-            if where not in state.region_names:
-                raise InconsistentGoal(f"{f} can never hold: {o.name} must be {done}, and this kitchen has "
-                                       f"no region named {where!r}", (f,))
+        for where, _ in work_visits(f, o, state.region_names):
             if In(o.obj, state.region(where))._range() is None:
                 raise InconsistentGoal(f"{f} can never hold: {o.name} does not fit in the {where}", (f,))
 
