@@ -74,9 +74,13 @@ def generate_routes(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Pos
 # ---------------------------------------------------------------------------------------- places
 
 
+#: A hair (m) of overlap a touching place may have with another box's footprint (far under the pose
+#: tolerance): a box that fits exactly between a wall and another box, each touching, has a place set
+#: of zero width otherwise, which polygon arithmetic drops.
+_TOUCH = 4e-6
 #: Gaps (m) a chosen place keeps from walls and other boxes, tried in turn: a roomy one, then one
 #: just over the contact tolerance's half, then touching (a region exactly as wide as its boxes).
-GAPS = (GAP, SEP, 0.0)
+GAPS = (GAP, SEP, -_TOUCH)
 
 
 def _blocked(obj: Box, state: State, goal: Iterable[Any], gap: float, *, now: bool = True) -> Any:
