@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hpn import HPNConfig, hpn
-from hpn.fluents.placement import In
+from hpn.fluents.placement import In, ObjLoc
 from hpn.geometry.plane import Area
 from hpn.numbers import CLEAR
 from hpn.operators.kitchen_2d import domain
@@ -230,3 +230,17 @@ def test_a_packing_along_an_edge_is_found(widths, slack, against_wall):
     goal = [In(t.obj, region) for t in things]
     assert all(f.holds(witness.observe()) for f in goal)
     assert _put_away(s, region) == (True, len(ws))
+
+
+def test_a_box_that_fits_exactly_between_a_wall_and_a_neighbour_is_placed_there():
+    """Two boxes fill a table in a corner of the floor (26 mm to spare); b0 must take b1's place while
+    b1 stays on the table: b1 steps out, b0 moves over, b1 goes back touching the wall and b0. Its
+    place set has (almost) zero width: the touching gap must keep it (a fuzzed user layout)."""
+    plan = FloorPlan(Area.rect(0, 0, 5.266, 3.343, "floor"), (), (Area.rect(0, 0, 0.89, 0.472, "table"),))
+    s = State(plan, (Thing("b0", 0.216, 0.22, 0.432, 0.44), Thing("b1", 0.648, 0.22, 0.432, 0.44)),
+              robot=(4.206, 2.199))
+    goal = [In(s["b1"].obj, s.region("table")), ObjLoc(s["b0"].obj, (0.648, 0.22))]
+    w = KinematicWorld(s)
+    r = hpn(w, goal, domain(s))
+    assert r.solved and all(f.holds(w.observe()) for f in goal)
+    assert r.primitive_steps == 3
