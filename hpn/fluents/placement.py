@@ -181,9 +181,11 @@ class ObjLoc(Fluent):
         if isinstance(other, Overlaps) and other.obj == self.obj:
             if other.value:
                 return not sp.overlaps(other.span, self.footprint, EPS)
-            return sp.overlaps(other.span, self.footprint, CLEAR + TOL + EPS)
+            # Where ObjLoc holds the box may lie TOL + EPS off; Overlaps holds beyond CLEAR + EPS: a
+            # contradiction needs more than the sum (one EPS short of it was unsound on a slanted span).
+            return sp.overlaps(other.span, self.footprint, CLEAR + TOL + 3 * EPS)
         if isinstance(other, ClearX) and self.obj.name not in other.excluded:
-            return sp.overlaps(other.span, self.footprint, CLEAR + TOL + EPS)
+            return sp.overlaps(other.span, self.footprint, CLEAR + TOL + 3 * EPS)
         return False
 
     def objects(self) -> frozenset[str]:
