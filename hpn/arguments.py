@@ -26,7 +26,8 @@ def add_problem_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--problem", default=None, metavar="NAME", help=f"a named problem ({names}; default cook)")
     ap.add_argument("--problem-file", default=None, metavar="FILE",
                     help="pose your own problem: a TOML or JSON file with the layout and the goal "
-                         "(see hpn.problems.kitchen_1d_file)")
+                         "; its kitchen key names the kitchen (default kitchen_1d; see hpn.problems.kitchen_1d_file, "
+                         "hpn.problems.kitchen_2d_file)")
 
 
 def settle_problem(args: argparse.Namespace) -> str | None:

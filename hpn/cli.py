@@ -126,6 +126,7 @@ def demo(args: argparse.Namespace) -> int:
     try:
         if args.problem_file is not None:
             p = kitchens.load_problem(args.problem_file)
+            kitchen = kitchens.of(p)  # the file names its kitchen
         else:
             p = kitchen.make_problem(args.problem, seed=args.seed, **params)
     except InvalidInput as e:

@@ -184,6 +184,7 @@ KITCHENS: dict[str, Kitchen] = {
         kinematic="hpn.world.kitchen_2d.kinematic",
         physics="hpn.world.kitchen_2d.physics",
         replay="hpn.replay.kitchen_2d",
+        problem_file="hpn.problems.kitchen_2d_file",
         demo=("cook", (("objects", 8), ("cook", 4))),
         movie_frames=160,
     ),
@@ -194,8 +195,8 @@ def load_problem(path: str | Path) -> Problem:
     """Read a problem file (``.toml`` or ``.json``) and pose it in its kitchen.
 
     The file's top-level ``kitchen`` names the kitchen (default ``kitchen_1d``);
-    the rest is that kitchen's problem-file format (for the 1-D kitchen,
-    :mod:`hpn.problems.kitchen_1d_file`). Every mistake is an
+    the rest is that kitchen's problem-file format (:mod:`hpn.problems.kitchen_1d_file`,
+    :mod:`hpn.problems.kitchen_2d_file`). Every mistake is an
     :class:`~hpn.errors.InvalidProblem` naming the file: also a file that is
     not a regular file (a FIFO, a device, a folder; symbolic links are
     followed), is larger than :data:`MAX_PROBLEM_BYTES` (1 MiB), is not UTF-8

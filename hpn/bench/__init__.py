@@ -243,11 +243,11 @@ def _jobs(argv: Sequence[str] | None) -> tuple[argparse.Namespace, list[tuple[in
     bad = settle_problem(a)
     if bad is not None:
         raise InvalidConfig(bad)
-    if a.peer and kitchens.get(a.domain).peer is None:
-        raise InvalidConfig(f"--domain {a.domain} takes no --peer (no classical planner beside HPN there yet)")
     custom = load_problem(a.problem_file) if a.problem_file is not None else None
     if custom is not None:
-        a.problem = custom.name
+        a.problem, a.domain = custom.name, kitchens.of(custom).name  # the file names its kitchen
+    if a.peer and kitchens.get(a.domain).peer is None:
+        raise InvalidConfig(f"--domain {a.domain} takes no --peer (no classical planner beside HPN there yet)")
     sizes: list[int | None] = list(a.objects) if a.objects else [None]
     jobs: list[tuple[int | None, int | None, int, str]] = []
     if custom is not None:
