@@ -25,7 +25,7 @@ def add_problem_arguments(ap: argparse.ArgumentParser) -> None:
                     help=f"a named problem ({names}; default cook); same as --problem")
     ap.add_argument("--problem", default=None, metavar="NAME", help=f"a named problem ({names}; default cook)")
     ap.add_argument("--problem-file", default=None, metavar="FILE",
-                    help="pose your own problem: a TOML or JSON file with the layout and the goal "
+                    help="pose your own problem: a TOML or JSON file with the layout and the goal"
                          "; its kitchen key names the kitchen (default kitchen_1d; see hpn.problems.kitchen_1d_file, "
                          "hpn.problems.kitchen_2d_file)")
 
