@@ -32,12 +32,14 @@ class Fields:
         self.where = where
 
     def fail(self, field: str, what: str, value: Any) -> NoReturn:
+        """Raise InvalidProblem: ``FILE: FIELD: WHAT, got VALUE``."""
         # A field path holds the file's own keys: a key that cannot be printed is shown escaped.
         shown = "".join(c if c.isprintable() else repr(c)[1:-1] for c in field)
         raise InvalidProblem(f"{self.where}: {shown or 'the file'}: {what}, got {show_value(value, width=80)}")
 
     def mapping(self, value: Any, field: str, allowed: set[str] | None = None,
                 required: frozenset[str] | set[str] = frozenset()) -> None:
+        """Refuse ``value`` unless it is a table with only ``allowed`` keys (if given) and every ``required`` one."""
         if not isinstance(value, dict):
             self.fail(field, "expected a table (key = value pairs)", value)
         if allowed is not None:
@@ -63,6 +65,7 @@ class Fields:
         return value
 
     def number(self, value: Any, field: str, positive: bool = False) -> float:
+        """``value`` as a float if it is a finite number (not a bool), and > 0 if ``positive``."""
         from hpn.numbers import is_finite
 
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not is_finite(value):
@@ -78,6 +81,7 @@ class Fields:
         return [self.number(v, f"{field}[{i}]") for i, v in enumerate(value)]
 
     def flag(self, value: Any, field: str) -> bool:
+        """``value`` if it is true or false."""
         if not isinstance(value, bool):
             self.fail(field, "expected true or false", value)
         return value

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -46,8 +47,8 @@ def test_unknown_kitchens_and_problems_are_refused_naming_the_choices() -> None:
         kitchens.get("kitchen_3d")
     with pytest.raises(InvalidProblem, match="unknown kitchen_2d problem 'pack'; choose from swap"):
         kitchens.get("kitchen_2d").make_problem("pack")
-    with pytest.raises(InvalidInput, match="the kitchen_2d kitchen has no problem file"):
-        kitchens.get("kitchen_2d").module("problem_file")
+    with pytest.raises(InvalidInput, match="the kitchen_2d kitchen has no peer"):
+        kitchens.get("kitchen_2d").module("peer")
 
 
 def test_bounds_where_a_kitchen_proves_them_and_none_where_it_does_not() -> None:
@@ -58,9 +59,12 @@ def test_bounds_where_a_kitchen_proves_them_and_none_where_it_does_not() -> None
     assert two.paper("wash") == (14, 4, 13) and one.paper("wash") is None
 
 
-def test_a_problem_file_names_its_kitchen(tmp_path: Path) -> None:
+def test_a_problem_file_names_its_kitchen(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     f = tmp_path / "p.toml"
     f.write_text('kitchen = "kitchen_2d"\n', encoding="utf-8")
+    with pytest.raises(InvalidProblem, match="^p.toml: floor: missing"):  # read by the 2-D format
+        kitchens.load_problem(f)
+    monkeypatch.setitem(kitchens.KITCHENS, "kitchen_2d", replace(kitchens.get("kitchen_2d"), problem_file=None))
     with pytest.raises(InvalidProblem, match="kitchen_2d kitchen has no problem files"):
         kitchens.load_problem(f)
     f.write_text('kitchen = "attic"\n', encoding="utf-8")
