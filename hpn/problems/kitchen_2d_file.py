@@ -81,9 +81,10 @@ def problem_from_dict(data: Any, where: str = "problem", default_name: str = "cu
     for rname, value in raw_regions.items():
         ctx.text(rname, "regions (a name)")
         regions.append(_area(ctx, _shape(ctx, value, f"regions.{rname}"), f"regions.{rname}", rname))
-    robot = None
+    robot: tuple[float, float] | None = None
     if "robot" in data:
-        robot = tuple(ctx.numbers(data["robot"], "robot", 2, "[x, y]"))
+        x, y = ctx.numbers(data["robot"], "robot", 2, "[x, y]")
+        robot = (x, y)
     things = []
     seen: set[str] = set()
     for i, o in enumerate(ctx.items(data["objects"], "objects", "tables ([[objects]] in TOML)")):
@@ -98,7 +99,8 @@ def problem_from_dict(data: Any, where: str = "problem", default_name: str = "cu
                             ctx.flag(o.get("clean", False), f"{at}.clean"),
                             ctx.flag(o.get("cooked", False), f"{at}.cooked")))
     plan = FloorPlan(floor, tuple(obstacles), tuple(regions))
-    state: State = ctx.prefixed(lambda: State(plan, tuple(things), robot))  # no free spot for the robot
+    # robot None: State picks a free spot (refused if there is none)
+    state: State = ctx.prefixed(lambda: State(plan, tuple(things), robot))  # type: ignore[arg-type]
     ctx.prefixed(lambda: check_layout(state))
     goal = read_goal(data["goal"], state, ctx, lambda value, at: tuple(ctx.numbers(value, at, 2, "[x, y]")))
     _check_goal(goal, state, ctx)

@@ -153,8 +153,8 @@ def test_malformed_files_are_refused_naming_the_field(data: dict, says: str) -> 
 
 @pytest.mark.parametrize(("goal", "says"), [
     ({"in": {"a": "closet"}, "at": {"a": [0.7, 3.3]}}, "closet.toml: goal.in.a and goal.at.a: "),
-    ({"clean": ["a"]}, "closet.toml: goal.clean: Clean(a) can never hold: a must be washed, and this kitchen has no "
-                       "region named 'sink'"),
+    ({"clean": ["a"]}, "closet.toml: goal.clean: Clean(a) can never hold: a must be washed, and this kitchen has "
+                       + "no region named 'sink'"),
     ({"at": {"a": [4.05, 1.0]}}, "closet.toml: goal.at.a: ObjLoc(a, 4.05, 1) can never hold: the pose is off"),
 ])
 def test_goals_that_can_never_hold_are_refused_at_load_naming_the_fields(goal: dict, says: str) -> None:
