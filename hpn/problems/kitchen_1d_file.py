@@ -42,7 +42,7 @@ from typing import Any
 from hpn.errors import InconsistentGoal
 from hpn.fluents.base import Goal
 from hpn.geometry.line import Interval
-from hpn.problems.file_fields import Fields, check_goal, read_goal
+from hpn.problems.kitchen_file import Fields, check_goal, read_goal
 from hpn.problems.kitchen_1d import Problem
 from hpn.world.kitchen_1d.kinematic import check_layout
 from hpn.world.kitchen_1d.state import ObjectState, State

@@ -49,7 +49,7 @@ import shapely
 from hpn.errors import InvalidProblem
 from hpn.fluents.base import Goal
 from hpn.geometry.plane import Area
-from hpn.problems.file_fields import Fields, check_goal, read_goal
+from hpn.problems.kitchen_file import Fields, check_goal, read_goal
 from hpn.problems.kitchen_2d import Problem
 from hpn.world.kitchen_2d.state import FloorPlan, State, Thing, check_layout
 
