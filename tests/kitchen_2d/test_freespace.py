@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from hpn import HPNConfig, hpn
 from hpn.fluents.placement import In, ObjLoc
 from hpn.geometry.plane import Area
-from hpn.numbers import CLEAR
+from hpn.numbers import CLEAR, TOL
 from hpn.operators.kitchen_2d import domain
 from hpn.world.kitchen_2d.kinematic import KinematicWorld, collisions
 from hpn.world.kitchen_2d.roadmap import MARGIN, roadmap
@@ -244,3 +244,19 @@ def test_a_box_that_fits_exactly_between_a_wall_and_a_neighbour_is_placed_there(
     r = hpn(w, goal, domain(s))
     assert r.solved and all(f.holds(w.observe()) for f in goal)
     assert r.primitive_steps == 3
+
+
+def test_a_box_pressed_into_a_wall_is_routed_out_without_pressing_in_deeper():
+    """A shove may leave a box pressed into a wall deeper than the contact tolerance (physics reports it
+    as a usable fault); its routes leave the wall, never deeper, up to 2 cm; beyond that none."""
+    plan = FloorPlan(Area.rect(0, 0, 4, 3, "floor"), (), ())
+    rm = roadmap(plan, 0.4, 0.4)
+    for depth in (0.006, 0.015):
+        s = State(plan, (Thing("a", 2.0, 0.2 - depth, 0.4, 0.4),), robot=(1.0, 1.0))
+        (route,) = rm.routes(s, "a", s["a"].pose, (3.0, 2.0))
+        for p, q in zip(route, route[1:]):
+            for t in (0.0, 0.25, 0.5, 0.75, 1.0):
+                y = p[1] + t * (q[1] - p[1])
+                assert y >= 0.2 - depth - TOL, (depth, route)  # never deeper than it was (within TOL)
+    s = State(plan, (Thing("a", 2.0, 0.17, 0.4, 0.4),), robot=(1.0, 1.0))  # 3 cm in
+    assert rm.routes(s, "a", s["a"].pose, (3.0, 2.0)) == []

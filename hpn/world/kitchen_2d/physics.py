@@ -216,6 +216,8 @@ class PhysicsWorld(RigidBodyWorld):
         # The running carry's route and swept volume, drawn in frames (none while no carry runs).
         self._path: tuple[tuple[float, float], ...] = ()
         self._sweep: tuple[tuple[float, float], ...] = ()
+        # How deep the carried box was in walls when the carry began (see _carry).
+        self._start_depth = 0.0
         space = new_space((0.0, 0.0))  # seen from above: no gravity
         static = space.static_body
         walls: list[pymunk.Shape] = [pymunk.Poly(static, piece) for piece in _blocked_pieces(s.plan)]
@@ -344,6 +346,9 @@ class PhysicsWorld(RigidBodyWorld):
         self._space.add(pivot, gear)
         self._held = cmd.obj
         before = {n: (float(b.position.x), float(b.position.y)) for n, b in self._bodies.items()}
+        # A box a shove left pressed into a wall deeper than the contact tolerance may still leave it:
+        # what counts is pressing in deeper than it already was.
+        self._start_depth = self._contacts(body, []) or 0.0
         stop: _Stop | None = None
         try:
             for p in path[1:]:
@@ -422,7 +427,7 @@ class PhysicsWorld(RigidBodyWorld):
         """
         now: list[str] = []
         depth = self._contacts(body, now)
-        if depth is not None and depth > CLEAR:
+        if depth is not None and depth > max(CLEAR, self._start_depth + TOL):
             return _Stop(f"hit {self._walls_at(body)} (pressed {1000 * depth:.1f} mm into it)")
         # Pushed while touching it: a box grazed within CLEAR may slide on a little once it is left.
         pushed = tuple(n for n in now if _displaced(before[n], self._bodies[n]) > _PUSHED)

@@ -52,7 +52,7 @@ from shapely.geometry.polygon import orient
 
 from hpn.geometry.minkowski import erode_box
 from hpn.geometry.plane import Area, Pose, Rect
-from hpn.numbers import CLEAR, EPS, snap
+from hpn.numbers import CLEAR, EPS, TOL, snap
 from hpn.world.kitchen_2d.state import FloorPlan, State
 
 __all__ = ["BOX_ROOM", "HIT_PENALTY", "MARGIN", "ROOM", "Roadmap", "roadmap"]
@@ -166,6 +166,31 @@ class Roadmap:
             self._placements[key] = hit
         return hit
 
+    def _end_space(self, p: Pose) -> _Space | None:
+        """Where a carry may run from (or to) ``p``: the loose space, or, for a box a shove left pressed
+        into a wall deeper than that allows, the free floor eroded by the box less that depth (so the
+        carry may leave the wall without pressing in deeper); None beyond 2 cm."""
+        if self._loose.covers_point(p):
+            return self._loose
+        lo, hi = CLEAR / 2, 0.02
+        if not self._eroded(hi).covers_point(p):
+            return None
+        for _ in range(12):  # bisect the least depth that covers p, to 0.01 mm
+            mid = snap((lo + hi) / 2)
+            if self._eroded(mid).covers_point(p):
+                hi = mid
+            else:
+                lo = mid
+        return self._eroded(snap(hi + TOL / 2))
+
+    def _eroded(self, depth: float) -> _Space:
+        key = ("pressed", depth)
+        hit = self._placements.get(key)
+        if hit is None:
+            hit = self._placements[key] = _Space(
+                erode_box(self.plan.free(), max(self.w / 2 - depth, 0.0), max(self.h / 2 - depth, 0.0)))
+        return hit
+
     # ------------------------------------------------------------------ routes
     def routes(self, state: State, name: str, a: Pose, b: Pose,
                avoid: tuple[Rect, ...] = ()) -> list[tuple[Pose, ...]]:
@@ -179,6 +204,8 @@ class Roadmap:
         names = [o.name for o in state.objects if o.name != name]
         walls = np.array(avoid, dtype=float).reshape(-1, 4)
         q = _Query(self, a, b, others, names, walls)
+        if q.ends_space[0] is None or q.ends_space[1] is None:
+            return []  # an end pressed into a wall beyond 2 cm: no carry leaves (or reaches) it
         out: list[tuple[Pose, ...]] = []
         # Straight there, never into a wall (touching allowed); only the graph's end segments may
         # start in a contact within the tolerance.
@@ -238,6 +265,8 @@ class _Query:
         self.rm, self.a, self.b = rm, a, b
         self.others, self.names, self.walls = others, names, walls
         self.hw, self.hh = rm.w / 2, rm.h / 2
+        #: Where the carry may run at each end (the loose space, or deeper for a box pressed into a wall).
+        self.ends_space = (rm._end_space(a), rm._end_space(b))
 
     # Sweep tests against many boxes at once: a box carried from u to v overlaps a rect by more
     # than t exactly when the segment meets the rect grown by the box's half sizes less t.
@@ -296,15 +325,15 @@ class _Query:
             u = nodes[i]
             if i in ends:
                 # An end may touch walls within the contact tolerance: join it through the loose space.
-                vis = rm._loose.visible_from(u, pts)
+                vis = self.ends_space[ends.index(i)].visible_from(u, pts)
             elif i < n_static:
                 vis = np.concatenate([space.static_row(i), space.visible_from(u, pts[n_static:])])
             else:
                 vis = space.visible_from(u, pts)
             # Segments to an end must leave from / arrive at it through the loose space as well.
-            for e in ends:
+            for k, e in enumerate(ends):
                 if e != i:
-                    vis[e] = rm._loose.covers_segment(u, nodes[e])
+                    vis[e] = self.ends_space[k].covers_segment(u, nodes[e])
             vis[i] = False
             js = np.flatnonzero(vis)
             if len(js) == 0:
