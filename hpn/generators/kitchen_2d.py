@@ -34,7 +34,7 @@ from hpn.geometry.minkowski import dilate_box, erode_box
 from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect, sweep
 from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.operators.base import Bindings
-from hpn.world.kitchen_2d.roadmap import roadmap, vertices
+from hpn.world.kitchen_2d.roadmap import new_memo, roadmap, vertices
 from hpn.world.kitchen_2d.state import FloorPlan, State
 
 __all__ = [
@@ -53,16 +53,12 @@ GAP = 0.02
 SURFACE_EXCLUDED = ("sink", "stove")
 
 
-def _routes_memo(state: State) -> dict[Any, list[tuple[Pose, ...]]]:
-    return {}
-
-
 def generate_routes(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Pose, ...]]:
     """Choose ``path`` for PickPlace(obj → loc) from ``l_start``: a clear route first, then fewest hits."""
     obj: Box = b.obj
     # Where the goal wants other boxes to end up is no way through: they cannot be cleared away.
     avoid = tuple(sorted(f.footprint for f in goal if isinstance(f, ObjLoc) and f.obj != obj))
-    memo = state.memo("routes", _routes_memo)
+    memo = state.memo("routes", new_memo)
     key = (obj, b.l_start, b.loc, avoid)
     r = memo.get(key)
     if r is None:
@@ -86,7 +82,7 @@ GAPS = (GAP, SEP, -_TOUCH)
 def _blocked(obj: Box, state: State, goal: Iterable[Any], gap: float, *, now: bool = True) -> Any:
     """Centres at which ``obj`` would come within ``gap`` of another box: of the boxes where they are
     now (``now``) and of every pose the goal gives another box (memoised per state)."""
-    memo = state.memo("blocked", _routes_memo)
+    memo = state.memo("blocked", new_memo)
     key = (obj, gap, now, goal if isinstance(goal, Goal) else tuple(goal))
     hit = memo.get(key)
     if hit is None:

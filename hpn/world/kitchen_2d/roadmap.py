@@ -136,10 +136,6 @@ class Roadmap:
         """Whether the box may stand with its centre at ``p`` (touching walls allowed)."""
         return self._exact.covers_point(p)
 
-    def free_segment(self, a: Pose, b: Pose) -> bool:
-        """Whether a box carried straight from ``a`` to ``b`` stays clear of walls and furniture."""
-        return self._exact.covers_segment(a, b) or self._loose.covers_segment(a, b)
-
     def space(self, gap: float = 0.0) -> Any:
         """The free configuration space keeping ``gap`` from walls (shapely geometry, cached for 0 and
         the route clearances)."""
@@ -239,7 +235,7 @@ class Roadmap:
     def _clear_space(self, state: State, name: str, space: _Space, gap: float, avoid: tuple[Rect, ...]) -> _Space:
         """``space`` minus every other box and ``avoid`` footprint dilated by the box plus ``gap``: where a
         clear route may run (its vertices include where the boxes' and the walls' spaces cross)."""
-        memo = state.memo(f"clear-spaces {self.w} {self.h}", _new_memo)
+        memo = state.memo(f"clear-spaces {self.w} {self.h}", new_memo)
         key = (name, gap, avoid)
         hit = memo.get(key)
         if hit is None:
@@ -253,7 +249,8 @@ class Roadmap:
         return hit
 
 
-def _new_memo(state: State) -> dict[Any, Any]:
+def new_memo(state: State) -> dict[Any, Any]:
+    """An empty memo table for ``State.memo`` (one per state and key)."""
     return {}
 
 
