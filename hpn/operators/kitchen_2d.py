@@ -24,7 +24,7 @@ import shapely
 from hpn.domain import Domain
 from hpn.errors import InconsistentGoal, InvalidProblem
 from hpn.fluents.base import Fluent, Goal
-from hpn.fluents.kitchen_2d import Clean, Cooked, Holding, RobotAt
+from hpn.fluents.kitchen_2d import Clean, Cooked, HandEmpty, Holding, RobotAt
 from hpn.fluents.placement import PICKPLACE_REGRESSORS, PLACEMENTS, ClearX, In, ObjLoc, pickplace_touches
 from hpn.generators.kitchen_2d import (
     generate_overlapping_poses,
@@ -37,7 +37,13 @@ from hpn.geometry.plane import PLANE, Area, Box, sweep
 from hpn.numbers import CLEAR, EPS, TOL
 from hpn.operators.base import REJECT, Bindings, Choose, Operator, Pre, Reject
 from hpn.operators.kitchen import kitchen_operators, work_visits
-from hpn.world.kitchen_2d.state import Carry, Drive, FloorPlan, State, base_fits, check_layout
+from hpn.generators.kitchen_2d_arm import (
+    generate_carry_routes,
+    generate_grasps,
+    generate_moves,
+    generate_pick_poses,
+)
+from hpn.world.kitchen_2d.state import Carry, Drive, FloorPlan, Move, Pick, Place, State, base_fits, check_layout
 
 __all__ = ["domain", "validate_kitchen_2d_goal", "validate_kitchen_2d_state"]
 
@@ -78,6 +84,85 @@ def regress_robot_through_pickplace(b: Bindings, f: Fluent) -> Fluent | None | R
 
 #: What abstract Wash and Cook may disturb: placements, and where the robot is.
 MOVES = (*PLACEMENTS, RobotAt)
+#: The same for the arm robot, which also grips boxes on the way (and lets them go: HandEmpty is kept).
+ARM_MOVES = (*PLACEMENTS, RobotAt, Holding)
+
+
+def regress_robot_through_place(b: Bindings, f: Fluent) -> Fluent | None | Reject:
+    """RobotAt(p) through the arm's carry: the robot ends at the route's end (unknown before it is chosen)."""
+    assert isinstance(f, RobotAt)
+    path = dict(b.items).get("path")
+    return None if path is not None and PLANE.pose_gap(f.pose, path[-1]) <= EPS else REJECT
+
+
+def _arm_operators(state: State) -> tuple[Operator, ...]:
+    """PickPlace, Pick and Move for the arm robot (see :mod:`hpn.world.kitchen_2d.arm`).
+
+    PickPlace(o → loc) is the carry the task is planned with: level 0, the
+    destination clear; level 1, o at its start and the carry's swept volume
+    clear (robot, gripper and box, from the grasping pose at the start to the
+    one at the destination: so the robot makes room for its own approach);
+    level 2, o gripped from the chosen side. Its primitive is the Place (the
+    carry and the release). Pick(o, side) needs the hand empty, o where it
+    is picked and the robot at the grasping pose; Move(→ p) needs the hand
+    empty, and from level 1 a route from where the robot is then (Moves are
+    refined when they are next) whose swept volume is clear.
+    """
+    arm = state.arm
+    assert arm is not None
+
+    def carry_sweep(b: Bindings) -> ClearX:
+        w, h, cx, cy = arm.carry_box(b.obj.w, b.obj.h, b.side)
+        return ClearX(sweep(w, h, [(p[0] + cx, p[1] + cy) for p in b.path]), frozenset({b.obj.name}))
+
+    def at_grasp(b: Bindings) -> RobotAt:
+        o = state[b.obj].obj
+        return RobotAt(arm.grasp_pose(b.l, o.w, o.h, b.side))
+
+    pick_place = Operator(
+        name="PickPlace",
+        target=ObjLoc,
+        choose=(Choose("l_start", generate_start_poses, limit=3, level=1),
+                Choose("side", generate_grasps, limit=2, level=1),
+                Choose("path", generate_carry_routes, limit=2, level=1)),
+        pre=(
+            Pre(0, lambda b: ClearX(_footprint(b.obj, b.loc), frozenset({b.obj.name})), "destination clear"),
+            Pre(1, lambda b: ObjLoc(b.obj, b.l_start), "at start"),
+            Pre(1, carry_sweep, "carry clear"),
+            Pre(2, lambda b: Holding(b.obj.name, b.side), "gripped"),
+        ),
+        primitive=lambda b: Place(b.obj.name, b.path),
+        side_effects=lambda b: (HandEmpty(),),
+        regressors={**PICKPLACE_REGRESSORS, RobotAt: regress_robot_through_place},
+        touches=pickplace_touches,
+        cost=1.0,
+    )
+    pick = Operator(
+        name="Pick",
+        target=Holding,
+        applies=lambda f: f.obj is not None and f.side is not None,  # type: ignore[attr-defined]
+        choose=(Choose("l", generate_pick_poses, limit=2),),
+        pre=(
+            Pre(0, lambda b: HandEmpty(), "hand empty"),
+            Pre(0, lambda b: ObjLoc(state[b.obj].obj, b.l), "where it is picked"),
+            Pre(0, at_grasp, "at the grasping pose"),
+        ),
+        primitive=lambda b: Pick(b.obj, b.side),
+        cost=1.0,
+    )
+    move = Operator(
+        name="Move",
+        target=RobotAt,
+        choose=(Choose("path", generate_moves, limit=2, level=1),),
+        pre=(
+            Pre(0, lambda b: HandEmpty(), "hand empty"),
+            Pre(1, lambda b: RobotAt(b.path[0]), "at the start"),
+            Pre(1, lambda b: ClearX(arm.swept(b.path), frozenset()), "route clear"),
+        ),
+        primitive=lambda b: Move(b.path),
+        cost=1.0,
+    )
+    return pick_place, pick, move
 
 
 def domain(state: State) -> Domain:
@@ -92,6 +177,13 @@ def domain(state: State) -> Domain:
         raise InvalidProblem(f"the 2-D kitchen's domain needs a hpn.world.kitchen_2d.state.State, got {type(state).__name__}")
     sink = state.region("sink") if "sink" in state.region_names else None
     stove = state.region("stove") if "stove" in state.region_names else None
+    if state.arm is not None:
+        pick_place, pick, move = _arm_operators(state)
+        shared = kitchen_operators(places=generate_poses_in_region, parking=generate_park_poses,
+                                   overlapping=generate_overlapping_poses, offenders=_offenders, sink=sink,
+                                   stove=stove, work_disturbs=ARM_MOVES, step_disturbs=(RobotAt, Holding))
+        return Domain("kitchen_2d", (pick_place, pick, *shared, move), validate_goal=validate_kitchen_2d_goal,
+                      validate_state=validate_kitchen_2d_state)
 
     pick_place = Operator(
         name="PickPlace",

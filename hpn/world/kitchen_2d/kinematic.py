@@ -20,7 +20,18 @@ from hpn.numbers import CLEAR, EPS, TOL, snap
 from hpn.world.commands import Outcome
 from hpn.world.kitchen import kinematic
 from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled
-from hpn.world.kitchen_2d.state import ROBOT_RADIUS, Carry, Drive, FloorPlan, State, Thing, check_layout
+from hpn.world.kitchen_2d.state import (
+    ROBOT_RADIUS,
+    Carry,
+    Drive,
+    FloorPlan,
+    Move,
+    Pick,
+    Place,
+    State,
+    Thing,
+    check_layout,
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -103,6 +114,33 @@ def blockers(plan: FloorPlan, rect: Rect, margin: float, path: tuple[Pose, ...] 
     return ", ".join(dict.fromkeys(names)) or "a wall or fixed furniture"
 
 
+def arm_blockers(state: State, path: tuple[Pose, ...], name: str | None = None,
+                 side: str | None = None) -> tuple[str, tuple[str, ...]]:
+    """What the arm robot moving along ``path`` (gripping ``name`` from ``side``, if given) hits: a
+    description of the walls or fixed furniture it overlaps by more than CLEAR ("" if none), and the
+    names of the boxes it does (the exact parts, base, gripper and box, each swept)."""
+    arm = state.arm
+    assert arm is not None
+    w = h = None
+    if name is not None:
+        w, h = state[name].w, state[name].h
+    walls = ""
+    for x0, y0, x1, y1 in arm.parts(path[0], w, h, side):
+        cx, cy = (x0 + x1) / 2 - path[0][0], (y0 + y1) / 2 - path[0][1]
+        moved = tuple((p[0] + cx, p[1] + cy) for p in path)
+        if not on_free_floor(state.plan, x1 - x0, y1 - y0, moved, CLEAR):
+            walls = blockers(state.plan, (x0, y0, x1, y1), CLEAR, moved)
+            break
+    hit: list[str] = []
+    for vol in arm.sweeps(path, w, h, side):
+        hit += [n for n in PLANE.offenders(state, vol, CLEAR + EPS) if n != name and n not in hit]
+    return walls, tuple(sorted(hit))
+
+
+def _robot(state: State, what: str) -> str:
+    return f"the robot {what}" if state.grip is None else f"the robot with {state.grip[0]} {what}"
+
+
 def collisions(state: State, name: str, path: tuple[Pose, ...]) -> tuple[str, ...]:
     """The boxes (other than ``name``) that carrying ``name`` along ``path`` would hit."""
     o = state[name]
@@ -154,7 +192,61 @@ class KinematicWorld(kinematic.KinematicWorld[State]):
                 return Outcome(False, "off the floor", f"the base cannot stand at {target}")
             self._state = replace(s, robot=target)
             return Outcome(True)
-        raise InvalidInput(f"the 2-D kinematic world runs Carry, Drive, RunWash and RunCook, not {command!r}")
+        if isinstance(command, (Move, Pick, Place)):
+            return self._arm_act(command)
+        raise InvalidInput(f"the 2-D kinematic world runs Carry, Drive, Move, Pick, Place, RunWash and RunCook, "
+                           f"not {command!r}")
+
+    def _arm_act(self, command: Move | Pick | Place) -> Outcome:
+        s = self._state
+        arm = s.arm
+        if arm is None:
+            return Outcome(False, "no arm", f"this robot is the carrier; it runs Carry and Drive, not {command!r}")
+        if isinstance(command, Pick):
+            if command.obj not in s:
+                return Outcome(False, "unknown object", command.obj)
+            if s.grip is not None:
+                return Outcome(False, "hand full", f"the robot already grips {s.grip[0]}")
+            o = s[command.obj]
+            gp = arm.grasp_pose(o.pose, o.w, o.h, command.side)
+            if PLANE.pose_gap(gp, s.robot) > TOL + EPS:
+                return Outcome(False, "not at grasp",
+                               f"to pick {o.name} from its {command.side} side the robot must stand at "
+                               f"({gp[0]:g}, {gp[1]:g}), not ({s.robot[0]:g}, {s.robot[1]:g})")
+            walls, hit = arm_blockers(s, (s.robot,), o.name, command.side)
+            if walls or hit:
+                names = [walls] if walls else []
+                return Outcome(False, "obstructed",
+                               f"the gripper cannot reach {o.name}'s {command.side} side: "
+                               f"{', '.join(names + list(hit))} in the way", hit)
+            self._state = replace(s, grip=(o.name, command.side))
+            return Outcome(True)
+        path = tuple(snap_pose(p, "path point") for p in command.path)
+        if len(path) < 2 or PLANE.pose_gap(path[0], s.robot) > TOL + EPS:
+            return Outcome(False, "not at start", f"the robot is at ({s.robot[0]:g}, {s.robot[1]:g}), not at the "
+                           "path's start")
+        if isinstance(command, Move):
+            if s.grip is not None:
+                return Outcome(False, "hand full", f"the robot grips {s.grip[0]}: a Place moves it")
+            walls, hit = arm_blockers(s, path)
+            if walls:
+                return Outcome(False, "collision", f"the robot would hit {walls}")
+            if hit:
+                return Outcome(False, "collision", f"the robot would hit {', '.join(hit)}", hit)
+            self._state = replace(s, robot=path[-1])
+            return Outcome(True)
+        if s.grip is None or s.grip[0] != command.obj:
+            return Outcome(False, "not gripped", f"the robot does not grip {command.obj}")
+        o = s[command.obj]
+        side = s.grip[1]
+        walls, hit = arm_blockers(s, path, o.name, side)
+        if walls:
+            return Outcome(False, "collision", f"{_robot(s, 'would hit')} {walls}")
+        if hit:
+            return Outcome(False, "collision", f"{_robot(s, 'would hit')} {', '.join(hit)}", hit)
+        end = arm.box_pose(path[-1], o.w, o.h, side)
+        self._state = replace(s.with_object(o.at(end)), robot=path[-1], grip=None)
+        return Outcome(True)
 
     def _inside(self, region: Area, obj: Thing, tol: float) -> bool:
         return PLANE.inside(region, obj.rect, tol)
@@ -179,11 +271,16 @@ class KinematicWorld(kinematic.KinematicWorld[State]):
                 else:
                     hi = mid
         if lo > 0:
-            self._state = s.with_object(o.at((snap(o.x + lo * dx), snap(o.y + lo * dy))))
+            s = s.with_object(o.at((snap(o.x + lo * dx), snap(o.y + lo * dy))))
+            # A gripped box shoved out of the hand is let go (the robot is no longer at its grasp).
+            self._state = replace(s, grip=None) if s.grip is not None and s.grip[0] == name else s
 
     @staticmethod
     def _free_at(s: State, o: Thing, frac: float, dx: float, dy: float) -> bool:
         path = (o.pose, (o.x + frac * dx, o.y + frac * dy))
         if not on_free_floor(s.plan, o.w, o.h, path, TOL):
             return False
-        return not any(n != o.name for n in PLANE.offenders(s, sweep(o.w, o.h, path), EPS))
+        vol = sweep(o.w, o.h, path)
+        if s.arm is not None and PLANE.overlaps(vol, s.arm.parts(s.robot)[0], EPS):
+            return False  # the arm robot's base is in the way
+        return not any(n != o.name for n in PLANE.offenders(s, vol, EPS))

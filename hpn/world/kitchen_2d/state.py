@@ -32,8 +32,10 @@ import shapely
 from hpn.errors import InvalidProblem
 from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect, snap_pose
 from hpn.numbers import EPS, TOL, is_real, number_error, snap
+from hpn.world.kitchen_2d.arm import SIDES, Arm
 
-__all__ = ["Thing", "FloorPlan", "State", "Carry", "Drive", "Frame", "Body", "ROBOT_RADIUS", "base_fits", "check_layout", "free_spot"]
+__all__ = ["Thing", "FloorPlan", "State", "Carry", "Drive", "Move", "Pick", "Place", "Frame", "Body", "ROBOT_RADIUS",
+           "base_fits", "check_layout", "free_spot"]
 
 T = TypeVar("T")
 
@@ -137,16 +139,24 @@ class State:
     Objects are kept sorted by name so that equal states are equal tuples.
     ``robot`` is the base's centre; left out (None), it is
     :func:`free_spot` of the floor plan: a spot where the base stands on the
-    free floor, the same for every state of one plan (a floor with no room
-    for the base is an :class:`~hpn.errors.InvalidProblem` saying to pass
-    ``robot=``). It is not checked against the boxes: the base drives under
-    them.
+    free floor (and, for the :class:`~hpn.world.kitchen_2d.arm.Arm` robot,
+    clear of the boxes), the same for every state of one layout (a floor with
+    no room for the base is an :class:`~hpn.errors.InvalidProblem` saying to
+    pass ``robot=``).
+
+    ``arm``: the robot's body. ``None`` is the *carrier*, a low base that
+    drives under boxes and carries them centred on it (``held`` is set only
+    mid-carry); an :class:`~hpn.world.kitchen_2d.arm.Arm` is the paper's
+    robot, an obstacle with a gripper, and ``grip`` is ``(box name, side)``
+    while it grasps a box (which stays where it is until a place moves it).
     """
 
     plan: FloorPlan
     objects: tuple[Thing, ...]
     robot: Pose = None  # type: ignore[assignment]  # None: free_spot(plan), set in __post_init__
     held: str | None = None
+    arm: Arm | None = None
+    grip: tuple[str, str] | None = None
     #: What the world reports broken; while any is present HPN stops, quoting them.
     faults: tuple[str, ...] = ()
     _index: dict[str, Thing] = field(init=False, repr=False, compare=False, hash=False)
@@ -160,7 +170,14 @@ class State:
             raise InvalidProblem(f"state objects must be a tuple of Thing, got {self.objects!r}")
         objs = tuple(sorted(self.objects, key=lambda o: o.name))
         object.__setattr__(self, "objects", objs)
-        robot = free_spot(self.plan) if self.robot is None else snap_pose(self.robot, "robot pose")
+        if self.arm is not None and not isinstance(self.arm, Arm):
+            raise InvalidProblem(f"state arm must be None (the carrier) or an Arm, got {self.arm!r}")
+        if self.robot is not None:
+            robot = snap_pose(self.robot, "robot pose")
+        elif self.arm is None:
+            robot = free_spot(self.plan)
+        else:
+            robot = free_spot_among(self.plan, tuple(o.rect for o in objs), self.arm.base)
         object.__setattr__(self, "robot", robot)
         object.__setattr__(self, "_index", {o.name: o for o in objs})
         object.__setattr__(self, "_regions", {r.name: r for r in self.plan.regions})
@@ -170,6 +187,13 @@ class State:
             raise InvalidProblem(f"duplicate object name {dup!r} in state")
         if self.held is not None and self.held not in self._index:
             raise InvalidProblem(f"state held must be None or the name of one of its objects, got {self.held!r}")
+        if self.grip is not None:
+            if self.arm is None:
+                raise InvalidProblem("state grip needs an arm: the carrier grips nothing")
+            if not (isinstance(self.grip, tuple) and len(self.grip) == 2 and self.grip[0] in self._index
+                    and self.grip[1] in SIDES):
+                raise InvalidProblem(f"state grip must be None or (object name, side), side one of "
+                                     f"{', '.join(SIDES)}; got {self.grip!r}")
 
     def __getitem__(self, name: str) -> Thing:
         return self._index[name]
@@ -206,8 +230,9 @@ class State:
 def check_layout(state: State, deadline: float = math.inf) -> None:
     """Raise :class:`InvalidProblem` naming the object or region if the layout is impossible.
 
-    Impossible: a region off the floor; the robot base not on the free floor;
-    a box of non-positive size, smaller than the base, or not on the free
+    Impossible: a region off the floor; the robot base not on the free floor
+    (the arm's base also not overlapping a box); a box of non-positive size,
+    smaller than the carrier's base (which must fit under it), or not on the free
     floor (in a wall, in fixed furniture, off the floor); two boxes
     overlapping by more than the pose tolerance. Raises :class:`TimeoutError`
     once ``time.perf_counter()`` passes ``deadline`` (read between objects).
@@ -218,14 +243,22 @@ def check_layout(state: State, deadline: float = math.inf) -> None:
     for r in state.plan.regions:
         if not state.plan.floor.covers_geom(r.geom):
             raise InvalidProblem(f"region {r.name!r} lies outside the floor")
-    if not base_fits(free, state.robot):
+    arm = state.arm
+    if arm is None and not base_fits(free, state.robot):
         raise InvalidProblem(f"the robot at {state.robot} is not on the free floor")
+    if arm is not None:
+        x0, y0, x1, y1 = arm.parts(state.robot)[0]
+        if not free.covers(shapely.box(x0 + TOL, y0 + TOL, x1 - TOL, y1 - TOL)):
+            raise InvalidProblem(f"the robot's base at {state.robot} is not on the free floor")
     for o in state.objects:
         _past(deadline, "checking the layout")
         for side in ("w", "h"):
             if getattr(o, side) <= 0:
                 raise InvalidProblem(f"object {o.name!r}: {side} must be positive, got {getattr(o, side):g}")
-        if o.w <= 2 * ROBOT_RADIUS or o.h <= 2 * ROBOT_RADIUS:
+        if arm is not None:
+            if PLANE.footprints_overlap(arm.parts(state.robot)[0], o.rect, TOL + EPS):
+                raise InvalidProblem(f"the robot's base at {state.robot} overlaps object {o.name!r}")
+        elif o.w <= 2 * ROBOT_RADIUS or o.h <= 2 * ROBOT_RADIUS:
             raise InvalidProblem(f"object {o.name!r} ({o.w:g} × {o.h:g}) is smaller than the robot base "
                                  f"(diameter {2 * ROBOT_RADIUS:g}), which must fit under it")
         x0, y0, x1, y1 = o.rect
@@ -275,6 +308,26 @@ def free_spot(plan: FloorPlan) -> Pose:
                          "pass robot=(x, y)")
 
 
+@lru_cache(maxsize=64)
+def free_spot_among(plan: FloorPlan, rects: tuple[Rect, ...], half: float) -> Pose:
+    """A spot where a square base of half-side ``half`` stands on the free floor of ``plan``, clear of the
+    boxes ``rects`` by 2 cm where there is room, the same every time (raises :class:`InvalidProblem` if none)."""
+    from hpn.geometry.minkowski import dilate_box, erode_box
+
+    free = plan.free()
+    for gap in (0.02, TOL):
+        room = erode_box(free, half + gap, half + gap)
+        if rects:
+            room = room.difference(shapely.union_all([dilate_box(shapely.box(*r), half + gap, half + gap)
+                                                      for r in rects]))
+        if room.is_empty:
+            continue
+        c = room.point_on_surface()
+        return snap_pose((c.x, c.y))
+    raise InvalidProblem(f"the robot's base (side {2 * half:g}) fits nowhere on the free floor clear of the boxes; "
+                         "pass robot=(x, y)")
+
+
 @dataclass(frozen=True, slots=True)
 class Carry:
     """Drive under ``obj`` (at ``path[0]``), lift it, carry it along ``path``, set it down at ``path[-1]``."""
@@ -292,6 +345,37 @@ class Drive:
     """Drive the empty base to ``target`` (it passes under boxes; only walls stop it)."""
 
     target: Pose
+
+
+@dataclass(frozen=True, slots=True)
+class Move:
+    """Drive the arm robot, its hand empty, along ``path`` (its base sweeps the path; it cannot pass boxes)."""
+
+    path: tuple[Pose, ...]
+
+    @property
+    def target(self) -> Pose:
+        return self.path[-1]
+
+
+@dataclass(frozen=True, slots=True)
+class Pick:
+    """Grasp ``obj`` from ``side`` (the robot must stand at that side's grasping pose)."""
+
+    obj: str
+    side: str
+
+
+@dataclass(frozen=True, slots=True)
+class Place:
+    """Carry the gripped ``obj`` along ``path`` (the robot's poses: base, gripper and box sweep it) and let go."""
+
+    obj: str
+    path: tuple[Pose, ...]
+
+    @property
+    def target(self) -> Pose:
+        return self.path[-1]
 
 
 @dataclass(frozen=True, slots=True)
@@ -318,7 +402,9 @@ class Frame:
     ``step`` is the primitive running (1-based, 0 before the first), ``label``
     what is running (the plan step and its level when the executive says so);
     ``path`` and ``sweep`` are the running carry's route and swept volume (the
-    sweep as its outline's points), empty when none runs. Saved and loaded by
+    sweep as its outline's points), empty when none runs; for the arm robot
+    also a move's. ``base``, ``side`` and ``gripped`` draw the arm (its base
+    half-side, the grasp side, the box it grips). Saved and loaded by
     :mod:`hpn.world.trace` (``load_frames(path, Frame)``).
     """
 
@@ -333,3 +419,9 @@ class Frame:
     held: str | None
     path: tuple[tuple[float, float], ...] = ()
     sweep: tuple[tuple[float, float], ...] = ()
+    #: The arm robot's base half-side (0: the carrier, drawn as a disc of ROBOT_RADIUS).
+    base: float = 0.0
+    #: The side the arm grasps ``held`` (or the box it grips) from, "" when it grips nothing.
+    side: str = ""
+    #: The box the arm grips (at rest or carried), "" when none.
+    gripped: str = ""

@@ -1,0 +1,124 @@
+"""Generators for the arm robot of the 2-D kitchen: grasps, carry routes, the robot's own moves, pick poses.
+
+**Grasps** (the ``side`` choice of a PickPlace): every side whose grasping
+pose at the start and at the destination leaves room for the robot (the carry
+footprint's bounding box, :meth:`~hpn.world.kitchen_2d.arm.Arm.carry_box`, on
+its free configuration space), ordered by the carry route each gives: fewest
+boxes hit first, then shortest. So the grasp is chosen for the route: through
+a doorway the box is carried grasped from behind, and a box in a corner is
+grasped from a side that is open.
+
+**Carry routes** (``path``): the roadmap's routes
+(:meth:`~hpn.world.kitchen_2d.roadmap.Roadmap.routes`) for the carry
+footprint's bounding box, returned as the robot's poses: a clear route first,
+then the one hitting the fewest boxes, whose hits become the PickPlace's
+``ClearX`` precondition.
+
+**Moves** (``path`` of a Move): the robot alone (its base) from where it is
+now to the wanted pose: a Move is refined only when it is the next thing to
+do, so "now" is where it starts. The goal's taboos do not apply: the robot
+may drive through places other boxes are to go (they constrain placements
+only).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+from hpn.fluents.base import Goal
+from hpn.fluents.placement import ObjLoc
+from hpn.geometry.plane import PLANE, Box, Pose, sweep
+from hpn.numbers import CLEAR, EPS, snap
+from hpn.operators.base import Bindings
+from hpn.world.kitchen_2d.arm import SIDES, Arm
+from hpn.world.kitchen_2d.roadmap import new_memo, roadmap
+from hpn.world.kitchen_2d.state import State
+
+__all__ = ["carry_routes", "generate_carry_routes", "generate_grasps", "generate_moves", "generate_pick_poses"]
+
+
+def _arm(state: State) -> Arm:
+    arm = state.arm
+    if arm is None:
+        raise TypeError("the arm generators need a state with an arm")
+    return arm
+
+
+def _shift(path: Iterable[Pose], dx: float, dy: float) -> tuple[Pose, ...]:
+    return tuple((snap(p[0] + dx), snap(p[1] + dy)) for p in path)
+
+
+def carry_routes(state: State, obj: Box, start: Pose, loc: Pose, side: str,
+                 avoid: tuple[Any, ...] = ()) -> list[tuple[Pose, ...]]:
+    """Routes of the robot (its poses) carrying ``obj`` gripped from ``side`` from ``start`` to ``loc``
+    (the box's poses); empty when the robot has no room at either end. Cached per state."""
+    memo = state.memo("arm routes", new_memo)
+    key = (obj, start, loc, side, avoid)
+    r = memo.get(key)
+    if r is None:
+        arm = _arm(state)
+        w, h, cx, cy = arm.carry_box(obj.w, obj.h, side)
+        rm = roadmap(state.plan, w, h)
+        a = arm.grasp_pose(start, obj.w, obj.h, side)
+        b = arm.grasp_pose(loc, obj.w, obj.h, side)
+        ca, cb = (a[0] + cx, a[1] + cy), (b[0] + cx, b[1] + cy)
+        r = []
+        if rm.reachable(ca) and rm.reachable(cb):
+            r = [_shift(p, -cx, -cy) for p in rm.routes(state, obj.name, ca, cb, avoid)]
+        memo[key] = r
+    return r
+
+
+def _avoid(obj: Box, goal: Goal) -> tuple[Any, ...]:
+    """Where the goal wants other boxes to end up: no way through (they cannot be cleared away)."""
+    return tuple(sorted(f.footprint for f in goal if isinstance(f, ObjLoc) and f.obj != obj))
+
+
+def _hits(state: State, obj: Box, side: str, path: tuple[Pose, ...]) -> int:
+    w, h, cx, cy = _arm(state).carry_box(obj.w, obj.h, side)
+    vol = sweep(w, h, _shift(path, cx, cy))
+    return sum(1 for n in PLANE.offenders(state, vol, CLEAR + EPS) if n != obj.name)
+
+
+def _length(path: tuple[Pose, ...]) -> float:
+    return sum(PLANE.pose_gap(a, b) for a, b in zip(path, path[1:]))
+
+
+def generate_grasps(b: Bindings, state: State, goal: Goal) -> Iterable[str]:
+    """Choose ``side`` for PickPlace(obj: l_start → loc): the sides with a carry route, fewest hits first."""
+    obj: Box = b.obj
+    avoid = _avoid(obj, goal)
+    scored = []
+    for i, side in enumerate(SIDES):
+        routes = carry_routes(state, obj, b.l_start, b.loc, side, avoid)
+        if routes:
+            scored.append((_hits(state, obj, side, routes[0]), round(_length(routes[0]), 3), i, side))
+    return [s for *_, s in sorted(scored)]
+
+
+def generate_carry_routes(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Pose, ...]]:
+    """Choose ``path`` for PickPlace(obj → loc) gripped from ``side``: a clear route first, then fewest hits."""
+    return carry_routes(state, b.obj, b.l_start, b.loc, b.side, _avoid(b.obj, goal))
+
+
+def generate_moves(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Pose, ...]]:
+    """Choose ``path`` for Move(→ pose): the robot alone from where it is now, a clear route first."""
+    arm = _arm(state)
+    memo = state.memo("arm moves", new_memo)
+    key = (state.robot, b.pose)
+    r = memo.get(key)
+    if r is None:
+        rm = roadmap(state.plan, arm.size, arm.size)
+        r = memo[key] = rm.routes(state, "", state.robot, b.pose) if rm.reachable(b.pose) else []
+    return r
+
+
+def generate_pick_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]:
+    """Choose ``l`` for Pick(obj, side): where the goal says the box is when picked, else where it is now."""
+    name = b.obj
+    out = [f.loc for f in goal if isinstance(f, ObjLoc) and f.obj.name == name]
+    here = state[name].pose
+    if here not in out:
+        out.append(here)
+    return out
