@@ -82,12 +82,22 @@ class Kitchen:
         return list(self.module("problems").names())
 
     def make_problem(self, name: str, *, objects: int | None = None, cook: int | None = None,
-                     seed: int = 0) -> Problem:
-        """Build a named problem of this kitchen (InvalidProblem naming the kitchen if it has none such)."""
+                     seed: int = 0, robot: str | None = None) -> Problem:
+        """Build a named problem of this kitchen (InvalidProblem naming the kitchen if it has none such).
+
+        ``robot`` names one of the kitchen's robots (its problems module's ``ROBOTS``; None: its default).
+        """
         mod = self.module("problems")
         if not isinstance(name, str) or name not in mod.PROBLEMS:
             raise InvalidProblem(f"unknown {self.name} problem {name!r}; choose from {', '.join(mod.names())}")
-        problem: Problem = mod.make(name, objects=objects, cook=cook, seed=seed)
+        if robot is None:
+            problem: Problem = mod.make(name, objects=objects, cook=cook, seed=seed)
+            return problem
+        robots = getattr(mod, "ROBOTS", ())
+        if robot not in robots:
+            raise InvalidProblem(f"the {self.name} kitchen has no robot {robot!r}"
+                                 + (f" (robots: {', '.join(robots)})" if robots else " (it has one robot only)"))
+        problem = mod.make(name, objects=objects, cook=cook, seed=seed, robot=robot)
         return problem
 
     def disturbance_config(self, world: str) -> type:

@@ -37,7 +37,7 @@ pass            a box must pass its neighbour on the counter to reach the stove,
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, ClassVar
 
 import numpy as np
@@ -48,10 +48,11 @@ from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen import Clean, Cooked
 from hpn.fluents.placement import ClearX, In, ObjLoc
-from hpn.geometry.plane import Area, Box
+from hpn.geometry.plane import PLANE, Area, Box
 from hpn.numbers import snap
 from hpn.operators.kitchen_2d import domain as kitchen_2d_domain
 from hpn.problems import check_count, check_seed
+from hpn.world.kitchen_2d.arm import ARM
 from hpn.world.kitchen_2d.state import FloorPlan, State, Thing, check_layout
 
 __all__ = ["Problem", "PROBLEMS", "SIZED", "make", "names", "PAPER", "kitchen_plan", "describe"]
@@ -285,8 +286,34 @@ def names() -> list[str]:
     return list(PROBLEMS)
 
 
-def make(name: str, *, objects: int | None = None, cook: int | None = None, seed: int = 0) -> Problem:
-    """Build the named 2-D problem (sizes where the problem takes them; seeded clutter sizes).
+#: The robots a 2-D problem can be posed for: the paper's (an obstacle with a gripper that grasps from a side,
+#: :mod:`hpn.world.kitchen_2d.arm`), and the carrier (a low base that drives under boxes and carries them).
+ROBOTS = ("arm", "carrier")
+#: The robot of :func:`make` when none is named.
+DEFAULT_ROBOT = "arm"
+
+
+def with_robot(problem: Problem, robot: str) -> Problem:
+    """The same problem for ``robot`` (one of :data:`ROBOTS`): the arm starts where the carrier would if its
+    base is clear of the boxes there, else at the layout's free spot for it."""
+    if robot not in ROBOTS:
+        raise InvalidProblem(f"unknown robot {robot!r} (known: {', '.join(ROBOTS)})")
+    s = problem.state
+    arm = ARM if robot == "arm" else None
+    if s.arm == arm:
+        return problem
+    pose: tuple[float, float] | None = s.robot
+    if arm is not None and any(PLANE.footprints_overlap(arm.parts(s.robot)[0], o.rect, 0.02) for o in s.objects):
+        pose = None
+    state = replace(s, arm=arm, grip=None, robot=pose) if pose is not None else State(
+        s.plan, s.objects, None, held=s.held, arm=arm, faults=s.faults)
+    check_layout(state)
+    return replace(problem, state=state)
+
+
+def make(name: str, *, objects: int | None = None, cook: int | None = None, seed: int = 0,
+         robot: str = DEFAULT_ROBOT) -> Problem:
+    """Build the named 2-D problem (sizes where the problem takes them; seeded clutter sizes) for ``robot``.
 
     >>> p = make("cook", objects=6, cook=2)
     >>> len(p.state.objects), len(p.goal)
@@ -305,7 +332,9 @@ def make(name: str, *, objects: int | None = None, cook: int | None = None, seed
             raise InvalidProblem(f"only 'cook' takes a number to cook, not {name!r}")
         n = kw.get("n", 8)
         kw["k"] = check_count(name, "cook", cook, lo=1, hi=n)
-    return PROBLEMS[name](seed, **kw)
+    if robot not in ROBOTS:
+        raise InvalidProblem(f"unknown robot {robot!r} (known: {', '.join(ROBOTS)})")
+    return with_robot(PROBLEMS[name](seed, **kw), robot)
 
 
 def describe(state: State) -> list[str]:

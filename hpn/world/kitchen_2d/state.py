@@ -155,10 +155,10 @@ class State:
     objects: tuple[Thing, ...]
     robot: Pose = None  # type: ignore[assignment]  # None: free_spot(plan), set in __post_init__
     held: str | None = None
-    arm: Arm | None = None
-    grip: tuple[str, str] | None = None
     #: What the world reports broken; while any is present HPN stops, quoting them.
     faults: tuple[str, ...] = ()
+    arm: Arm | None = None
+    grip: tuple[str, str] | None = None
     _index: dict[str, Thing] = field(init=False, repr=False, compare=False, hash=False)
     _regions: dict[str, Area] = field(init=False, repr=False, compare=False, hash=False)
     _memo: dict[str, object] = field(init=False, repr=False, compare=False, hash=False)
