@@ -258,7 +258,7 @@ def _jobs(argv: Sequence[str] | None) -> tuple[argparse.Namespace, list[tuple[in
         if a.cook is not None:
             k = max(1, (n or 0) // 2) if a.cook == "half" else int(a.cook)
         # Every problem is built once before any run: a size that cannot be built is refused now.
-        kitchens.get(a.domain).make_problem(a.problem, objects=n, cook=k, seed=a.seeds[0])
+        kitchens.get(a.domain).make_problem(a.problem, objects=n, cook=k, seed=a.seeds[0], robot=a.robot)
         jobs += [(n, k, seed, mode) for seed in a.seeds for mode in modes]
     return a, jobs
 
@@ -274,7 +274,7 @@ def _main(argv: Sequence[str] | None) -> int:
     from hpn.bench import sweep
 
     episodes = [sweep.Episode(a.problem, n, k, seed, mode, a.budget, a.flat_nodes, a.world, a.disturb, a.open_loop,
-                              a.retry_grasp, a.repeat, a.problem_file, a.domain, a.heuristic)
+                              a.retry_grasp, a.repeat, a.problem_file, a.domain, a.heuristic, a.robot)
                 for n, k, seed, mode in jobs]
     rows: list[Row] = []
     results_file = a.resume or a.out
@@ -302,8 +302,8 @@ def _main(argv: Sequence[str] | None) -> int:
             return 2
     progress = _progress(len(todo)) if a.progress else None
     out = progress.write if progress is not None and not a.json else print
-    suffix = (f" {a.heuristic}" if a.heuristic else "") + (" open-loop" if a.open_loop else "") + (
-        " +retry" if a.retry_grasp else "")  # what Row.run_kind adds to the mode
+    suffix = ((f" {a.heuristic}" if a.heuristic else "") + (f" {a.robot}" if a.robot else "")
+              + (" open-loop" if a.open_loop else "") + (" +retry" if a.retry_grasp else ""))  # what Row.run_kind adds to the mode
     widths = stream_widths(a.problem, jobs, suffix)
     sink = None
     try:
@@ -409,6 +409,9 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--mode", default="hierarchical", choices=("hierarchical", "flat", "both"),
                     help="HPN with its abstraction levels, flat planning (every precondition at once), or both")
     ap.add_argument("--seeds", type=_seeds, default=[0], help=f"e.g. 0-4 or 0,3,7 (at most {MAX_SEEDS})")
+    ap.add_argument("--robot", choices=("arm", "carrier"), default=None,
+                    help="the 2-D kitchen's robot: arm (the paper's, the default) or carrier (a base that drives "
+                         "under boxes)")
     ap.add_argument("--heuristic", choices=tuple(HEURISTICS), default=None,
                     help="the heuristic of every PLAN call, by name (default: regression; count_false in flat "
                          "mode); see hpn.heuristic")

@@ -48,13 +48,15 @@ class Row:
     note: str = ""
     domain: str = "kitchen_1d"
     heuristic: str | None = None
+    #: The robot, when one was named (the 2-D kitchen's ``arm`` or ``carrier``; None: the kitchen's default).
+    robot: str | None = None
 
     @property
     def run_kind(self) -> str:
-        """The mode, the heuristic if one was named, and how execution was monitored
-        (``hierarchical``, ``hierarchical h_add``, ``... open-loop +retry``)."""
-        return (self.mode + (f" {self.heuristic}" if self.heuristic else "") + (" open-loop" if self.open_loop else "")
-                + (" +retry" if self.retry_grasp else ""))
+        """The mode, the heuristic and the robot if named, and how execution was monitored
+        (``hierarchical``, ``hierarchical h_add``, ``hierarchical carrier``, ``... open-loop +retry``)."""
+        return (self.mode + (f" {self.heuristic}" if self.heuristic else "") + (f" {self.robot}" if self.robot else "")
+                + (" open-loop" if self.open_loop else "") + (" +retry" if self.retry_grasp else ""))
 
 
 #: How many more times ``--retry-grasp`` re-executes a transfer whose grasp slipped.
@@ -70,17 +72,18 @@ def bounds(kitchen: kitchens.Kitchen, p: Problem) -> tuple[int, int]:
 def run_one(name: str, objects: int | None, cook: int | None, seed: int, mode: str,
             budget: float, flat_nodes: int, world: str = "kinematic", disturb: bool = False,
             open_loop: bool = False, retry_grasp: bool = False, problem: Problem | None = None,
-            domain: str = "kitchen_1d", heuristic: str | None = None) -> Row:
+            domain: str = "kitchen_1d", heuristic: str | None = None, robot: str | None = None) -> Row:
     """Run HPN once (or replay an undisturbed run's primitives open loop) and return its row.
 
     ``problem``, if given (from a problem file), is run instead of the named one (``name`` is its name).
     ``heuristic`` names a built-in heuristic (:data:`hpn.heuristic.HEURISTICS`) for every PLAN call
-    (None: the mode's default).
+    (None: the mode's default). ``robot`` names the kitchen's robot (None: its default).
     """
     if retry_grasp and not open_loop:
         raise InvalidConfig("--retry-grasp is a variant of --open-loop (HPN itself retries a slipped grasp)")
     kitchen = kitchens.get(domain)
-    p = problem if problem is not None else kitchen.make_problem(name, objects=objects, cook=cook, seed=seed)
+    p = problem if problem is not None else kitchen.make_problem(name, objects=objects, cook=cook, seed=seed,
+                                                                 robot=robot)
     if mode == "flat":
         cfg = HPNConfig(planner=PlannerConfig(max_expansions=flat_nodes, max_seconds=budget, heuristic=heuristic),
                         flat=True)
@@ -90,7 +93,7 @@ def run_one(name: str, objects: int | None, cook: int | None, seed: int, mode: s
     t0 = time.perf_counter()
     bound, np_bound = bounds(kitchen, p)
     base = dict(world=world, disturb=disturb, open_loop=open_loop, retry_grasp=retry_grasp, domain=domain,
-                bound=bound, np_bound=np_bound, heuristic=heuristic)
+                bound=bound, np_bound=np_bound, heuristic=heuristic, robot=robot)
     try:
         if open_loop:
             r, ok, steps = _open_loop(p, w, cfg, GRASP_RETRIES if retry_grasp else 0)

@@ -38,9 +38,9 @@ from hpn.files import read_text_file, show_value, unique_keys
 
 #: The fields that identify an episode in a results file (``--resume`` skips those already there).
 KEY_FIELDS = ("problem", "objects", "cook", "seed", "mode", "world", "disturb", "open_loop", "retry_grasp", "domain",
-              "heuristic")
+              "heuristic", "robot")
 #: The value of a key field in rows written before the field existed.
-KEY_DEFAULTS = {"domain": "kitchen_1d", "heuristic": None}
+KEY_DEFAULTS = {"domain": "kitchen_1d", "heuristic": None, "robot": None}
 
 
 @dataclass(frozen=True)
@@ -62,6 +62,7 @@ class Episode:
     problem_file: str | None = None
     domain: str = "kitchen_1d"
     heuristic: str | None = None
+    robot: str | None = None
 
     def key(self) -> tuple:
         """What identifies this episode's row in a results file."""
@@ -84,7 +85,7 @@ def run_episode(ep: Episode) -> Row:
         if ep.mode == PEER:
             return _peer_row(ep, custom)
         args = (ep.problem, ep.objects, ep.cook, ep.seed, ep.mode, ep.budget, ep.flat_nodes, ep.world, ep.disturb,
-                ep.open_loop, ep.retry_grasp, custom, ep.domain, ep.heuristic)
+                ep.open_loop, ep.retry_grasp, custom, ep.domain, ep.heuristic, ep.robot)
         row = episode.run_one(*args)  # looked up on the module each time (tests may wrap it)
         for _ in range(ep.repeat - 1):
             row = fastest(row, episode.run_one(*args))
@@ -101,19 +102,19 @@ def _peer_row(ep: Episode, custom: Any) -> Row:
     """Solve the episode's problem with Fast Downward on the discretised kitchen (same budget as HPN)."""
     kitchen = kitchens.get(ep.domain)
     p = custom if custom is not None else kitchen.make_problem(ep.problem, objects=ep.objects, cook=ep.cook,
-                                                               seed=ep.seed)
+                                                               seed=ep.seed, robot=ep.robot)
     r = kitchen.module("peer").solve(p.state, p.goal, ep.budget)
     bound, np_bound = episode.bounds(kitchen, p)
     return Row(ep.problem, ep.objects, ep.cook, ep.seed, PEER, r.solved, 1 if r.solved else 0, r.steps, r.steps,
                0, r.seconds, world="kinematic", bound=bound, np_bound=np_bound,
-               note="" if r.solved else f"not solved: {r.note}", heuristic=ep.heuristic)
+               note="" if r.solved else f"not solved: {r.note}", heuristic=ep.heuristic, robot=ep.robot)
 
 
 def crashed(ep: Episode, why: str) -> Row:
     """The row of an episode that did not finish."""
     return Row(ep.problem, ep.objects, ep.cook, ep.seed, ep.mode, False, 0, 0, 0, 0, 0.0, world=ep.world,
                disturb=ep.disturb, open_loop=ep.open_loop, retry_grasp=ep.retry_grasp, note=f"crashed: {why}",
-               domain=ep.domain, heuristic=ep.heuristic)
+               domain=ep.domain, heuristic=ep.heuristic, robot=ep.robot)
 
 
 def run(episodes: Sequence[Episode], workers: int = 1, scheduler: Any = None) -> Iterator[tuple[int, Row]]:

@@ -34,6 +34,7 @@ from hpn.geometry.minkowski import dilate_box, erode_box
 from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect, sweep
 from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.operators.base import Bindings
+from hpn.world.kitchen_2d.arm import SIDES
 from hpn.world.kitchen_2d.roadmap import new_memo, roadmap, vertices
 from hpn.world.kitchen_2d.state import FloorPlan, State
 
@@ -147,6 +148,20 @@ def mouth(plan: FloorPlan, region: Area, w: float, h: float) -> Any:
     return g
 
 
+def _placeable(obj: Box, state: State, p: Pose) -> bool:
+    """Whether the robot can set ``obj`` down at ``p``: always for the carrier; for the arm robot, when
+    some grasp has room for the robot beside it (its carry footprint on the free floor)."""
+    arm = state.arm
+    if arm is None:
+        return True
+    for side in SIDES:
+        w, h, cx, cy = arm.carry_box(obj.w, obj.h, side)
+        g = arm.grasp_pose(p, obj.w, obj.h, side)
+        if roadmap(state.plan, w, h).reachable((g[0] + cx, g[1] + cy)):
+            return True
+    return False
+
+
 def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose, *, inside: bool,
             want: int = 3) -> tuple[list[Pose], list[Pose]]:
     """Poses for ``obj`` in ``area`` (inside it, or else clearly overlapping it): (free now, needing
@@ -172,12 +187,13 @@ def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose,
         planned = shapely.difference(space, _blocked(obj, state, goal, gap, now=False))
         free_set = shapely.difference(planned, _blocked(obj, state, goal, gap))
         free = [p for p in _packing(free_set, near, depth) if _fits(obj, area, p, inside)
-                and _allowed(obj, p, goal)][:want]
+                and _allowed(obj, p, goal) and _placeable(obj, state, p)][:want]
         if not free and gap != GAPS[-1]:
             continue
         taken = set(free)
         blocked = [p for p in _packing(planned, near, depth)
-                   if p not in taken and _fits(obj, area, p, inside) and _allowed(obj, p, goal)]
+                   if p not in taken and _fits(obj, area, p, inside) and _allowed(obj, p, goal)
+                   and _placeable(obj, state, p)]
         if inside and blocked:
             # Moving a box the goal wants in this region is a carry there and one back: places whose
             # blockers are only clutter come first.
@@ -302,7 +318,7 @@ def _waiting_places(obj: Box, state: State, goal: Iterable[Any], near: Pose, kee
         cands += [(math.dist(p, near) + FLOOR_PENALTY, p) for p in _candidates(space, near)]
         out: list[Pose] = []
         for _, p in sorted(cands):
-            if p not in out and rm.reachable(p) and _allowed(obj, p, goal):
+            if p not in out and rm.reachable(p) and _allowed(obj, p, goal) and _placeable(obj, state, p):
                 out.append(p)
                 if len(out) >= want:
                     return out

@@ -64,7 +64,9 @@ def carry_routes(state: State, obj: Box, start: Pose, loc: Pose, side: str,
         b = arm.grasp_pose(loc, obj.w, obj.h, side)
         ca, cb = (a[0] + cx, a[1] + cy), (b[0] + cx, b[1] + cy)
         r = []
-        if rm.reachable(ca) and rm.reachable(cb):
+        # The start may be pressed a little into a wall (a shove): the roadmap's routes leave such a
+        # contact; the destination must be on the free configuration space.
+        if rm.reachable(cb):
             r = [_shift(p, -cx, -cy) for p in rm.routes(state, obj.name, ca, cb, avoid)]
         memo[key] = r
     return r
@@ -103,14 +105,28 @@ def generate_carry_routes(b: Bindings, state: State, goal: Goal) -> Iterable[tup
 
 
 def generate_moves(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Pose, ...]]:
-    """Choose ``path`` for Move(→ pose): the robot alone from where it is now, a clear route first."""
+    """Choose ``path`` for Move(→ pose): the robot alone from where it is now, a clear route first; then
+    from where an earlier carry the goal still needs leaves it (the grasping poses of the goal's
+    unachieved ``ObjLoc`` places), which only a flat plan, where every Move is planned at once, uses."""
+    arm = _arm(state)
+    starts = [state.robot]
+    for f in goal:
+        if isinstance(f, ObjLoc) and f.obj.name in state and not f.holds(state):
+            starts += [g for side in SIDES if (g := arm.grasp_pose(f.loc, f.obj.w, f.obj.h, side)) not in starts]
+    out: list[tuple[Pose, ...]] = []
+    for start in starts:
+        out += [p for p in _moves(state, start, b.pose) if p not in out]
+    return out
+
+
+def _moves(state: State, start: Pose, end: Pose) -> list[tuple[Pose, ...]]:
     arm = _arm(state)
     memo = state.memo("arm moves", new_memo)
-    key = (state.robot, b.pose)
+    key = (start, end)
     r = memo.get(key)
     if r is None:
         rm = roadmap(state.plan, arm.size, arm.size)
-        r = memo[key] = rm.routes(state, "", state.robot, b.pose) if rm.reachable(b.pose) else []
+        r = memo[key] = rm.routes(state, "", start, end) if start != end and rm.reachable(end) else []
     return r
 
 

@@ -25,7 +25,7 @@ from hpn.domain import Domain
 from hpn.errors import InconsistentGoal, InvalidProblem
 from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen_2d import Clean, Cooked, HandEmpty, Holding, RobotAt
-from hpn.fluents.placement import PICKPLACE_REGRESSORS, PLACEMENTS, ClearX, In, ObjLoc, pickplace_touches
+from hpn.fluents.placement import PICKPLACE_REGRESSORS, PLACEMENTS, ClearX, In, ObjLoc, Overlaps, pickplace_touches
 from hpn.generators.kitchen_2d import (
     generate_overlapping_poses,
     generate_park_poses,
@@ -43,6 +43,7 @@ from hpn.generators.kitchen_2d_arm import (
     generate_moves,
     generate_pick_poses,
 )
+from hpn.world.kitchen_2d.arm import SIDES
 from hpn.world.kitchen_2d.state import Carry, Drive, FloorPlan, Move, Pick, Place, State, base_fits, check_layout
 
 __all__ = ["domain", "validate_kitchen_2d_goal", "validate_kitchen_2d_state"]
@@ -93,6 +94,44 @@ def regress_robot_through_place(b: Bindings, f: Fluent) -> Fluent | None | Rejec
     assert isinstance(f, RobotAt)
     path = dict(b.items).get("path")
     return None if path is not None and PLANE.pose_gap(f.pose, path[-1]) <= EPS else REJECT
+
+
+def explain_arm(inst: Any, outcome: Any, state: State) -> tuple[Fluent, ...] | None:
+    """What a refused move, pick or carry of the arm robot teaches: the boxes that stopped it must keep out
+    of what it swept, ``Overlaps(box, volume, False)``, the volume named for what the robot was doing
+    ("the way to pick b1 from its left side"). In the spirit of the interface layer (Srivastava et al.,
+    ICRA 2014), where a refused pick becomes the fact that block2 obstructs block1's grasping pose; here
+    the fact is a precondition of the refused instance, achieved by moving the obstructer away first."""
+    arm = state.arm
+    if arm is None or outcome.fault not in ("collision", "obstructed") or not outcome.contacts:
+        return None
+    cmd = inst.primitive()
+    if isinstance(cmd, Move):
+        vol, what = arm.swept(cmd.path), f"the way to {_purpose(state, cmd.path[-1])}"
+    elif isinstance(cmd, Place) and cmd.obj in state:
+        o = state[cmd.obj]
+        side = state.grip[1] if state.grip is not None and state.grip[0] == o.name else None
+        if side is None:
+            return None
+        vol, what = arm.swept(cmd.path, o.w, o.h, side), f"the way {o.name} is carried"
+    elif isinstance(cmd, Pick) and cmd.obj in state:
+        o = state[cmd.obj]
+        vol, what = arm.swept((state.robot,), o.w, o.h, cmd.side), f"{o.name}'s {cmd.side} grasp"
+    else:
+        return None
+    area = Area(vol.geom, what)
+    return tuple(Overlaps(state[n].obj, area, False) for n in outcome.contacts if n in state)
+
+
+def _purpose(state: State, pose: tuple[float, float]) -> str:
+    """What the robot standing at ``pose`` is for: "pick b from its left side", else the point."""
+    arm = state.arm
+    assert arm is not None
+    for o in state.objects:
+        for side in SIDES:
+            if PLANE.pose_gap(arm.grasp_pose(o.pose, o.w, o.h, side), pose) <= TOL + EPS:
+                return f"pick {o.name} from its {side} side"
+    return f"({pose[0]:g}, {pose[1]:g})"
 
 
 def _arm_operators(state: State) -> tuple[Operator, ...]:
@@ -153,7 +192,7 @@ def _arm_operators(state: State) -> tuple[Operator, ...]:
     move = Operator(
         name="Move",
         target=RobotAt,
-        choose=(Choose("path", generate_moves, limit=2, level=1),),
+        choose=(Choose("path", generate_moves, limit=6, level=1),),
         pre=(
             Pre(0, lambda b: HandEmpty(), "hand empty"),
             Pre(1, lambda b: RobotAt(b.path[0]), "at the start"),
@@ -183,7 +222,7 @@ def domain(state: State) -> Domain:
                                    overlapping=generate_overlapping_poses, offenders=_offenders, sink=sink,
                                    stove=stove, work_disturbs=ARM_MOVES, step_disturbs=(RobotAt, Holding))
         return Domain("kitchen_2d", (pick_place, pick, *shared, move), validate_goal=validate_kitchen_2d_goal,
-                      validate_state=validate_kitchen_2d_state)
+                      validate_state=validate_kitchen_2d_state, explain=explain_arm)
 
     pick_place = Operator(
         name="PickPlace",

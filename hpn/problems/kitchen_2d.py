@@ -73,6 +73,9 @@ class Problem(problems.Problem):
     """A 2-D kitchen problem: a name, the initial :class:`~hpn.world.kitchen_2d.state.State` and the goal."""
 
     state: State
+    #: Boxes the kinematic world hides from the robot's sensors until it bumps into one
+    #: (:attr:`hpn.world.kitchen_2d.kinematic.KinematicWorld.hidden`); pass them to the world.
+    hidden: tuple[str, ...] = ()
     kitchen: ClassVar[str] = "kitchen_2d"
 
     def domain(self) -> Domain:
@@ -273,9 +276,54 @@ def _pass(seed: int) -> Problem:
                      "a must pass b to reach the stove, be cooked and come back")
 
 
+def _obstructed_grasp(seed: int) -> Problem:
+    base = kitchen_plan()
+    x0, y0, x1, y1 = next(r for r in base.regions if r.name == "table").bounds
+    b1 = Thing("b1", snap(x1 - 0.25), snap(y0 + 0.3), 0.4, 0.4)
+    # b1 stands in the table's corner (walls right and below) beside a fridge (left): it can be grasped
+    # from above only. b2 stands where the robot must be for that grasp, and the robot's sensors miss it
+    # (``hidden``): the move there is refused, and what it learns makes it move b2 first.
+    fridge = Area.rect(snap(b1.x - 0.2 - 0.01 - 0.6), 0.0, snap(b1.x - 0.21), 0.75, "fridge")
+    plan = FloorPlan(base.floor, (*base.obstacles, fridge), base.regions)
+    b2 = Thing("b2", b1.x, snap(b1.y + 0.2 + ARM.reach + 0.22), 0.4, 0.4)
+    s = _state(plan, [b1, b2])
+    return Problem("obstructed_grasp", s, Goal.of(In(s["b1"].obj, s.region("counter"))),
+                   "b1 must go to the counter; b2, which the robot does not see, stands where it must grasp b1",
+                   hidden=("b2",))
+
+
+def wall_with_door(width: float, height: float, x: float, door: tuple[float, float],
+                   regions: tuple[Area, ...]) -> FloorPlan:
+    """A ``width`` × ``height`` room split by a wall 0.1 m thick at ``x``, with a doorway ``door`` (y0, y1)."""
+    y0, y1 = door
+    return FloorPlan(Area.rect(0.0, 0.0, width, height, "floor"),
+                     (Area.rect(x - 0.05, 0.0, x + 0.05, y0, "wall"), Area.rect(x - 0.05, y1, x + 0.05, height, "wall")),
+                     regions)
+
+
+def _doorway_grasp(seed: int) -> Problem:
+    # The doorway (0.46 m) passes the box carried grasped from its left or right (0.4 m across), not from
+    # below or above (robot, gripper and box: 0.7 m across).
+    plan = wall_with_door(4.0, 2.4, 2.0, (0.97, 1.43), (Area.rect(3.1, 0.9, 3.9, 1.5, "shelf"),))
+    s = _state(plan, [Thing("box", 1.0, 1.2, 0.4, 0.4)], robot=(0.4, 0.4))
+    return Problem("doorway_grasp", s, Goal.of(In(s["box"].obj, s.region("shelf"))),
+                   "the box must go through a doorway that only a grasp from its left or right side passes")
+
+
+def _corner_grasp(seed: int) -> Problem:
+    # A nook 0.5 m wide and deep in the left wall: the box in it can be grasped from its right side only.
+    plan = FloorPlan(Area.rect(0.0, 0.0, 3.5, 2.4, "floor"),
+                     (Area.rect(0.0, 0.0, 0.55, 0.95, "wall"), Area.rect(0.0, 1.45, 0.55, 2.4, "wall")),
+                     (Area.rect(2.7, 0.1, 3.4, 0.8, "table"),))
+    s = _state(plan, [Thing("box", 0.3, 1.2, 0.4, 0.4)], robot=(2.0, 1.8))
+    return Problem("corner_grasp", s, Goal.of(In(s["box"].obj, s.region("table"))),
+                   "the box stands in a nook; the only side the robot can grasp it from is its right")
+
+
 PROBLEMS: dict[str, Callable[..., Problem]] = {
     "swap": _swap, "wash": _wash, "wash_all": _wash_all, "clean_house": _clean_house,
     "clean_and_tidy": _clean_and_tidy, "cook": _cook, "mirror": _mirror, "pass": _pass,
+    "obstructed_grasp": _obstructed_grasp, "doorway_grasp": _doorway_grasp, "corner_grasp": _corner_grasp,
 }
 #: Problems that take a size (``objects``), and ``cook`` also ``cook``.
 SIZED = ("wash_all", "clean_house", "clean_and_tidy", "cook", "mirror")

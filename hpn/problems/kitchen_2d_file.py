@@ -32,7 +32,9 @@ The goal's other keys are those of the 1-D format: ``cooked = [...]``,
 ``at = { crate = [4.4, 2.4] }`` (ObjLoc: the centre at that pose),
 ``clear = ["sink"]`` (ClearX) and ``out_of = { crate = "sink" }``
 (¬Overlaps). ``robot = [x, y]`` sets where the robot starts (left out: a
-spot on the free floor). Run it with ``hpn demo --problem-file corner.toml``
+spot on the free floor, clear of the boxes); ``body = "arm"`` (the default:
+the paper's robot, with a gripper) or ``"carrier"`` (a base that drives under
+boxes) chooses the robot. Run it with ``hpn demo --problem-file corner.toml``
 or ``python -m hpn.bench --problem-file corner.toml``. Every mistake is an
 :class:`~hpn.errors.InvalidProblem` naming the file and the field
 (``corner.toml: objects[0].w: expected a number > 0, got -0.5``); a layout the
@@ -51,9 +53,10 @@ from hpn.fluents.base import Goal
 from hpn.geometry.plane import Area
 from hpn.problems.kitchen_file import Fields, check_goal, read_goal
 from hpn.problems.kitchen_2d import Problem
+from hpn.world.kitchen_2d.arm import ARM
 from hpn.world.kitchen_2d.state import FloorPlan, State, Thing, check_layout
 
-TOP_KEYS = {"name", "description", "floor", "floor_holes", "obstacles", "regions", "robot", "objects", "goal"}
+TOP_KEYS = {"name", "description", "floor", "floor_holes", "obstacles", "regions", "robot", "body", "objects", "goal"}
 OBJECT_KEYS = {"name", "x", "y", "w", "h", "clean", "cooked"}
 SHAPE_KEYS = {"rect", "polygon"}
 OBSTACLE_KEYS = {"name"} | SHAPE_KEYS
@@ -85,6 +88,9 @@ def problem_from_dict(data: Any, where: str = "problem", default_name: str = "cu
     if "robot" in data:
         x, y = ctx.numbers(data["robot"], "robot", 2, "[x, y]")
         robot = (x, y)
+    body = ctx.text(data.get("body", "arm"), "body")
+    if body not in ("arm", "carrier"):
+        ctx.fail("body", 'expected "arm" or "carrier"', body)
     things = []
     seen: set[str] = set()
     for i, o in enumerate(ctx.items(data["objects"], "objects", "tables ([[objects]] in TOML)")):
@@ -100,7 +106,8 @@ def problem_from_dict(data: Any, where: str = "problem", default_name: str = "cu
                             ctx.flag(o.get("cooked", False), f"{at}.cooked")))
     plan = FloorPlan(floor, tuple(obstacles), tuple(regions))
     # robot None: State picks a free spot (refused if there is none)
-    state: State = ctx.prefixed(lambda: State(plan, tuple(things), robot))  # type: ignore[arg-type]
+    arm = ARM if body == "arm" else None
+    state: State = ctx.prefixed(lambda: State(plan, tuple(things), robot, arm=arm))  # type: ignore[arg-type]
     ctx.prefixed(lambda: check_layout(state))
     goal = read_goal(data["goal"], state, ctx, lambda value, at: tuple(ctx.numbers(value, at, 2, "[x, y]")))
     _check_goal(goal, state, ctx)

@@ -161,9 +161,33 @@ class KinematicWorld(kinematic.KinematicWorld[State]):
     initial: State
     faults: Faults = field(default_factory=Faults)
     trace: list[TraceEntry] = field(default_factory=list)
+    #: Boxes the robot's sensors miss (occluded) until a move, pick or place of the arm robot is refused
+    #: because it meets one: :meth:`observe` leaves them out until then. The trace records the true state.
+    hidden: tuple[str, ...] = ()
 
     FAULTS: ClassVar[type[Faults]] = Faults
     ENTRY: ClassVar[type[TraceEntry]] = TraceEntry
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not isinstance(self.hidden, tuple) or not all(isinstance(n, str) for n in self.hidden):
+            raise InvalidInput(f"KinematicWorld hidden must be a tuple of object names, got {self.hidden!r}")
+        unknown = [n for n in self.hidden if n not in self.initial]
+        if unknown:
+            raise InvalidInput(f"KinematicWorld hidden names {unknown[0]!r}, which is not in the kitchen")
+        self._unseen = set(self.hidden)
+
+    def observe(self) -> State:
+        s = self._state
+        if not self._unseen:
+            return s
+        return replace(s, objects=tuple(o for o in s.objects if o.name not in self._unseen))
+
+    def execute(self, command: Any) -> Outcome:
+        out = super().execute(command)
+        if not out.ok and out.contacts:
+            self._unseen -= set(out.contacts)  # the robot has found what stopped it
+        return out
 
     def _check_layout(self, state: State) -> None:
         check_layout(state)
