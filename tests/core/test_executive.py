@@ -226,7 +226,7 @@ def nudged_on_refusal():  # noqa: ANN201
                     return Outcome(False, "collision", "a would hit the wall")
             return super()._act(command)
 
-    p = problems_2d.make("swap")
+    p = problems_2d.make("swap", robot="carrier")
     return p, Nudging(p.state)
 
 

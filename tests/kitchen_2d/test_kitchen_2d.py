@@ -42,23 +42,27 @@ def test_named_problems_are_solved_and_executed(name: str) -> None:
 
 
 def test_swap_exchanges_the_two_boxes_going_round() -> None:
-    """On a line this is impossible without passing; here one box is put aside (3 carries)."""
+    """On a line this is impossible without passing; here one box is put aside (3 carries: a move, a pick
+    and a place each for the arm robot, one primitive each for the carrier)."""
     p = problems_2d.make("swap")
     a0, b0 = p.state["a"].pose, p.state["b"].pose
     r, w = check_solved(p)
     end = w.observe()
     assert PLANE.pose_gap(end["a"].pose, b0) <= 1e-6 and PLANE.pose_gap(end["b"].pose, a0) <= 1e-6
-    assert r.primitive_steps == 3
+    assert r.primitive_steps == 9
+    assert [type(e.command).__name__ for e in w.trace] == ["Move", "Pick", "Place"] * 3
+    r, w = check_solved(problems_2d.make("swap", robot="carrier"))
+    assert r.primitive_steps == 3 and all(type(e.command).__name__ == "Carry" for e in w.trace)
 
 
 @pytest.mark.parametrize("n", [2, 4, 6, 8])
 def test_mirror_reverses_the_row(n: int) -> None:
     p = problems_2d.make("mirror", objects=n)
     r, w = check_solved(p)
-    # Each pair swapped with one box put aside (3 per pair); at n = 8 one box more is parked: the
-    # abstract plan clears each destination before its carry (PickPlace's level-0 "destination
-    # clear"), and the middle pairs' parking spots block each other once.
-    assert r.primitive_steps == {2: 3, 4: 6, 6: 9, 8: 13}[n]
+    # Each pair swapped with one box put aside (3 carries per pair, each a move, a pick and a place); at
+    # n = 8 one box more is parked: the abstract plan clears each destination before its carry
+    # (PickPlace's level-0 "destination clear"), and the middle pairs' parking spots block each other once.
+    assert r.primitive_steps == {2: 9, 4: 18, 6: 27, 8: 39}[n]
 
 
 @pytest.mark.parametrize("n,k", [(4, 2), (8, 4), (12, 6)])
@@ -95,7 +99,7 @@ def test_flat_planning_solves_swap() -> None:
 
 
 def _two_boxes() -> State:
-    p = problems_2d.make("swap")
+    p = problems_2d.make("swap", robot="carrier")
     return p.state
 
 

@@ -18,6 +18,11 @@ from hpn.world.kitchen_2d.state import Carry, Frame
 from hpn.world.trace import load_frames, save_frames
 
 
+def make_carrier(*args: object, **kw: object) -> problems_2d.Problem:
+    """These tests pin the carrier robot's physics (the arm robot's are in test_physics_arm.py)."""
+    return problems_2d.make(*args, robot="carrier", **kw)  # type: ignore[arg-type]
+
+
 def run(p: problems_2d.Problem, disturb: Disturbances | None = None):  # noqa: ANN201
     w = PhysicsWorld(p.state, disturb=disturb or Disturbances())
     r = hpn(w, p.goal, p.domain(), HPNConfig())
@@ -26,7 +31,7 @@ def run(p: problems_2d.Problem, disturb: Disturbances | None = None):  # noqa: A
 
 @pytest.mark.parametrize("name", ["swap", "wash_all", "pass"])
 def test_plans_run_in_physics_and_reach_the_goal(name: str) -> None:
-    p = problems_2d.make(name)
+    p = make_carrier(name)
     r, w = run(p)
     assert r.solved, r.failure
     assert p.goal.holds(w.observe()) and not w.observe().faults
@@ -36,30 +41,30 @@ def test_plans_run_in_physics_and_reach_the_goal(name: str) -> None:
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_default_disturbances_are_recovered_from_by_monitoring(seed: int) -> None:
-    p = problems_2d.make("cook", objects=8, cook=4, seed=seed)
+    p = make_carrier("cook", objects=8, cook=4, seed=seed)
     r, w = run(p, Disturbances.default(seed))
     assert r.solved, r.failure
     assert p.goal.holds(w.observe())
 
 
 def test_a_scheduled_shove_is_seen_and_replanned_for() -> None:
-    p = problems_2d.make("wash_all")
+    p = make_carrier("wash_all")
     r, w = run(p, Disturbances(shoves=(Shove(2, "d0", 0.0, -0.8),)))
     assert r.solved and p.goal.holds(w.observe())
     assert any(e.disturbed for e in w.trace)
 
 
 def test_same_seed_same_trace_and_frames() -> None:
-    p = problems_2d.make("wash")
+    p = make_carrier("wash")
     _, w1 = run(p, Disturbances.default(4))
-    _, w2 = run(problems_2d.make("wash"), Disturbances.default(4))
+    _, w2 = run(make_carrier("wash"), Disturbances.default(4))
     assert [(e.command, e.outcome, e.disturbed) for e in w1.trace] == [(e.command, e.outcome, e.disturbed)
                                                                         for e in w2.trace]
     assert w1.frames == w2.frames
 
 
 def test_carrying_into_a_box_is_a_collision_naming_it() -> None:
-    s = problems_2d.make("swap").state
+    s = make_carrier("swap").state
     a, b = s["a"], s["b"]
     w = PhysicsWorld(s)
     out = w.execute(Carry("b", (b.pose, (a.x - 0.6, a.y))))
@@ -67,7 +72,7 @@ def test_carrying_into_a_box_is_a_collision_naming_it() -> None:
 
 
 def test_wash_only_in_the_sink_cook_only_clean_on_the_stove() -> None:
-    p = problems_2d.make("wash")
+    p = make_carrier("wash")
     w = PhysicsWorld(p.state)
     assert not w.execute(RunWash("a")).ok  # a is in the pantry
     assert w.observe()["e"].clean  # e is in the sink
@@ -76,7 +81,7 @@ def test_wash_only_in_the_sink_cook_only_clean_on_the_stove() -> None:
 
 
 def test_perception_reads_bodies_not_commands() -> None:
-    p = problems_2d.make("swap")
+    p = make_carrier("swap")
     w = PhysicsWorld(p.state, disturb=Disturbances(place_noise=0.0008, seed=1))
     a = p.state["a"]
     w.execute(Carry("a", (a.pose, (a.x, a.y + 1.0))))
@@ -85,7 +90,7 @@ def test_perception_reads_bodies_not_commands() -> None:
 
 
 def test_frames_draw_save_and_load_without_pymunk(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    p = problems_2d.make("swap")
+    p = make_carrier("swap")
     _, w = run(p)
     mid = next(f for f in w.frames if f.sweep)  # a carry is running: its swept volume is in the frame
     fig = draw_frame(mid, p.state)
@@ -110,7 +115,7 @@ def test_a_physics_trace_spoilt_is_refused_naming_the_field(how: str, tmp_path) 
     """The checks of hpn.world.trace, on a real 2-D run's trace (they apply to both kitchens)."""
     import json
 
-    p = problems_2d.make("swap")
+    p = make_carrier("swap")
     _, w = run(p)
     path = tmp_path / "frames.json"
     save_frames(path, w.frames, {})
@@ -136,7 +141,7 @@ def test_a_physics_trace_spoilt_is_refused_naming_the_field(how: str, tmp_path) 
 
 @pytest.mark.parametrize("suffix", [".gif", ".mp4"])
 def test_movies_are_written(suffix: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
-    p = problems_2d.make("swap")
+    p = make_carrier("swap")
     _, w = run(p)
     out = save_movie(tmp_path / f"swap{suffix}", w.frames, p.state, max_frames=8)
     data = out.read_bytes()
@@ -147,7 +152,7 @@ def test_movies_are_written(suffix: str, tmp_path) -> None:  # type: ignore[no-u
 def test_the_tree_beside_the_replay_jumps_to_each_calls_frames() -> None:
     from hpn.replay.kitchen_2d import frames_by_plan, html_replay_with_tree
 
-    p = problems_2d.make("swap")
+    p = make_carrier("swap")
     r, w = run(p)
     ranges = frames_by_plan(w.frames, r.tree)
     root = r.tree.records[0].id
@@ -213,7 +218,7 @@ def clutter_swap():  # noqa: ANN201
 
     from hpn.world.kitchen_2d.state import Thing
 
-    p = problems_2d.make("swap")
+    p = make_carrier("swap")
     s = replace(p.state, objects=(*p.state.objects, Thing("c1", 1.0, 0.6, 0.4, 0.4), Thing("c2", 1.6, 0.6, 0.4, 0.4)))
     return problems_2d.Problem("clutter_swap", s, p.goal)
 
@@ -278,7 +283,7 @@ def test_the_goals_own_box_broken_ends_the_run_quoting_it() -> None:
 def test_the_default_shoves_move_the_boxes_they_strike(seed: int) -> None:
     from hpn.world.kitchen_2d.state import Drive
 
-    s = problems_2d.make("cook", objects=8, cook=4, seed=seed).state
+    s = make_carrier("cook", objects=8, cook=4, seed=seed).state
     w = PhysicsWorld(s, disturb=Disturbances.default(seed))
     shoved = 0
     for _ in range(40):
@@ -298,7 +303,7 @@ def test_the_default_kinematic_nudges_move_the_boxes_they_strike(seed: int) -> N
     from hpn.world.kitchen_2d.kinematic import Faults, KinematicWorld
     from hpn.world.kitchen_2d.state import Drive
 
-    s = problems_2d.make("cook", objects=8, cook=4, seed=seed).state
+    s = make_carrier("cook", objects=8, cook=4, seed=seed).state
     w = KinematicWorld(s, Faults.default(seed))
     nudged = moved = 0
     for _ in range(40):

@@ -3,7 +3,8 @@
 Like ``tests/core/test_pinned_counts.py`` for the 1-D kitchen: primitive
 steps, node expansions, PLAN calls and the longest plan of every named 2-D
 problem (default sizes, seed 0, and cook(16, 8)) are pinned *exactly*, in the
-kinematic world and in the physics world without disturbances, and for one
+kinematic world for the arm robot (the default) and for the carrier, in the
+physics world without disturbances, and for one
 problem with the physics world's default disturbances (where the shoves are
 counted too, so a run that was never disturbed cannot pass for one). Each
 problem's goal is pinned as its set of fluents, written as strings, so a
@@ -30,11 +31,27 @@ Key = tuple[str, tuple[tuple[str, int], ...]]
 #: Every named problem at its default size, and cook(16, 8); seed 0.
 CASES: tuple[Key, ...] = (*((name, ()) for name in problems.names()), ("cook", (("objects", 16), ("cook", 8))))
 
-#: (problem, parameters) -> (primitive steps, expansions, PLAN calls, longest plan), kinematic world.
-#: Measured on the exact free space (visibility-graph routes, placement-set vertices, PickPlace's
-#: level-0 "destination clear"); on the 0.2 m lattice before it: swap (3, 10, 6, 2), clean_and_tidy
-#: (22, 88, 44, 13), cook(16, 8) (57, 275, 115, 24).
+#: (problem, parameters) -> (primitive steps, expansions, PLAN calls, longest plan), kinematic world,
+#: the arm robot (separate Move, Pick and Place primitives: about three per carry).
 KINEMATIC: dict[Key, tuple[int, int, int, int]] = {
+    ("swap", ()): (9, 35, 12, 4),
+    ("wash", ()): (12, 51, 19, 3),
+    ("wash_all", ()): (25, 102, 36, 6),
+    ("clean_house", ()): (28, 104, 42, 5),
+    ("clean_and_tidy", ()): (55, 278, 80, 13),
+    ("cook", ()): (59, 239, 82, 12),
+    ("mirror", ()): (18, 84, 23, 8),
+    ("pass", ()): (9, 34, 12, 6),
+    ("obstructed_grasp", ()): (6, 25, 10, 3),
+    ("doorway_grasp", ()): (3, 11, 5, 3),
+    ("corner_grasp", ()): (3, 14, 8, 3),
+    ("cook", (("objects", 16), ("cook", 8))): (144, 870, 205, 24),
+}
+
+#: The same for the carrier (one primitive per carry). Measured on the exact free space
+#: (visibility-graph routes, placement-set vertices, PickPlace's level-0 "destination clear"); on the
+#: 0.2 m lattice before it: swap (3, 10, 6, 2), clean_and_tidy (22, 88, 44, 13), cook(16, 8) (57, 275, 115, 24).
+CARRIER: dict[Key, tuple[int, int, int, int]] = {
     ("swap", ()): (3, 12, 6, 4),
     ("wash", ()): (5, 23, 12, 3),
     ("wash_all", ()): (11, 44, 22, 6),
@@ -43,11 +60,14 @@ KINEMATIC: dict[Key, tuple[int, int, int, int]] = {
     ("cook", ()): (25, 99, 48, 12),
     ("mirror", ()): (6, 28, 11, 8),
     ("pass", ()): (5, 22, 8, 6),
+    ("obstructed_grasp", ()): (2, 10, 6, 2),
+    ("doorway_grasp", ()): (1, 4, 3, 2),
+    ("corner_grasp", ()): (1, 4, 3, 2),
     ("cook", (("objects", 16), ("cook", 8))): (52, 211, 101, 24),
 }
 
-#: The same in the physics world without disturbances: now the kinematic world's counts on every
-#: problem (routes leave a contact without pressing into it, so no box is nudged out of its place).
+#: The same in the physics world without disturbances, for PHYSICS_ROBOT: the kinematic world's counts on
+#: every problem (routes leave a contact without pressing into it, so no box is nudged out of its place).
 PHYSICS: dict[Key, tuple[int, int, int, int]] = {
     ("swap", ()): (3, 12, 6, 4),
     ("wash", ()): (5, 23, 12, 3),
@@ -57,6 +77,9 @@ PHYSICS: dict[Key, tuple[int, int, int, int]] = {
     ("cook", ()): (25, 99, 48, 12),
     ("mirror", ()): (6, 28, 11, 8),
     ("pass", ()): (5, 22, 8, 6),
+    ("obstructed_grasp", ()): (2, 10, 6, 2),
+    ("doorway_grasp", ()): (1, 4, 3, 2),
+    ("corner_grasp", ()): (1, 4, 3, 2),
     ("cook", (("objects", 16), ("cook", 8))): (52, 211, 101, 24),
 }
 
@@ -94,6 +117,15 @@ GOALS: dict[Key, tuple[str, ...]] = {
     ("pass", ()): (
         "Cooked(a)", "ObjLoc(a, 2.1, 4.125)", "ObjLoc(b, 2.6, 4.125)",
     ),
+    ("obstructed_grasp", ()): (
+        "In(b1, counter)",
+    ),
+    ("doorway_grasp", ()): (
+        "In(box, shelf)",
+    ),
+    ("corner_grasp", ()): (
+        "In(box, table)",
+    ),
     ("cook", (("objects", 16), ("cook", 8))): (
         "Cooked(t0)", "Cooked(t1)", "Cooked(t2)", "Cooked(t3)", "Cooked(t4)", "Cooked(t5)", "Cooked(t6)",
         "Cooked(t7)", "In(t0, pantry)", "In(t1, pantry)", "In(t2, pantry)", "In(t3, pantry)",
@@ -107,10 +139,15 @@ def _id(key: Key) -> str:
     return f"{name}({', '.join(f'{k}={v}' for k, v in params)})"
 
 
-def measure(key: Key, world: str = "kinematic", disturb: bool = False) -> tuple[tuple[int, int, int, int], int]:
+#: The robot each physics table is measured with.
+PHYSICS_ROBOT = "carrier"
+
+
+def measure(key: Key, world: str = "kinematic", disturb: bool = False,
+            robot: str = "arm") -> tuple[tuple[int, int, int, int], int]:
     """Run HPN on the problem in ``world``; check it solved and the goal holds there; return counts and shoves."""
     name, params = key
-    p = problems.make(name, **dict(params))
+    p = problems.make(name, **dict(params), robot=robot)
     w = kitchens.get("kitchen_2d").make_world(p.state, world, disturb=disturb, seed=0)
     r = hpn(w, p.goal, p.domain())
     assert r.solved, f"{_id(key)} in {world}{' disturbed' if disturb else ''}: {r.failure}"
@@ -125,7 +162,7 @@ def goal_strings(key: Key) -> tuple[str, ...]:
 
 
 def test_every_named_problem_is_pinned() -> None:
-    for table in (KINEMATIC, PHYSICS, GOALS):
+    for table in (KINEMATIC, CARRIER, PHYSICS, GOALS):
         assert set(table) == set(CASES), sorted(map(_id, set(CASES) ^ set(table)))
 
 
@@ -144,8 +181,16 @@ def test_pinned_counts_kinematic(key: Key) -> None:
 
 
 @pytest.mark.parametrize("key", CASES, ids=[_id(k) for k in CASES])
+def test_pinned_counts_carrier(key: Key) -> None:
+    got, shoves = measure(key, robot="carrier")
+    assert shoves == 0
+    assert got == CARRIER[key], (f"{_id(key)} carrier: (steps, expansions, plan calls, longest plan) = {got}, "
+                                 f"pinned {CARRIER[key]}; if deliberate, re-pin (see the module docstring)")
+
+
+@pytest.mark.parametrize("key", CASES, ids=[_id(k) for k in CASES])
 def test_pinned_counts_physics(key: Key) -> None:
-    got, shoves = measure(key, "physics")
+    got, shoves = measure(key, "physics", robot=PHYSICS_ROBOT)
     assert shoves == 0
     assert got == PHYSICS[key], (f"{_id(key)} physics: (steps, expansions, plan calls, longest plan) = {got}, "
                                  f"pinned {PHYSICS[key]}; if deliberate, re-pin (see the module docstring)")
@@ -153,7 +198,7 @@ def test_pinned_counts_physics(key: Key) -> None:
 
 @pytest.mark.parametrize("key", list(DISTURBED), ids=[_id(k) for k in DISTURBED])
 def test_pinned_counts_physics_disturbed(key: Key) -> None:
-    got, shoves = measure(key, "physics", disturb=True)
+    got, shoves = measure(key, "physics", disturb=True, robot=PHYSICS_ROBOT)
     assert shoves > 0, "the default disturbances shoved nothing"
     assert (*got, shoves) == DISTURBED[key], (
         f"{_id(key)} physics disturbed: (steps, expansions, plan calls, longest plan, shoves) = {(*got, shoves)}, "
@@ -163,13 +208,14 @@ def test_pinned_counts_physics_disturbed(key: Key) -> None:
 def tables() -> str:
     """The current tables as Python source, to paste over the pinned ones."""
     lines = []
-    for title, world in (("KINEMATIC", "kinematic"), ("PHYSICS", "physics")):
+    for title, world, robot in (("KINEMATIC", "kinematic", "arm"), ("CARRIER", "kinematic", "carrier"),
+                                ("PHYSICS", "physics", PHYSICS_ROBOT)):
         lines.append(f"{title}: dict[Key, tuple[int, int, int, int]] = {{")
-        lines += [f"    {key!r}: {measure(key, world)[0]!r}," for key in CASES]
+        lines += [f"    {key!r}: {measure(key, world, robot=robot)[0]!r}," for key in CASES]
         lines.append("}")
     lines.append("DISTURBED: dict[Key, tuple[int, int, int, int, int]] = {")
     for key in DISTURBED:
-        got, shoves = measure(key, "physics", disturb=True)
+        got, shoves = measure(key, "physics", disturb=True, robot=PHYSICS_ROBOT)
         lines.append(f"    {key!r}: {(*got, shoves)!r},")
     lines.append("}")
     lines.append("GOALS: dict[Key, tuple[str, ...]] = {")

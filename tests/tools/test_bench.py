@@ -270,6 +270,11 @@ def test_the_2d_kitchen_is_benchmarked_with_the_same_columns_and_the_papers_figu
                        "--json"]) == 0
     out, err = capsys.readouterr()
     row = json.loads(out.strip().splitlines()[0])
-    assert row["domain"] == "kitchen_2d" and row["solved"] and row["primitive_steps"] == 3
+    # The arm robot: move, pick and place per carry, as the paper's primitives (3 carries: 9 steps).
+    assert row["domain"] == "kitchen_2d" and row["solved"] and row["primitive_steps"] == 9
     assert set(row) >= {"plans", "longest_plan", "expansions", "plan_seconds"}
     assert "paper 22 / 4 / 8" in err  # the paper's swap figures, beside ours
+    assert bench.main(["--domain", "kitchen_2d", "--problem", "swap", "--seeds", "0", "--workers", "1",
+                       "--robot", "carrier", "--json"]) == 0
+    row = json.loads(capsys.readouterr()[0].strip().splitlines()[0])
+    assert row["robot"] == "carrier" and row["solved"] and row["primitive_steps"] == 3  # one carry per primitive

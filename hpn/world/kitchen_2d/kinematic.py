@@ -194,6 +194,8 @@ class KinematicWorld(kinematic.KinematicWorld[State]):
 
     def _act(self, command: Any) -> Outcome:
         s = self._state
+        if isinstance(command, (Carry, Drive)) and s.arm is not None:
+            return Outcome(False, "no carrier", f"this robot is the arm; it runs Move, Pick and Place, not {command!r}")
         if isinstance(command, Carry):
             if command.obj not in s:
                 return Outcome(False, "unknown object", command.obj)
