@@ -457,9 +457,10 @@ def _parser() -> argparse.ArgumentParser:
 def paper_table(rows: Sequence[Row]) -> str:
     """Rows of problems the ICRA 2011 paper reports, beside its figures (plans / longest plan / primitives).
 
-    The paper's primitives are separate pick, place and move actions; ours carry
-    one box per primitive (drive under it, lift, carry, set down), and wash and
-    cook are primitives in both. Its layouts are not published: ours differ.
+    The paper's primitives are separate move, pick and place actions, and so are
+    the arm robot's (the default); the carrier (``--robot carrier``) carries one
+    box per primitive. Wash and cook are primitives in both. Its layouts are not
+    published: ours differ.
     """
     groups: dict[tuple[str, str], list[int]] = {}
     papers: dict[str, tuple[int, int, int]] = {}
@@ -469,12 +470,12 @@ def paper_table(rows: Sequence[Row]) -> str:
             continue
         papers[r.problem] = paper
         ours = f"{r.plans} / {r.longest_plan} / {r.primitive_steps}" if r.solved else "not solved"
-        groups.setdefault((r.problem, ours), []).append(r.seed)
+        groups.setdefault((r.problem, ours + ("" if r.robot != "carrier" else " (carrier)")), []).append(r.seed)
     lines: list[str] = []
     for (problem, ours), seeds in groups.items():
         if not lines:
             lines.append("against the ICRA 2011 paper (plans / longest plan / primitive steps; the paper's "
-                         "primitives are pick, place and move, ours carry a box in one):")
+                         "primitives are move, pick and place, as the arm robot's; the carrier's carry a box in one):")
         paper = papers[problem]
         which = f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {', '.join(map(str, seeds))}"
         lines.append(f"  {problem:<15} ours {ours:<14} paper {paper[0]} / {paper[1]} / {paper[2]}   ({which})")

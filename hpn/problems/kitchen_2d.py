@@ -58,7 +58,7 @@ from hpn.world.kitchen_2d.state import FloorPlan, State, Thing, check_layout
 __all__ = ["Problem", "PROBLEMS", "SIZED", "make", "names", "PAPER", "kitchen_plan", "describe"]
 
 #: The ICRA 2011 paper's figures per problem: (plans, longest plan, primitive steps). Its
-#: primitives are separate pick, place and move actions; ours carry a box in one primitive.
+#: primitives are separate move, pick and place actions, as the arm robot's (the carrier's carry a box in one).
 PAPER: dict[str, tuple[int, int, int]] = {
     "swap": (22, 4, 8),
     "wash": (14, 4, 13),

@@ -525,12 +525,31 @@ def build(seed: int, i: int) -> tuple[Case, list[Any], Goal] | tuple[str, str]:
     return ("no_witness", fam.__name__)
 
 
-def run_case(args: tuple[int, int, float]) -> dict[str, Any]:
-    seed, i, budget = args
+def as_arm(state: State) -> State:
+    """The same start for the arm robot (its base moved to a free spot if it stands on a box); the witness
+    proves the carrier's problem feasible, not the arm's: an arm case unsolved needs a look."""
+    from dataclasses import replace
+
+    from hpn.geometry.plane import PLANE
+    from hpn.world.kitchen_2d.arm import ARM
+
+    on_box = any(PLANE.footprints_overlap(ARM.parts(state.robot)[0], o.rect, 0.02) for o in state.objects)
+    if on_box:
+        return State(state.plan, state.objects, None, arm=ARM)
+    return replace(state, arm=ARM)
+
+
+def run_case(args: tuple[int, int, float, str]) -> dict[str, Any]:
+    seed, i, budget, robot = args
     b = build(seed, i)
     if isinstance(b[0], str):
         return {"i": i, "kind": b[0], "detail": b[1]}
     case, cmds, goal = b
+    if robot == "arm":
+        try:
+            case = Case(case.family, as_arm(case.state), case.moves, case.notes)
+        except HPNError as e:
+            return {"i": i, "kind": "skipped", "detail": f"no room for the arm's base: {e}"}
     rec: dict[str, Any] = {"i": i, "family": case.family, "notes": case.notes, "witness": len(cmds),
                            "goal": repr(goal), "state": repr(case.state)}
     t0 = time.perf_counter()
@@ -775,6 +794,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--budget", type=float, default=30.0, help="HPNConfig.max_seconds")
+    ap.add_argument("--robot", choices=("carrier", "arm"), default="carrier",
+                    help="the robot HPN runs with (the witness is the carrier's: an arm case unsolved may be "
+                         "infeasible for the arm; look at it)")
     ap.add_argument("--only", type=int, nargs="*", help="run only these case numbers")
     ap.add_argument("--json", help="write every record here")
     ap.add_argument("--malformed", action="store_true", help="also try malformed input")
@@ -785,7 +807,7 @@ def main() -> None:
             print(case_code(a.seed, i, header=k == 0), end="\n\n")
         return
     idx = a.only if a.only else list(range(a.n))
-    jobs = [(a.seed, i, a.budget) for i in idx]
+    jobs = [(a.seed, i, a.budget, a.robot) for i in idx]
     recs = []
     with Pool(a.jobs) as pool:
         for rec in pool.imap(run_case, jobs):
