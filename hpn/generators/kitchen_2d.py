@@ -25,6 +25,7 @@ from functools import lru_cache
 from typing import Any
 
 import shapely
+import shapely.affinity
 import shapely.ops
 
 from hpn.fluents.base import Goal
@@ -34,6 +35,7 @@ from hpn.geometry.minkowski import dilate_box, erode_box
 from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect, sweep
 from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.operators.base import Bindings
+from hpn.generators.kitchen_2d_arm import carry_routes
 from hpn.world.kitchen_2d.arm import SIDES
 from hpn.world.kitchen_2d.roadmap import new_memo, roadmap, vertices
 from hpn.world.kitchen_2d.state import FloorPlan, State
@@ -374,6 +376,51 @@ def _ways_in(span: Area, obj: Box, state: State, goal: Iterable[Any]) -> list[Ar
     return out
 
 
+def regrasp_places(obj: Box, state: State, goal: Iterable[Any], here: Pose, loc: Pose, want: int = 2) -> list[Pose]:
+    """Places where the arm robot can set ``obj`` down coming from ``here`` with one grasp and pick it up
+    again with another to carry it to ``loc``, nearest ``loc`` first.
+
+    For each pair of sides (s1 to bring it, s2 to take it on) the candidates are the vertices of the
+    set of box poses where the robot has room for both grasps (each side's free configuration space of
+    its carry footprint, moved to box poses), on the free floor and clear of the other boxes; each is
+    kept only if both carries have a route.
+    """
+    arm = state.arm
+    assert arm is not None
+    stand = {}
+    for side in SIDES:
+        w, h, cx, cy = arm.carry_box(obj.w, obj.h, side)
+        ox, oy = arm.offset(obj.w, obj.h, side)
+        stand[side] = shapely.affinity.translate(roadmap(state.plan, w, h).space(), -(cx - ox), -(cy - oy))
+    room = shapely.difference(roadmap(state.plan, obj.w, obj.h).space(GAP), _blocked(obj, state, goal, GAP))
+    out: list[Pose] = []
+    for s1 in SIDES:
+        if not carry_routes(state, obj, here, here, s1) and not _stands(state, obj, here, s1):
+            continue
+        for s2 in SIDES:
+            if s2 == s1:
+                continue
+            both = shapely.intersection(shapely.intersection(stand[s1], stand[s2]), room)
+            for p in _order(_candidates(both, loc), loc)[:6]:
+                if p in out or PLANE.pose_gap(p, here) <= TOL or PLANE.pose_gap(p, loc) <= TOL:
+                    continue
+                if carry_routes(state, obj, p, loc, s2) and carry_routes(state, obj, here, p, s1):
+                    out.append(p)
+                    break
+            if len(out) >= want:
+                return out
+    return out
+
+
+def _stands(state: State, obj: Box, p: Pose, side: str) -> bool:
+    """Whether the arm robot has room to grasp ``obj`` at ``p`` from ``side`` (walls only)."""
+    arm = state.arm
+    assert arm is not None
+    w, h, cx, cy = arm.carry_box(obj.w, obj.h, side)
+    g = arm.grasp_pose(p, obj.w, obj.h, side)
+    return roadmap(state.plan, w, h).reachable((g[0] + cx, g[1] + cy))
+
+
 def generate_start_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]:
     """Choose ``l_start`` for PickPlace: here first; a place in the sink (stove) when the goal
     needs the object washed (cooked) first, so that the move is planned from there."""
@@ -391,6 +438,13 @@ def generate_start_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose
         free, blocked = _places(obj, state.region(name), state, rest, here, inside=True)
         for p in free[:1] or blocked[:1]:
             if PLANE.pose_gap(p, b.loc) > 1e-6 and p not in out:
+                out.append(p)
+    # The arm robot may have no grasp that carries the box from here to there (each side is blocked at
+    # one end, as a box against a wall at the start and at the end of a dead-end corridor): put it
+    # down somewhere in between and grasp it from another side (a regrasp).
+    if state.arm is not None and not any(carry_routes(state, obj, here, b.loc, side) for side in SIDES):
+        for p in regrasp_places(obj, state, rest, here, b.loc):
+            if p not in out:
                 out.append(p)
     # Staying here contradicts the rest of the goal (another box must end where this one is):
     # the object must make way first, so offer the nearest free places it may wait at.

@@ -26,6 +26,8 @@ from __future__ import annotations
 from collections.abc import Iterable
 from typing import Any
 
+import shapely
+
 from hpn.fluents.base import Goal
 from hpn.fluents.placement import ObjLoc
 from hpn.geometry.plane import PLANE, Box, Pose, sweep
@@ -64,12 +66,19 @@ def carry_routes(state: State, obj: Box, start: Pose, loc: Pose, side: str,
         b = arm.grasp_pose(loc, obj.w, obj.h, side)
         ca, cb = (a[0] + cx, a[1] + cy), (b[0] + cx, b[1] + cy)
         r = []
-        # The start may be pressed a little into a wall (a shove): the roadmap's routes leave such a
-        # contact; the destination must be on the free configuration space.
-        if rm.reachable(cb):
+        # The box at the start may be pressed a little into a wall (a shove): the roadmap's routes leave
+        # such a contact; the robot's own base and gripper there must be on the free floor, and the
+        # destination on the free configuration space.
+        if rm.reachable(cb) and _robot_fits(state, arm.parts(a, obj.w, obj.h, side)[:2]):
             r = [_shift(p, -cx, -cy) for p in rm.routes(state, obj.name, ca, cb, avoid)]
         memo[key] = r
     return r
+
+
+def _robot_fits(state: State, rects: Iterable[tuple[float, float, float, float]]) -> bool:
+    """Whether these parts of the robot stand on the free floor (within the contact tolerance)."""
+    free = state.plan.free()
+    return all(free.covers(shapely.box(x0 + CLEAR, y0 + CLEAR, x1 - CLEAR, y1 - CLEAR)) for x0, y0, x1, y1 in rects)
 
 
 def _avoid(obj: Box, goal: Goal) -> tuple[Any, ...]:
@@ -88,7 +97,10 @@ def _length(path: tuple[Pose, ...]) -> float:
 
 
 def generate_grasps(b: Bindings, state: State, goal: Goal) -> Iterable[str]:
-    """Choose ``side`` for PickPlace(obj: l_start → loc): the sides with a carry route, fewest hits first."""
+    """Choose ``side`` for PickPlace(obj: l_start → loc): the sides with a carry route, the route hitting
+    the fewest boxes first, then the shortest. (Ordering by the straight carry instead, computing routes
+    only as the planner asks for them, was measured worse: pass 16 primitives instead of 9, mirror(4)
+    21 instead of 18.)"""
     obj: Box = b.obj
     avoid = _avoid(obj, goal)
     scored = []

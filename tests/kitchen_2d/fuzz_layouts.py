@@ -623,7 +623,7 @@ def case_code(seed: int, i: int, header: bool = True) -> str:
         f"plan = FloorPlan({area(s.plan.floor)},",
         f"                 ({''.join(area(a) + ', ' for a in s.plan.obstacles)}),",
         f"                 ({''.join(area(a) + ', ' for a in s.plan.regions)}))",
-        "s = State(plan, (" + ", ".join(f"Thing({o.name!r}, {o.x:g}, {o.y:g}, {o.w:g}, {o.h:g})" for o in s.objects)
+        "s = State(plan, (" + "".join(f"Thing({o.name!r}, {o.x:g}, {o.y:g}, {o.w:g}, {o.h:g}), " for o in s.objects)
         + f"), {s.robot!r})",
         "w = KinematicWorld(s)  # the witness",
         *(f"assert w.execute({cmd(c)}).ok" for c in cmds),
