@@ -76,20 +76,27 @@ def check_flags(a: argparse.Namespace) -> None:
         ("--peer", a.peer is not None), ("--scheduler", a.scheduler is not None), ("--out", a.out is not None),
         ("--resume", a.resume is not None), ("--plot", a.plot is not None), ("--repeat", a.repeat != 1)) if given]
     if unused:
-        raise InvalidConfig(f"--problem {SUITE} takes --world, --disturb, --seeds, --budget, --heuristic, --workers, "
+        raise InvalidConfig(f"--problem {SUITE} takes --world, --disturb, --seeds, --budget, --heuristic, --robot, "
+                            "--workers, "
                             f"--progress and --json, not {', '.join(unused)}")
 
 
 def run_layout(name: str, seed: int = 0, world: str = "kinematic", disturb: bool = False,
-               budget: float = 30.0, heuristic: str | None = None) -> LayoutRow:
-    """Replay the witness of layout ``name`` (kinematic world) and run HPN on it in ``world``."""
+               budget: float = 30.0, heuristic: str | None = None, robot: str | None = None) -> LayoutRow:
+    """Replay the witness of layout ``name`` (kinematic world) and run HPN on it in ``world``.
+
+    The witnesses are the carrier's carries, so the layouts are posed for the carrier; ``robot="arm"``
+    runs the arm robot on them instead (its witness then proves only the carrier's problem feasible).
+    """
+    from hpn.problems import kitchen_2d as problems_2d
     from hpn.problems import kitchen_2d_layouts as suite
 
     x = suite.by_name(name)
     witness = suite.replay(x)
     try:
+        problem = x.problem if robot in (None, "carrier") else problems_2d.with_robot(x.problem, robot)
         r = episode.run_one(name, None, None, seed, "hierarchical", budget, 20000, world, disturb,
-                            problem=x.problem, domain=DOMAIN, heuristic=heuristic)
+                            problem=problem, domain=DOMAIN, heuristic=heuristic)
     except Exception as e:  # noqa: BLE001 - a suite records the failure and goes on
         r = episode.Row(name, None, None, seed, "hierarchical", False, 0, 0, 0, 0, 0.0, world=world,
                         disturb=disturb, note=f"crashed: {type(e).__name__}: {e}", domain=DOMAIN)
@@ -97,17 +104,18 @@ def run_layout(name: str, seed: int = 0, world: str = "kinematic", disturb: bool
                      r.expansions, r.plans, r.plan_seconds, r.longest_plan, r.shoves, r.note, witness.message)
 
 
-def _run(job: tuple[str, int, str, bool, float, str | None]) -> LayoutRow:
+def _run(job: tuple[str, int, str, bool, float, str | None, str | None]) -> LayoutRow:
     return run_layout(*job)
 
 
 def run_all(seeds: Sequence[int] = (0,), world: str = "kinematic", disturb: bool = False, budget: float = 30.0,
-            workers: int = 1, names: Sequence[str] | None = None, heuristic: str | None = None) -> Iterator[LayoutRow]:
+            workers: int = 1, names: Sequence[str] | None = None, heuristic: str | None = None,
+            robot: str | None = None) -> Iterator[LayoutRow]:
     """Yield one row per layout (all, or ``names``) and seed, in the suite's order, as each is in."""
     from hpn.problems import kitchen_2d_layouts as suite
 
     chosen = [x.name for x in suite.layouts()] if names is None else list(names)
-    jobs = [(n, seed, world, disturb, budget, heuristic) for n in chosen for seed in seeds]
+    jobs = [(n, seed, world, disturb, budget, heuristic, robot) for n in chosen for seed in seeds]
     if workers <= 1 or len(jobs) <= 1:
         yield from map(_run, jobs)
         return
@@ -179,7 +187,7 @@ def main(a: argparse.Namespace) -> int:
         out(_line(HEAD, w))
     rows: list[LayoutRow] = []
     try:
-        for row in run_all(a.seeds, a.world, a.disturb, a.budget, a.workers, heuristic=a.heuristic):
+        for row in run_all(a.seeds, a.world, a.disturb, a.budget, a.workers, heuristic=a.heuristic, robot=a.robot):
             rows.append(row)
             if progress is not None:
                 progress.update(1)

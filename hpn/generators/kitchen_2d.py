@@ -392,24 +392,40 @@ def regrasp_places(obj: Box, state: State, goal: Iterable[Any], here: Pose, loc:
         w, h, cx, cy = arm.carry_box(obj.w, obj.h, side)
         ox, oy = arm.offset(obj.w, obj.h, side)
         stand[side] = shapely.affinity.translate(roadmap(state.plan, w, h).space(), -(cx - ox), -(cy - oy))
-    room = shapely.difference(roadmap(state.plan, obj.w, obj.h).space(GAP), _blocked(obj, state, goal, GAP))
     out: list[Pose] = []
-    for s1 in SIDES:
-        if not carry_routes(state, obj, here, here, s1) and not _stands(state, obj, here, s1):
-            continue
-        for s2 in SIDES:
-            if s2 == s1:
+    for gap in GAPS:  # room to spare first; a place the two grasps leave only a sliver for, else
+        room = shapely.difference(roadmap(state.plan, obj.w, obj.h).space(max(gap, 0.0)),
+                                  _blocked(obj, state, goal, gap))
+        for s1 in SIDES:
+            if not _stands(state, obj, here, s1) and not carry_routes(state, obj, here, here, s1):
                 continue
-            both = shapely.intersection(shapely.intersection(stand[s1], stand[s2]), room)
-            for p in _order(_candidates(both, loc), loc)[:6]:
-                if p in out or PLANE.pose_gap(p, here) <= TOL or PLANE.pose_gap(p, loc) <= TOL:
+            for s2 in SIDES:
+                if s2 == s1:
                     continue
-                if carry_routes(state, obj, p, loc, s2) and carry_routes(state, obj, here, p, s1):
-                    out.append(p)
-                    break
-            if len(out) >= want:
-                return out
+                both = shapely.intersection(shapely.intersection(stand[s1], stand[s2]), room)
+                for p in _order(_candidates(both, loc), loc)[:6]:
+                    if p in out or PLANE.pose_gap(p, here) <= TOL or PLANE.pose_gap(p, loc) <= TOL:
+                        continue
+                    if carry_routes(state, obj, p, loc, s2) and carry_routes(state, obj, here, p, s1) \
+                            and _walks_round(state, obj, p, s1, s2):
+                        out.append(p)
+                        break
+                if len(out) >= want:
+                    return out
+        if out:
+            return out
     return out
+
+
+def _walks_round(state: State, obj: Box, p: Pose, s1: str, s2: str) -> bool:
+    """Whether the arm robot, having set ``obj`` down at ``p`` from side ``s1``, can drive to its grasping
+    pose from ``s2`` without hitting a box (``obj`` at ``p`` among them): not, in a dead end the box fills."""
+    arm = state.arm
+    assert arm is not None
+    there = state.with_object(state[obj.name].at(p))
+    a, b = arm.grasp_pose(p, obj.w, obj.h, s1), arm.grasp_pose(p, obj.w, obj.h, s2)
+    routes = roadmap(state.plan, arm.size, arm.size).routes(there, "", a, b)
+    return bool(routes) and not PLANE.offenders(there, arm.swept(routes[0]), CLEAR + EPS)
 
 
 def _stands(state: State, obj: Box, p: Pose, side: str) -> bool:

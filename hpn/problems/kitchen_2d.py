@@ -112,8 +112,9 @@ def _sizes(rng: np.random.Generator, n: int) -> list[tuple[float, float]]:
 
 
 def _state(plan: FloorPlan, things: list[Thing], robot: tuple[float, float] | None = None) -> State:
+    """The carrier's start (:func:`make` gives each problem its robot with :func:`with_robot`)."""
     x0, y0, x1, y1 = plan.floor.bounds
-    s = State(plan, tuple(things), robot or (snap((x0 + x1) / 2), 0.9))
+    s = State(plan, tuple(things), robot or (snap((x0 + x1) / 2), 0.9), arm=None)
     check_layout(s)
     return s
 
@@ -343,19 +344,22 @@ DEFAULT_ROBOT = "arm"
 
 def with_robot(problem: Problem, robot: str) -> Problem:
     """The same problem for ``robot`` (one of :data:`ROBOTS`): the arm starts where the carrier would if its
-    base is clear of the boxes there, else at the layout's free spot for it."""
+    base stands there (on the free floor, off the boxes), else at the layout's free spot for it."""
     if robot not in ROBOTS:
         raise InvalidProblem(f"unknown robot {robot!r} (known: {', '.join(ROBOTS)})")
     s = problem.state
     arm = ARM if robot == "arm" else None
     if s.arm == arm:
         return problem
-    pose: tuple[float, float] | None = s.robot
-    if arm is not None and any(PLANE.footprints_overlap(arm.parts(s.robot)[0], o.rect, 0.02) for o in s.objects):
-        pose = None
-    state = replace(s, arm=arm, grip=None, robot=pose) if pose is not None else State(
-        s.plan, s.objects, None, held=s.held, arm=arm, faults=s.faults)
-    check_layout(state)
+    state = replace(s, arm=arm, grip=None)
+    try:
+        check_layout(state)
+    except InvalidProblem:
+        if arm is None:
+            raise
+        # The carrier's start is on a box or too near a wall for the arm's base: the layout's free spot.
+        state = State(s.plan, s.objects, None, held=s.held, faults=s.faults, arm=arm)
+        check_layout(state)
     return replace(problem, state=state)
 
 

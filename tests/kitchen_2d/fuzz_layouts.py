@@ -45,9 +45,16 @@ from hpn.geometry.plane import PLANE, Area
 from hpn.operators.kitchen_2d import domain
 from hpn.world.commands import RunCook, RunWash
 from hpn.world.kitchen_2d.kinematic import KinematicWorld
-from hpn.world.kitchen_2d.state import Carry, FloorPlan, State, Thing
+from hpn.world.kitchen_2d.state import Carry, FloorPlan, Thing, check_layout
+from hpn.world.kitchen_2d.state import State as _State
 
 TOL_IN = 1e-3 + 1e-9  # the pose tolerance In / ObjLoc are judged with
+
+
+def State(*args: Any, **kw: Any) -> _State:  # noqa: N802 - the State constructor, for the carrier
+    """The fuzz draws carrier states (its witnesses are the carrier's carries); ``--robot arm`` converts."""
+    kw.setdefault("arm", None)
+    return _State(*args, **kw)
 
 
 def r2(v: float) -> float:
@@ -533,10 +540,15 @@ def as_arm(state: State) -> State:
     from hpn.geometry.plane import PLANE
     from hpn.world.kitchen_2d.arm import ARM
 
-    on_box = any(PLANE.footprints_overlap(ARM.parts(state.robot)[0], o.rect, 0.02) for o in state.objects)
+    on_box = any(PLANE.footprints_overlap(ARM.parts(state.robot)[0], o.rect, -0.02) for o in state.objects)
     if on_box:
-        return State(state.plan, state.objects, None, arm=ARM)
-    return replace(state, arm=ARM)
+        return _State(state.plan, state.objects, None, arm=ARM)
+    try:
+        s = replace(state, arm=ARM)
+        check_layout(s)
+        return s
+    except HPNError:  # the base in a wall, or on a box within the margin: a free spot instead
+        return _State(state.plan, state.objects, None, arm=ARM)
 
 
 def run_case(args: tuple[int, int, float, str]) -> dict[str, Any]:
@@ -624,7 +636,7 @@ def case_code(seed: int, i: int, header: bool = True) -> str:
         f"                 ({''.join(area(a) + ', ' for a in s.plan.obstacles)}),",
         f"                 ({''.join(area(a) + ', ' for a in s.plan.regions)}))",
         "s = State(plan, (" + "".join(f"Thing({o.name!r}, {o.x:g}, {o.y:g}, {o.w:g}, {o.h:g}), " for o in s.objects)
-        + f"), {s.robot!r})",
+        + f"), {s.robot!r}, arm=None)  # the carrier: the witness is its carries",
         "w = KinematicWorld(s)  # the witness",
         *(f"assert w.execute({cmd(c)}).ok" for c in cmds),
         "goal = Goal.of(" + ", ".join(fluent(f) for f in goal) + ")",

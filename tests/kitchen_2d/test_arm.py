@@ -99,7 +99,7 @@ def test_a_state_with_the_base_on_a_box_is_refused() -> None:
 
         check_layout(room(Thing("a", 0.5, 0.5, 0.4, 0.4)))
     with pytest.raises(InvalidProblem, match="grip needs an arm"):
-        State(room().plan, (Thing("a", 2, 2, 0.4, 0.4),), grip=("a", "left"))
+        State(room().plan, (Thing("a", 2, 2, 0.4, 0.4),), arm=None, grip=("a", "left"))
 
 
 def test_holding_and_hand_empty_contradict() -> None:

@@ -32,7 +32,7 @@ import shapely
 from hpn.errors import InvalidProblem
 from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect, snap_pose
 from hpn.numbers import EPS, TOL, is_real, number_error, snap
-from hpn.world.kitchen_2d.arm import SIDES, Arm
+from hpn.world.kitchen_2d.arm import ARM, SIDES, Arm
 
 __all__ = ["Thing", "FloorPlan", "State", "Carry", "Drive", "Move", "Pick", "Place", "Frame", "Body", "ROBOT_RADIUS",
            "base_fits", "check_layout", "free_spot"]
@@ -144,11 +144,12 @@ class State:
     no room for the base is an :class:`~hpn.errors.InvalidProblem` saying to
     pass ``robot=``).
 
-    ``arm``: the robot's body. ``None`` is the *carrier*, a low base that
-    drives under boxes and carries them centred on it (``held`` is set only
-    mid-carry); an :class:`~hpn.world.kitchen_2d.arm.Arm` is the paper's
-    robot, an obstacle with a gripper, and ``grip`` is ``(box name, side)``
-    while it grasps a box (which stays where it is until a place moves it).
+    ``arm``: the robot's body. An :class:`~hpn.world.kitchen_2d.arm.Arm` (the
+    default, :data:`~hpn.world.kitchen_2d.arm.ARM`) is the paper's robot, an
+    obstacle with a gripper, and ``grip`` is ``(box name, side)`` while it
+    grasps a box (which stays where it is until a place moves it). ``None`` is
+    the *carrier*, a low base that drives under boxes and carries them centred
+    on it (``held`` is set only mid-carry).
     """
 
     plan: FloorPlan
@@ -157,7 +158,7 @@ class State:
     held: str | None = None
     #: What the world reports broken; while any is present HPN stops, quoting them.
     faults: tuple[str, ...] = ()
-    arm: Arm | None = None
+    arm: Arm | None = ARM
     grip: tuple[str, str] | None = None
     _index: dict[str, Thing] = field(init=False, repr=False, compare=False, hash=False)
     _regions: dict[str, Area] = field(init=False, repr=False, compare=False, hash=False)
