@@ -152,6 +152,22 @@ def test_hpn_solves_the_layout(name: str) -> None:
     assert all(e.outcome.ok for e in world.trace), [(e.command, e.outcome) for e in world.trace if not e.outcome.ok]
 
 
+@pytest.mark.parametrize("name", NAMES)
+def test_the_arm_robot_solves_the_layout(name: str) -> None:
+    """The same layouts for the arm robot (the witnesses are the carrier's, so they prove the carrier's
+    problem feasible; every one is feasible for the arm too, and solved): the goal met in the kinematic
+    world, no primitive refused, every carry a pick and a place."""
+    from hpn.problems.kitchen_2d import with_robot
+
+    p = with_robot(suite.by_name(name).problem, "arm")
+    world = KinematicWorld(p.state)
+    r = hpn(world, p.goal, p.domain(), HPNConfig(max_plan_calls=120))
+    assert r.solved and not suite.unmet(p.goal, world.observe()), r.failure
+    assert all(e.outcome.ok for e in world.trace), [(e.command, e.outcome) for e in world.trace if not e.outcome.ok]
+    kinds = [type(e.command).__name__ for e in world.trace]
+    assert "Carry" not in kinds and kinds.count("Pick") == kinds.count("Place") >= 1
+
+
 def _walled_off() -> suite.Layout:
     """A closet with no doorway: its goal can never be reached, and its witness (through the wall) fails."""
     from hpn.fluents.base import Goal
@@ -162,7 +178,7 @@ def _walled_off() -> suite.Layout:
     walls = (Area.rect(4.4, 0.0, 4.5, 1.6, "side"), Area.rect(4.5, 1.5, 6.0, 1.6, "top"))
     closet = Area.rect(4.5, 0.0, 6.0, 1.5, "closet")
     s = State(FloorPlan(Area.rect(0, 0, 6, 4, "floor"), walls, (closet,)), (Thing("a", 1.0, 1.0, 0.4, 0.4),),
-              robot=(2.0, 2.0))
+              robot=(2.0, 2.0), arm=None)
     p = Problem("walled_off", s, Goal([In(s["a"].obj, closet)]), "a closet with no doorway")
     return suite.Layout("walled_off", "region", p, (Carry("a", ((1.0, 1.0), (5.2, 0.7))),))
 
