@@ -107,6 +107,15 @@ def test_a_place_names_the_region_the_box_ends_in_not_the_robot() -> None:
     assert caption(Place("a", (s.robot, (3.275, 3.6))), loose) == "carry a to the sink"
 
 
+def test_a_region_inside_another_is_the_one_named() -> None:
+    counter = Area(shapely.box(0.1, 0.1, 1.9, 0.9), "counter")
+    sink = Area(shapely.box(1.0, 0.2, 1.6, 0.8), "sink")  # the sink is set in the counter
+    s = State(FloorPlan(Area(shapely.box(0, 0, 2, 1.5), "floor"), regions=(counter, sink)),
+              (Thing("a", 0.5, 0.5, 0.3, 0.3),), robot=(1.5, 1.2), arm=_swap().arm)
+    assert caption(Move((s.robot, (1.3, 0.5))), s) == "move to the sink"
+    assert caption(Move((s.robot, (0.5, 0.2))), s) == "move to the counter"
+
+
 def test_the_carriers_commands_and_the_processes_are_captioned() -> None:
     s = problems_2d.make("swap", robot="carrier").state
     assert caption(Carry("a", (s["a"].pose, (3.275, 4.1))), s) == "carry a to the sink"
