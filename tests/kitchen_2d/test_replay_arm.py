@@ -245,24 +245,35 @@ def test_a_state_plot_shows_the_arm_robot_and_its_grip() -> None:
 
 # ------------------------------------------------------------------------------------------ a real run
 def _trace_frames(problem: str) -> tuple[State, list[Frame], list[Any]]:
-    """Solve ``problem`` (arm robot) in the kinematic world; a frame at the start of each primitive."""
+    """Solve ``problem`` (arm robot) in the kinematic world; a frame at the start of each primitive,
+    labelled with what the executive announced for it."""
     k = kitchens.get("kitchen_2d")
     p = k.make_problem(problem)
     w = k.make_world(p.state)
+    labels: list[str] = []
+    w.annotate = labels.append  # the executive announces each primitive to a world that takes it
     assert hpn(w, p.goal, p.domain()).solved
+    assert len(labels) == len(w.trace)
     frames, before = [], p.state
-    for e in w.trace:
-        frames.append(_frame(before, e.command, t=float(e.step), step=e.step))
+    for e, label in zip(w.trace, labels):
+        frames.append(_frame(before, e.command, label=label, t=float(e.step), step=e.step))
         before = e.state
     return p.state, frames, w.trace
 
 
-def test_every_frame_of_a_run_is_captioned_in_words_naming_where_each_box_went(tmp_path: Path) -> None:
-    start, frames, trace = _trace_frames("wash_all")
+@pytest.fixture(scope="module")
+def wash_all() -> tuple[State, list[Frame], list[Any]]:
+    return _trace_frames("wash_all")
+
+
+def test_every_frame_of_a_run_is_captioned_in_words_naming_where_each_box_went(wash_all: Any, tmp_path: Path) -> None:
+    start, frames, trace = wash_all
     verbs = {Move: "move to", Pick: "pick", Place: "carry", RunWash: "wash"}
     for i, (f, e) in enumerate(zip(frames, trace)):
-        said = frame_caption(f, start).split("\n")[0].split(": ", 1)[1]
+        first, second, third = frame_caption(f, start).split("\n")
+        said = first.split(": ", 1)[1]
         assert "(" not in said and said.startswith(verbs[type(e.command)]), said
+        assert " at level " in second and ", step " in second and third.startswith("subgoal: ")
         if isinstance(e.command, Place):  # the region named is the one the box lies in after the place
             box = e.state[e.command.obj]
             inside = [r.name for r in e.state.regions if r.covers((box.x, box.y, box.x, box.y))]
@@ -273,3 +284,10 @@ def test_every_frame_of_a_run_is_captioned_in_words_naming_where_each_box_went(t
     path = replay.save_movie(tmp_path / "run.gif", frames, start, max_frames=4)
     with Image.open(path) as im:
         assert im.n_frames == 4 and im.size[0] >= 800
+
+
+def test_the_executives_announcements_alone_name_each_primitive(wash_all: Any) -> None:
+    _, frames, trace = wash_all
+    for f, e in zip(frames, trace):  # the frame's route, sweep and grip left out: the label must tell
+        bare = replace(f, path=(), sweep=(), side="", gripped="")
+        assert command_of(bare) == e.command, f.label
