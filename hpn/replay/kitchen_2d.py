@@ -5,10 +5,11 @@ Frames (:class:`~hpn.world.kitchen_2d.state.Frame`) are plain data: they load
 pymunk. Each picture shows the floor plan with its regions, the boxes coloured
 dirty / clean / cooked (the held or gripped one outlined in red), the robot,
 the running primitive's swept volume lightly filled (blue for the robot alone,
-yellow for the robot with a box) and its route drawn, and a caption a person
-reads: the time, the primitive in words ("pick b from its left side", "carry
-b to the pantry", :func:`caption`), then the operator, its level and the plan
-step when the frame's label carries them, and the subgoal.
+yellow for the robot with a box), its route, a carried box's destination
+dashed, and a caption a person reads: the time, the primitive in words ("pick
+b from its left side", "carry b to the pantry", :func:`caption`), then the
+operator, its level and the plan step when the frame's label carries them,
+and the subgoal.
 
 The robot is drawn as it is modelled: the carrier (a frame's ``base`` 0, a
 state's ``arm`` None) as a dark disc; the arm robot as its square base, with
@@ -99,7 +100,7 @@ _SIDE_WORDS = {"left": "its left side", "right": "its right side", "below": "its
 
 
 def _figure(plan: FloorPlan, scale: float, min_height: float) -> Figure:
-    """A figure sized to the floor (``scale`` inches a metre, at least 4 × ``min_height`` inches), on its own Agg canvas."""
+    """A figure sized to the floor (``scale`` inches a metre, at least 4 × ``min_height`` inches), on its Agg canvas."""
     x0, y0, x1, y1 = plan.floor.bounds
     fig = Figure(figsize=(max(4.0, scale * (x1 - x0)), max(min_height, scale * (y1 - y0))))
     FigureCanvasAgg(fig)
@@ -426,6 +427,11 @@ def _draw_dynamic(ax: Axes, frame: Frame, state: State, *, caption_as_text: bool
         if b.name == grip:
             gripped = (Thing(b.name, b.x, b.y, b.w, b.h), frame.side)
     arm = _arm_of(frame.base, state.arm) if frame.base > 0 else None
+    if arm is not None and gripped is not None and frame.path:  # where the carried box will be set down
+        box = gripped[0]
+        x, y = arm.box_pose(frame.path[-1], box.w, box.h, gripped[1])
+        out.append(ax.add_patch(Rectangle((x - box.w / 2, y - box.h / 2), box.w, box.h, fill=False,
+                                          edgecolor=_SWEEP_LOADED[1], lw=1.2, ls="--")))
     out += _draw_robot(ax, frame.robot, arm, gripped, bool(frame.held))
     text = frame_caption(frame, state)
     if caption_as_text:  # an artist of its own, so that it can be drawn over a cached background

@@ -24,8 +24,19 @@ from hpn.problems import kitchen_2d as problems_2d
 from hpn.replay import kitchen_2d as replay
 from hpn.replay.kitchen_2d import MIN_WIDTH, caption, command_of, draw_frame, draw_state, frame_caption, save_png
 from hpn.world.commands import RunCook, RunWash
-from hpn.world.kitchen_2d.state import (ROBOT_RADIUS, Body, Carry, Drive, FloorPlan, Frame, Move, Pick, Place,
-                                        State, Thing)
+from hpn.world.kitchen_2d.state import (
+    ROBOT_RADIUS,
+    Body,
+    Carry,
+    Drive,
+    FloorPlan,
+    Frame,
+    Move,
+    Pick,
+    Place,
+    State,
+    Thing,
+)
 
 RED = to_rgba("red")
 
@@ -203,13 +214,17 @@ def test_a_gripping_frame_draws_the_base_and_the_gripper_on_the_grasp_side() -> 
     assert list(boxes) == [pytest.approx(a.w)]  # only the gripped box is outlined in red
     sweep = next(p for p in fig.axes[0].patches if isinstance(p, Polygon) and p.get_alpha() == 0.3)
     assert sweep.get_facecolor()[:3] == pytest.approx(to_rgba(replay._SWEEP_LOADED[0])[:3])
+    # the box's destination, dashed: the robot's last pose plus the grasp's offset
+    dashed = [r for r in _rects(fig) if r.get_linestyle() == "--"]
+    assert len(dashed) == 1 and dashed[0].get_xy() == pytest.approx((4.0 + arm.offset(a.w, a.h, "left")[0] - a.w / 2,
+                                                                     2.0 - a.h / 2))
 
 
 def test_an_empty_handed_frame_draws_the_base_alone_and_the_move_sweep_in_the_robot_alone_colour() -> None:
     s = _swap()
     fig = draw_frame(_frame(s, Move((s.robot, (2.0, 2.0)))), s)
     assert _robot_parts(fig, s) == [pytest.approx(s.arm.parts(s.robot)[0])]  # the gripper folded in
-    assert not [r for r in _rects(fig) if r.get_edgecolor() == RED]
+    assert not [r for r in _rects(fig) if r.get_edgecolor() == RED or r.get_linestyle() == "--"]
     assert not [p for p in fig.axes[0].patches if isinstance(p, Circle)]
     sweep = next(p for p in fig.axes[0].patches if isinstance(p, Polygon) and p.get_alpha() == 0.3)
     assert sweep.get_facecolor()[:3] == pytest.approx(to_rgba(replay._SWEEP_ALONE[0])[:3])
