@@ -330,6 +330,11 @@ def _poses(args: str, name: str) -> tuple[Pose, ...]:
     return ()
 
 
+def _gripped(frame: Frame) -> str:
+    """The box the arm robot of ``frame`` grips ("" for none, and for the carrier): ``gripped``, else the held one."""
+    return (frame.gripped or frame.held or "") if frame.base > 0 else ""
+
+
 def command_of(frame: Frame) -> Any:
     """The primitive ``frame`` shows, or None when it cannot be told.
 
@@ -341,7 +346,8 @@ def command_of(frame: Frame) -> Any:
     arm = frame.base > 0
     if frame.path:
         if arm:
-            return Place(frame.gripped, frame.path) if frame.gripped else Move(frame.path)
+            box = _gripped(frame)
+            return Place(box, frame.path) if box else Move(frame.path)
         if frame.held:
             return Carry(frame.held, frame.path)
     m = _REPR.match(frame.label.split("\n", 1)[0])
@@ -369,8 +375,8 @@ def _frame_state(frame: Frame, start: State) -> State:
     """The state a frame shows: ``start``'s floor plan with the frame's boxes, robot and grip."""
     things = tuple(Thing(b.name, b.x, b.y, b.w, b.h, bool(b.clean), bool(b.cooked)) for b in frame.bodies)
     arm = _arm_of(frame.base, start.arm) if frame.base > 0 else None
-    grip = (frame.gripped, frame.side) if arm and frame.gripped in {t.name for t in things} \
-        and frame.side in SIDES else None
+    box = _gripped(frame)
+    grip = (box, frame.side) if arm and box in {t.name for t in things} and frame.side in SIDES else None
     return State(start.plan, things, frame.robot, arm=arm, grip=grip)
 
 
@@ -414,7 +420,7 @@ def _clip(line: str, width: int) -> str:
 def _draw_dynamic(ax: Axes, frame: Frame, state: State, *, caption_as_text: bool = False) -> list[Artist]:
     """What moves: the sweep, the route, the boxes, the robot, the caption; returns the artists."""
     out: list[Artist] = []
-    grip = frame.gripped if frame.base > 0 and frame.side in SIDES else ""
+    grip = _gripped(frame) if frame.side in SIDES else ""
     loaded = bool(grip or frame.held)
     face, edge = _SWEEP_LOADED if loaded else _SWEEP_ALONE
     if frame.sweep:

@@ -180,6 +180,9 @@ def test_the_command_is_read_from_the_frame_or_its_label() -> None:
     g = _gripping(s, "a", "left")
     place = Place("a", (g.robot, (2.0, 2.0)))
     assert command_of(_frame(g, place)) == place
+    held_only = replace(_frame(g, place), gripped="", held="a")  # a world that says held while carrying
+    assert command_of(held_only) == place
+    assert len(_robot_parts(draw_frame(held_only, g), g)) == 2  # base and gripper
     assert command_of(_frame(s, label="Wash(obj=a)@0  [plan 1, step 1/1, depth 0]")) == RunWash("a")
     assert command_of(_frame(s, label="RunCook(obj='b')")) == RunCook("b")
     assert command_of(_frame(s, label="Move(path=((3.5, 0.9), (2.0, 2.5)))")) == Move(((3.5, 0.9), (2.0, 2.5)))
