@@ -387,16 +387,16 @@ def frame_caption(frame: Frame, state: State | None = None, width: int = 100) ->
     label's first line if the world wrote it in words already, else
     :func:`caption` of :func:`command_of` the frame in the frame's state
     (``state``, the run's start, gives the floor plan; without it, or when the
-    primitive cannot be told, the label as it is). Then, when the label is the
-    executive's announcement, the operator, its level and the plan step; then
-    the subgoal.
+    primitive cannot be told, the announced operator's name, else the label as
+    it is). Then, when the label is the executive's announcement, the operator,
+    its level and the plan step; then the subgoal.
     """
     lines = (frame.label or "start").split("\n")
     said = lines[0].strip()
     command = command_of(frame) if state is not None and _REPR.match(said) else None
-    if command is not None:
+    if command is not None and state is not None:
         try:
-            said = caption(command, _frame_state(frame, state))  # type: ignore[arg-type]
+            said = caption(command, _frame_state(frame, state))
         except InvalidInput:
             command = None  # a box the frame lacks: the label as it is
     announced = _ANNOUNCED.search(frame.label)

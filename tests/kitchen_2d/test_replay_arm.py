@@ -171,6 +171,8 @@ def test_a_label_already_in_words_is_kept_and_the_announcement_after_it_read() -
     assert first.endswith("step 1: pick a from its left side") and second.startswith("Pick at level 1")
     assert frame_caption(_frame(s, label="goal reached: every goal fluent holds"), s).endswith(
         "goal reached: every goal fluent holds")
+    # without the run's start state (no floor plan to read), the announced operator's name
+    assert frame_caption(_frame(s, label=ANNOUNCED)).split("\n")[0].endswith("step 1: Pick")
 
 
 def test_the_command_is_read_from_the_frame_or_its_label() -> None:
