@@ -285,6 +285,16 @@ def generate_poses_in_region(b: Bindings, state: State, goal: Goal) -> Iterable[
     here = state[obj.name].pose
     first = [here] if PLANE.inside(b.region, state[obj.name].rect, EPS) and _allowed(obj, here, goal) else []
     free, blocked = _places(obj, b.region, state, goal, here, inside=True)
+    if state.arm is not None:
+        # Places the box can be carried to with a grasp it can be picked up with here come first: the
+        # others need it set down and grasped again on the way (stable: deepest first among each).
+        here_sides = [s for s in SIDES if _stands(state, obj, here, s)]
+
+        def regrasp(p: Pose) -> bool:
+            return not any(_stands(state, obj, p, s) for s in here_sides)
+
+        free.sort(key=regrasp)
+        blocked.sort(key=regrasp)
     return first + [p for p in free if p != here] + [p for p in blocked[:2] if p != here]
 
 

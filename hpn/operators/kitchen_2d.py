@@ -278,7 +278,7 @@ def validate_kitchen_2d_goal(goal: Goal, state: State, deadline: float = math.in
 
     Raises :class:`~hpn.errors.InvalidProblem` for names and sizes (every
     area a fluent names, its ``region`` or ``span``, must be one of the floor
-    plan's regions, or be unnamed, a swept volume, and lie on the floor), and
+    plan's regions, or be unnamed, a swept volume, and meet the floor), and
     :class:`~hpn.errors.InconsistentGoal` for work that can never be done: an
     ``In`` whose object does not fit in the region, a pose off the free
     floor, washing (cooking) in a kitchen without a sink (stove) or with one
@@ -344,18 +344,12 @@ def _check_area(f: Fluent, field: str, area: object, state: State) -> None:
 
 @lru_cache(maxsize=4096)
 def _on_floor(plan: FloorPlan, area: Area) -> bool:
-    """Whether ``area`` lies on the floor of ``plan``, within the contact tolerance (a box may start
-    touching a wall, so a swept volume may poke into it by that much)."""
-    return bool(_floor_within_contact(plan).covers(area.geom))
-
-
-@lru_cache(maxsize=64)
-def _floor_within_contact(plan: FloorPlan) -> Any:
-    from hpn.geometry.minkowski import dilate_box
-
-    g = dilate_box(plan.floor.geom, CLEAR + TOL, CLEAR + TOL)
-    shapely.prepare(g)
-    return g
+    """Whether ``area`` meets the floor of ``plan`` (by more than the contact tolerance squared): an area
+    wholly elsewhere is a mistake; one that only reaches past the floor's edge or over a hole in it is
+    not (the arm robot's carry footprint is a bounding box, whose notches may), and a ClearX or
+    ¬Overlaps of it means what it says."""
+    g = area.geom
+    return bool(g.intersects(plan.floor.geom)) and g.intersection(plan.floor.geom).area > CLEAR * CLEAR
 
 
 def _bounds(a: Area) -> str:

@@ -18,7 +18,8 @@ from hpn.geometry.plane import Area
 from hpn.numbers import CLEAR, TOL
 from hpn.world.kitchen_2d.kinematic import KinematicWorld
 from hpn.world.kitchen_2d.physics import Disturbances, PhysicsWorld, Shove, _blocked, _blocked_pieces
-from hpn.world.kitchen_2d.state import Carry, FloorPlan, State, Thing
+from hpn.world.kitchen_2d.state import Carry, FloorPlan, Thing
+from tests.kitchen_2d.carrier import State  # the carrier (these tests pin its behaviour)
 
 WORLDS = [KinematicWorld, PhysicsWorld]
 #: A room 4 × 3 m with an island against the top wall.

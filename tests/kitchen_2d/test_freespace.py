@@ -23,7 +23,8 @@ from hpn.numbers import CLEAR, TOL
 from hpn.operators.kitchen_2d import domain
 from hpn.world.kitchen_2d.kinematic import KinematicWorld, collisions
 from hpn.world.kitchen_2d.roadmap import MARGIN, roadmap
-from hpn.world.kitchen_2d.state import Carry, FloorPlan, State, Thing
+from hpn.world.kitchen_2d.state import Carry, FloorPlan, Thing
+from tests.kitchen_2d.carrier import State  # the carrier (these tests pin its behaviour)
 
 
 def _doorway(bw: float, width: float, centre: float) -> State:

@@ -13,7 +13,8 @@ from hpn.errors import InvalidInput
 from hpn.geometry.plane import Area, Box, sweep
 from hpn.world.kitchen_2d.kinematic import Faults, KinematicWorld, Nudge
 from hpn.world.kitchen_2d.physics import Disturbances, PhysicsConfig, PhysicsWorld, Shove
-from hpn.world.kitchen_2d.state import FloorPlan, State, Thing
+from hpn.world.kitchen_2d.state import FloorPlan, Thing
+from tests.kitchen_2d.carrier import State  # the carrier (these tests pin its behaviour)
 
 BAD = st.sampled_from([math.nan, math.inf, -math.inf, "1", None, True, [1.0], -1.0, 0.0, 1e300])
 

@@ -14,7 +14,8 @@ from hpn.problems import kitchen_2d as problems_2d
 from hpn.world.commands import RunCook, RunWash
 from hpn.world.kitchen_2d.kinematic import Faults, KinematicWorld, Nudge
 from hpn.world.kitchen_2d.roadmap import roadmap
-from hpn.world.kitchen_2d.state import Carry, State, Thing
+from hpn.world.kitchen_2d.state import Carry, Thing
+from tests.kitchen_2d.carrier import State  # the carrier (these tests pin its behaviour)
 
 
 def solve(p: problems_2d.Problem, faults: Faults | None = None, flat: bool = False):  # noqa: ANN201

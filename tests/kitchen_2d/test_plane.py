@@ -24,7 +24,8 @@ from hpn.fluents.placement import PICKPLACE_REGRESSORS, ClearX, In, ObjLoc, Over
 from hpn.geometry.plane import PLANE, Area, Box, sweep
 from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.operators.base import REJECT, Bindings
-from hpn.world.kitchen_2d.state import FloorPlan, State, Thing
+from hpn.world.kitchen_2d.state import FloorPlan, Thing
+from tests.kitchen_2d.carrier import State  # the carrier (these tests pin its behaviour)
 from tests.strategies import assert_inference_sound
 
 PLAN = FloorPlan(Area.rect(0, 0, 4, 3, "floor"), (), (

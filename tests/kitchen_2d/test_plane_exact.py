@@ -29,7 +29,8 @@ from hpn.geometry.minkowski import dilate_box, erode_box
 from hpn.geometry.plane import PLANE, Area, Box, Placements, sweep
 from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.world.kitchen_2d.roadmap import _sweep_hits_rect
-from hpn.world.kitchen_2d.state import FloorPlan, State, Thing, check_layout
+from hpn.world.kitchen_2d.state import FloorPlan, Thing, check_layout
+from tests.kitchen_2d.carrier import State  # the carrier (these tests pin its behaviour)
 from tests.strategies import POLYGON_KINDS, area_vertices, assert_inference_sound, plane_boxes_near, plane_polygons
 
 #: The answer may go either way only where it changes within this much of the tolerance asked.

@@ -21,7 +21,8 @@ from hpn.problems import kitchen_1d as problems_1d
 from hpn.problems import kitchen_2d as problems_2d
 from hpn.world.commands import Outcome
 from hpn.world.kitchen_2d.kinematic import KinematicWorld
-from hpn.world.kitchen_2d.state import ROBOT_RADIUS, FloorPlan, State, Thing, check_layout, free_spot
+from hpn.world.kitchen_2d.state import ROBOT_RADIUS, FloorPlan, Thing, check_layout, free_spot
+from tests.kitchen_2d.carrier import State  # the carrier (these tests pin its behaviour)
 
 SWAP = problems_2d.make("swap")
 PLAN = SWAP.state.plan  # 7 × 4.5 m, the island at x 3..4, y 1.7..2.4; the table at x 5.3..6.95, y 0.05..1.2
