@@ -11,6 +11,7 @@ from typing import Any
 
 from hpn.errors import HPNError, InvalidDomain
 from hpn.fluents.base import Fluent
+from hpn.fluents.placement import check_space
 from hpn.operators.base import Operator
 
 #: Given the current state, build a test that returns None for a feasible set of
@@ -79,6 +80,16 @@ class Domain:
         of that instance for the rest of the run, so the planner achieves
         them before trying it again; with nothing new to learn a failing
         instance is retried, then excluded (:mod:`hpn.memory`).
+    spaces:
+        The geometries (:class:`~hpn.fluents.placement.Space`) the domain's
+        placement fluents live in, e.g. ``(SHELF,)`` for a domain whose spans
+        and objects are built with ``space=SHELF``. Each is checked here, at
+        build: a space missing a required member
+        (:data:`~hpn.fluents.placement.SPACE_MEMBERS`), or with one of the
+        wrong kind, is an :class:`~hpn.errors.InvalidDomain` naming the space
+        and the member. Declaring them is optional (nothing else reads this
+        field), but without it a broken space shows only when a fluent first
+        asks it.
     """
 
     name: str
@@ -88,6 +99,7 @@ class Domain:
     explain: Callable[[Any, Any, Any], Any] | None = None
     goal_order: Callable[[Any], Callable[[Fluent], Any]] | None = None
     validate_state: StateValidator | None = None
+    spaces: tuple[Any, ...] = ()
     #: The validators that take the deadline (read from their signatures once).
     _takes_deadline: frozenset[str] = field(init=False, repr=False, default=frozenset())
 
@@ -110,6 +122,13 @@ class Domain:
             fn = getattr(self, hook)
             if fn is not None and not callable(fn):
                 raise InvalidDomain(f"domain {self.name!r}: {hook} must be callable")
+        if isinstance(self.spaces, (str, bytes)) or not isinstance(self.spaces, Iterable):
+            raise InvalidDomain(f"domain {self.name!r}: spaces must be a sequence of spaces, got {self.spaces!r}")
+        object.__setattr__(self, "spaces", tuple(self.spaces))
+        for space in self.spaces:
+            why = check_space(space)
+            if why is not None:
+                raise InvalidDomain(f"domain {self.name!r}: {why}")
         # Read once: whether each validator takes the deadline (inspecting a signature is not free).
         object.__setattr__(self, "_takes_deadline",
                            frozenset(h for h in VALIDATORS if _takes_deadline(getattr(self, h))))

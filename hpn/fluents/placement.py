@@ -6,12 +6,20 @@ pick-and-place are shared by the 1-D kitchen (intervals along a counter), the
 writes. They never look at coordinates themselves: every geometric question
 goes to the :class:`Space` their arguments live in (``obj.space``,
 ``span.space``). A new geometry implements that small interface (see
-:class:`hpn.geometry.line.Line` and :class:`hpn.geometry.plane.Plane`) and gets the fluents,
-their ``entails`` / ``contradicts`` inference and the regression rules.
+:class:`hpn.geometry.line.Line` and :class:`hpn.geometry.plane.Plane`; every
+member is listed in :data:`SPACE_MEMBERS` and checked by :func:`check_space`)
+and gets the fluents, their ``entails`` / ``contradicts`` inference and the
+regression rules. A new line needs no code at all: ``Line("shelf")``.
 
-Tolerances. ``holds`` is evaluated on an observed state, where a placed object
-may lie :data:`~hpn.numbers.TOL` off its pose; two objects may interpenetrate
-by :data:`CLEAR` (contact error) and still count as not overlapping. The
+The fluents read a state only through the space (``pose``, ``observed``,
+``offenders``), and ``state.held`` if the state has it (the name of the object
+in hand, which is nowhere; a state without ``held`` holds nothing).
+
+Tolerances, per space (``space.tol`` and ``space.clear``, optional, default
+:data:`~hpn.numbers.TOL` and :data:`~hpn.numbers.CLEAR`). ``holds`` is
+evaluated on an observed state, where a placed object may lie ``tol`` off its
+pose; two objects may interpenetrate by ``clear`` (contact error) and still
+count as not overlapping. The
 inference rules are written so that they stay sound under these tolerances:
 if ``f`` entails ``g`` then ``g`` holds wherever ``f`` does, and if they
 contradict no state satisfies both. A space may answer its *sufficient*
@@ -23,15 +31,16 @@ inference then misses some consequences but never claims a false one.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from typing import Any, ClassVar, Protocol
 
 from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent, fluent_class
-from hpn.numbers import CLEAR, EPS, SEP, TOL
+from hpn.numbers import CLEAR, EPS, TOL
 from hpn.operators.base import REJECT, Reject
 
-__all__ = ["Space", "ObjLoc", "In", "Overlaps", "ClearX", "PLACEMENTS", "regress_clearx_through_pickplace", "regress_placement_through_pickplace", "PICKPLACE_REGRESSORS"]
+__all__ = ["PICKPLACE_REGRESSORS", "PLACEMENTS", "SPACE_MEMBERS", "ClearX", "In", "ObjLoc", "Overlaps", "Space", "check_space", "regress_clearx_through_pickplace", "regress_placement_through_pickplace"]
 
 
 
@@ -46,6 +55,11 @@ class Space(Protocol):
     on the line, a depth on the plane): two footprints overlapping by at most
     :data:`CLEAR` are touching, not colliding. Moving an object by ``d`` (in
     ``pose_gap``) must change any overlap by at most ``d``.
+
+    Optional members: ``snap_pose(pose)`` (the canonical pose an ``ObjLoc``
+    stores; without it the pose is kept as given), ``tol`` and ``clear`` (the
+    pose and contact tolerances, numbers >= 0 in the space's units; default
+    :data:`~hpn.numbers.TOL` and :data:`~hpn.numbers.CLEAR`).
     """
 
     name: str
@@ -98,11 +112,51 @@ class Space(Protocol):
         """Names, sorted or in a fixed order, of the objects overlapping ``span`` by more than ``more_than``."""
 
 
+#: The members every space must have: its attributes, then its methods (see :class:`Space`).
+SPACE_ATTRIBUTES = ("name", "reachieve_poses")
+SPACE_METHODS = ("pose", "footprint", "observed", "pose_gap", "overlaps", "footprints_overlap", "inside",
+                 "placements", "always_overlaps", "never_overlaps", "can_avoid", "can_coexist",
+                 "placements_gap", "within", "offenders")
+SPACE_MEMBERS = SPACE_ATTRIBUTES + SPACE_METHODS
+#: What a space may have: ``snap_pose`` a method, ``tol`` and ``clear`` numbers >= 0.
+SPACE_OPTIONAL = ("snap_pose", "tol", "clear")
+
+
+def check_space(space: Any) -> str | None:
+    """Why ``space`` is not a :class:`Space` (a sentence naming the first missing or wrong member), or None."""
+    who = f"space {getattr(space, 'name', None) or type(space).__name__!r}"
+    for m in SPACE_MEMBERS:
+        if not hasattr(space, m):
+            return f"{who} lacks the required member {m!r} (a space needs: {', '.join(SPACE_MEMBERS)})"
+    if not isinstance(space.name, str) or not space.name:
+        return f"{who}: name must be a non-empty string, got {space.name!r}"
+    if not isinstance(space.reachieve_poses, bool):
+        return f"{who}: reachieve_poses must be True or False, got {space.reachieve_poses!r}"
+    for m in (*SPACE_METHODS, "snap_pose"):
+        if hasattr(space, m) and not callable(getattr(space, m)):
+            return f"{who}: {m} must be a method, got {getattr(space, m)!r}"
+    for m in ("tol", "clear"):
+        v = getattr(space, m, 0.0)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+            return f"{who}: {m} must be a finite number >= 0, got {v!r}"
+    return None
+
+
+def _tol(space: Any) -> float:
+    """The space's pose tolerance (``space.tol``, default TOL)."""
+    return getattr(space, "tol", TOL)  # type: ignore[no-any-return]
+
+
+def _clear(space: Any) -> float:
+    """The space's contact tolerance (``space.clear``, default CLEAR)."""
+    return getattr(space, "clear", CLEAR)  # type: ignore[no-any-return]
+
+
 def _check(obj: object, span: object, who: str) -> None:
     space = getattr(obj, "space", None)
     if space is None or not isinstance(getattr(obj, "name", None), str):
         raise InvalidProblem(f"{who}: expected an object (e.g. problem.obj('t0')), got {obj!r}")
-    if span is not None and getattr(span, "space", None) is not space:
+    if span is not None and getattr(span, "space", None) != space:
         raise InvalidProblem(f"{who}: expected a region of the same geometry as {obj!r} "
                              f"(e.g. problem.region('sink')), got {span!r}")
 
@@ -148,8 +202,9 @@ class ObjLoc(Fluent):
         return self.obj.name
 
     def holds(self, state: Any) -> bool:
-        name = self.obj.name
-        return state.held != name and self.obj.space.pose_gap(self.obj.space.pose(state, name), self.loc) <= TOL + EPS
+        name, sp = self.obj.name, self.obj.space
+        return (getattr(state, "held", None) != name
+                and sp.pose_gap(sp.pose(state, name), self.loc) <= _tol(sp) + EPS)
 
     def _entails(self, other: Fluent) -> bool:
         if getattr(other, "obj", None) != self.obj:
@@ -161,31 +216,32 @@ class ObjLoc(Fluent):
             # smaller; Overlaps holds beyond CLEAR + EPS.
             sp = self.obj.space
             if other.value:
-                return sp.overlaps(other.span, self.footprint, CLEAR + TOL + 2 * EPS)
+                return sp.overlaps(other.span, self.footprint, _clear(sp) + _tol(sp) + 2 * EPS)
             return not sp.overlaps(other.span, self.footprint, EPS)
         return False
 
     def _contradicts(self, other: Fluent) -> bool:
         sp = self.obj.space
+        tol, clear = _tol(sp), _clear(sp)
         if isinstance(other, ObjLoc):
             if other.obj == self.obj:
-                return sp.pose_gap(other.loc, self.loc) > SEP + 2 * EPS  # each holds within TOL + EPS
-            return sp.footprints_overlap(self.footprint, other.footprint, CLEAR)
+                return sp.pose_gap(other.loc, self.loc) > 2 * tol + 2 * EPS  # each holds within TOL + EPS
+            return sp.footprints_overlap(self.footprint, other.footprint, clear)
         if isinstance(other, In):
             if other.obj == self.obj:
-                return not sp.inside(other.region, self.footprint, SEP + 2 * EPS)
+                return not sp.inside(other.region, self.footprint, 2 * tol + 2 * EPS)
             rng = other._range()
             if rng is None:
                 return False  # In(other) contradicts itself; not this pair's business
-            return not sp.can_avoid(other.obj, rng, self.footprint, CLEAR)
+            return not sp.can_avoid(other.obj, rng, self.footprint, clear)
         if isinstance(other, Overlaps) and other.obj == self.obj:
             if other.value:
                 return not sp.overlaps(other.span, self.footprint, EPS)
             # Where ObjLoc holds the box may lie TOL + EPS off; Overlaps holds beyond CLEAR + EPS: a
             # contradiction needs more than the sum (one EPS short of it was unsound on a slanted span).
-            return sp.overlaps(other.span, self.footprint, CLEAR + TOL + 3 * EPS)
+            return sp.overlaps(other.span, self.footprint, clear + tol + 3 * EPS)
         if isinstance(other, ClearX) and self.obj.name not in other.excluded:
-            return sp.overlaps(other.span, self.footprint, CLEAR + TOL + 3 * EPS)
+            return sp.overlaps(other.span, self.footprint, clear + tol + 3 * EPS)
         return False
 
     def objects(self) -> frozenset[str]:
@@ -215,7 +271,7 @@ class In(Fluent):
     def holds(self, state: Any) -> bool:
         name = self.obj.name
         sp = self.obj.space
-        return state.held != name and sp.inside(self.region, sp.observed(state, name), TOL + EPS)
+        return getattr(state, "held", None) != name and sp.inside(self.region, sp.observed(state, name), _tol(sp) + EPS)
 
     def _range(self) -> Any | None:
         return self.obj.space.placements(self.obj, self.region)
@@ -231,7 +287,7 @@ class In(Fluent):
             return sp.within(self.region, other.region)
         if isinstance(other, Overlaps):
             if other.value:  # as ObjLoc: holds within TOL + EPS
-                return sp.always_overlaps(self.obj, rng, other.span, CLEAR + TOL + 2 * EPS)
+                return sp.always_overlaps(self.obj, rng, other.span, _clear(sp) + _tol(sp) + 2 * EPS)
             return sp.never_overlaps(self.obj, rng, other.span, EPS)
         return False
 
@@ -240,19 +296,20 @@ class In(Fluent):
         if rng is None:
             return False  # self-contradictory on its own; goal validation reports it
         sp = self.obj.space
+        tol, clear = _tol(sp), _clear(sp)
         if isinstance(other, In):
             other_rng = other._range()
             if other_rng is None:
                 return False
             if other.obj == self.obj:
-                return sp.placements_gap(rng, other_rng) > SEP + 2 * EPS
-            return not sp.can_coexist(self.obj, rng, other.obj, other_rng, CLEAR)
+                return sp.placements_gap(rng, other_rng) > 2 * tol + 2 * EPS
+            return not sp.can_coexist(self.obj, rng, other.obj, other_rng, clear)
         if isinstance(other, Overlaps) and other.obj == self.obj:
             if other.value:
                 return sp.never_overlaps(self.obj, rng, other.span, EPS)
-            return sp.always_overlaps(self.obj, rng, other.span, CLEAR + TOL + EPS)
+            return sp.always_overlaps(self.obj, rng, other.span, clear + tol + EPS)
         if isinstance(other, ClearX) and self.obj.name not in other.excluded:
-            return sp.always_overlaps(self.obj, rng, other.span, CLEAR + TOL + EPS)
+            return sp.always_overlaps(self.obj, rng, other.span, clear + tol + EPS)
         return False
 
     def objects(self) -> frozenset[str]:
@@ -282,7 +339,7 @@ class Overlaps(Fluent):
 
     def holds(self, state: Any) -> bool:
         sp = self.obj.space
-        over = sp.overlaps(self.span, sp.observed(state, self.obj.name), CLEAR + EPS)
+        over = sp.overlaps(self.span, sp.observed(state, self.obj.name), _clear(sp) + EPS)
         return over if self.value else not over  # never both
 
     def _entails(self, other: Fluent) -> bool:
@@ -329,7 +386,8 @@ class ClearX(Fluent):
     def offenders(self, state: Any) -> list[str]:
         """Return the objects (not excluded) that overlap the span now."""
         ex = self.excluded
-        return sorted(n for n in self.span.space.offenders(state, self.span, CLEAR + EPS) if n not in ex)
+        sp = self.span.space
+        return sorted(n for n in sp.offenders(state, self.span, _clear(sp) + EPS) if n not in ex)
 
     def holds(self, state: Any) -> bool:
         return not self.offenders(state)

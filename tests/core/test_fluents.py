@@ -7,7 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hpn import ClearX, Fluent, Goal, In, Interval, ObjLoc, Overlaps
-from hpn.fluents.kitchen_1d import OrderingChecker, _place
+from hpn.checks import _place
+from hpn.fluents.kitchen_1d import OrderingChecker
 from hpn.numbers import CLEAR, TOL, snap
 from hpn.world.kitchen_1d.state import Obj, ObjectState, State
 from tests.strategies import (
@@ -189,7 +190,7 @@ def _ordering_goals(draw: st.DrawFn) -> tuple[State, list[Fluent]]:
 @given(_ordering_goals())
 def test_ordering_fast_sweep_agrees_with_the_exact_one(case: tuple[State, list[Fluent]]) -> None:
     s, fl = case
-    check = OrderingChecker(s, {})
+    check = OrderingChecker.of(s.counter, [(o.name, o.width) for o in s.in_counter_order()])
     per_obj: dict[str, list[Fluent]] = {}
     clears = []
     for f in fl:

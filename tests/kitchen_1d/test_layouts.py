@@ -101,7 +101,7 @@ def test_work_that_can_never_be_done_is_refused_before_any_primitive() -> None:
     world = KinematicWorld(wide)
     with pytest.raises(InconsistentGoal, match="Cooked\\(t0\\) can never hold: t0 must be in the stove") as e:
         hpn(world, Goal.of(Cooked(wide["t0"].obj), Cooked(wide["t1"].obj)), kitchen_1d_domain(wide))
-    assert "no room is left for t1" in str(e.value) and "need 0.1 m more" in str(e.value)  # exact: abutting
+    assert "no room is left for t1" in str(e.value) and "need 0.1 more" in str(e.value)  # exact: abutting
     assert world.trace == []
 
 
@@ -121,7 +121,7 @@ def test_scarce_parking_is_solved_down_to_the_limit() -> None:
 def test_scarce_parking_past_the_limit_says_how_much_is_missing() -> None:
     state, goal = _short_counter(1.2)
     # Exact: packed abutting (it read 0.023 while neighbours could overlap by the contact tolerance).
-    with pytest.raises(InconsistentGoal, match="no room is left for c0 .* need 0.043 m more"):
+    with pytest.raises(InconsistentGoal, match="no room is left for c0 .* need 0.043 more"):
         hpn(KinematicWorld(state), goal, kitchen_1d_domain(state))
 
 
@@ -141,7 +141,7 @@ def test_near_the_limit_each_width_is_refused_at_once_or_solved() -> None:
         tight = State(Interval(s.counter.lo, round(packed + mm / 1000, 6)), s.regions, s.objects)
         world = KinematicWorld(tight)
         if mm < 0:
-            with pytest.raises(InconsistentGoal, match=f"no room is left for c0 .* need {-mm / 1000:.3g} m more"):
+            with pytest.raises(InconsistentGoal, match=f"no room is left for c0 .* need {-mm / 1000:.3g} more"):
                 hpn(world, p.goal, kitchen_1d_domain(tight))
             assert world.trace == [], mm
         else:

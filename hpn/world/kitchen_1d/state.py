@@ -10,47 +10,18 @@ from __future__ import annotations
 import bisect
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Any, ClassVar, TypeVar
+from typing import Any, TypeVar
 
 T = TypeVar("T")
 
 from hpn.errors import InvalidProblem
-from hpn.geometry.line import LINE, Interval
+from hpn.geometry.line import Interval, Obj  # Obj: the object of fluents, on the kitchen's line
 from hpn.numbers import EPS, is_real, number_error, snap
 
 
 def _check_name(kind: str, name: Any) -> None:
     if not isinstance(name, str) or not name:
         raise InvalidProblem(f"{kind} name must be a non-empty string, got {name!r}")
-
-
-@dataclass(frozen=True, slots=True)
-class Obj:
-    """An object as fluents name it: its name and its width along the counter."""
-
-    name: str
-    width: float
-    _hash: int = field(init=False, repr=False, compare=False, default=0)
-    #: The geometry the object lives in: the counter (:data:`hpn.geometry.line.LINE`).
-    space: ClassVar[Any] = LINE
-
-    def __post_init__(self) -> None:
-        if self.name.__class__ is not str or not self.name:
-            _check_name("object", self.name)
-        try:
-            w = snap(self.width)
-        except InvalidProblem:
-            raise InvalidProblem(number_error(f"object {self.name!r} width", self.width)) from None
-        if w <= 0:
-            raise InvalidProblem(f"object {self.name!r}: width must be positive, got {self.width}")
-        object.__setattr__(self, "width", w)
-        object.__setattr__(self, "_hash", hash((self.name, w)))
-
-    def __hash__(self) -> int:  # cached: objects are hashed inside every fluent, at every search node
-        return self._hash
-
-    def __repr__(self) -> str:
-        return self.name
 
 
 @dataclass(frozen=True, slots=True)
