@@ -65,6 +65,15 @@ class Space(Protocol):
     name: str
     #: Whether a true ``ObjLoc`` may be re-achieved (see :attr:`ObjLoc.reachievable`).
     reachieve_poses: bool
+    #: Optional: the pose tolerance (default :data:`~hpn.numbers.TOL`): how far an observed object
+    #: may lie from its pose and still count as there.
+    tol: float
+    #: Optional: the contact tolerance (default :data:`~hpn.numbers.CLEAR`): how far two footprints
+    #: may interpenetrate and still count as not overlapping.
+    clear: float
+
+    def snap_pose(self, pose: Any) -> Any:
+        """Optional: the canonical form of ``pose`` that ``ObjLoc`` stores (refuse a malformed one)."""
 
     def pose(self, state: Any, name: str) -> Any:
         """The observed pose of object ``name``."""

@@ -27,6 +27,19 @@ class Line:
     the range ``(lo, hi)`` of left edges that put it inside. Every answer is
     exact.
 
+    A line reads a state of any type: ``state[name]``, the record of object
+    ``name``, with ``x`` (its left edge) and ``width``; ``state.objects``,
+    every object's record (each with ``name``, ``x``, ``width``), for
+    :meth:`offenders` (what overlaps a span) and the no-passing check's order;
+    ``state.held`` if the state has it (the name of the object in hand, or
+    None; a state without it holds nothing); and ``state.layout()`` if the
+    state has it, an index whose ``overlapping(lo, hi, more_than)`` names the
+    objects overlapping ``[lo, hi]`` by more than ``more_than`` faster than a
+    scan of ``state.objects`` (the kitchen's ``State`` keeps one).
+
+    Lines are values: equal when their fields are, so a copied or unpickled
+    interval still belongs to its line.
+
     Parameters
     ----------
     name:
@@ -44,23 +57,8 @@ class Line:
         Whether an ``ObjLoc`` that holds may be achieved again (moved away and
         back): :attr:`hpn.fluents.placement.ObjLoc.reachievable`.
 
-    What a line reads from a state (any type):
-
-    - ``state[name]``: the record of object ``name``, with ``x`` (its left
-      edge) and ``width``;
-    - ``state.objects``: every object's record (each with ``name``, ``x``,
-      ``width``), for :meth:`offenders` (what overlaps a span) and the
-      no-passing check's order;
-    - ``state.held`` (optional): the name of the object in hand, or None; a
-      state without it holds nothing;
-    - ``state.layout()`` (optional): an index answering
-      ``overlapping(lo, hi, more_than)`` (the names of the objects overlapping
-      ``[lo, hi]`` by more than ``more_than``) faster than a scan of
-      ``state.objects``; the kitchen's ``State`` keeps one.
-
-    Lines are values: equal when their fields are, so a copied or unpickled
-    interval still belongs to its line.
-
+    Examples
+    --------
     >>> SHELF = Line("shelf", tol=0.1, clear=0.4)   # centimetres
     >>> Interval(10, 30, "desk", space=SHELF).space.name
     'shelf'
