@@ -171,3 +171,21 @@ def test_no_passing_as_a_domain_checker_refuses_a_user_goal_up_front() -> None:
     with pytest.raises(InconsistentGoal, match="along the shelf"):
         plan(row, Goal(frozenset({In(a, Interval(0, 6, "left", space=shelf)),
                                    In(b, Interval(10, 20, "right", space=shelf))})), d)
+
+
+@pytest.mark.parametrize("edge", [0.25, 0.35, 0.45, 0.55])
+def test_no_passing_fast_sweep_and_explanation_agree_on_a_line_of_other_tolerances(edge: float) -> None:
+    """The packing's fast path and its exact step read the line's ``clear`` (0.4 cm), not the kitchen's:
+    a clear span reaching ``edge`` into the leftmost place is contact below 0.4, overlap above."""
+    cm = Line("cm", tol=0.1, clear=0.4)
+    check = NoPassing.of(Interval(0, 10, space=cm), [("a", 3.0), ("b", 2.0)], overlap=0.0)
+    span = ClearX(Interval(3.0 - edge, 10.0, space=cm), {"b"})  # b may lie beyond a
+    a = Obj("a", 3.0, space=cm)
+    for fluents in ([span], [span, In(a, Interval(0, 3.2, "r", space=cm))]):
+        per_obj: dict[str, list] = {}
+        for f in fluents:
+            if not isinstance(f, ClearX):
+                per_obj.setdefault(f.obj.name, []).append(f)
+        clears = [f for f in fluents if isinstance(f, ClearX)]
+        feasible = check._feasible(per_obj, clears)
+        assert feasible == (check._explain(per_obj, clears) is None) == (edge < 0.4), fluents
