@@ -122,6 +122,7 @@ class NoPassing:
     # The line's tolerances.
     _clear: float = field(init=False, repr=False, default=0.0)
     _sep: float = field(init=False, repr=False, default=0.0)
+    _overlap: float = field(init=False, repr=False, default=0.0)  # ``overlap``, resolved
     # The order as arrays: names, widths, where each name is, and prefix sums of (width - overlap).
     _names: tuple[str, ...] = field(init=False, repr=False)
     _widths: tuple[float, ...] = field(init=False, repr=False)
@@ -142,6 +143,7 @@ class NoPassing:
             prefix.append(prefix[-1] + w - overlap)
         object.__setattr__(self, "order", order)
         object.__setattr__(self, "overlap", overlap)
+        object.__setattr__(self, "_overlap", overlap)
         object.__setattr__(self, "_clear", clear)
         object.__setattr__(self, "_sep", 2 * tol)
         object.__setattr__(self, "_names", tuple(n for n, _ in order))
@@ -218,7 +220,7 @@ class NoPassing:
         span); only the others take the exact step of :meth:`_explain`.
         """
         c_lo, c_hi = self.extent.lo, self.extent.hi
-        names, widths, prefix, where, overlap = self._names, self._widths, self._prefix, self._where, self.overlap
+        names, widths, prefix, where, overlap = self._names, self._widths, self._prefix, self._where, self._overlap
         clear = self._clear
         # Each span removes (span.lo - w + clear, span.hi - clear) from an object of width w.
         spans = [(c.span.lo + clear, c.span.hi - clear, c.excluded) for c in clears]
@@ -297,7 +299,7 @@ class NoPassing:
         left: list[str] = []
         for i, (name, w) in enumerate(self.order):
             mine = per_obj.get(name, ())
-            lo = prev_end - self.overlap if left else prev_end  # see the field ``overlap``
+            lo = prev_end - self._overlap if left else prev_end  # see the field ``overlap``
             x, allowed, relevant = _place(name, w, mine, clears, extent, lo, self._clear, self._sep)
             if not allowed:
                 names = " ∧ ".join(map(repr, sorted(relevant, key=Fluent.sort_key)))

@@ -16,11 +16,10 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass, replace
 
-from hpn import ClearX, Domain, Fluent, FunctionWorld, Goal, In, ObjLoc, Operator, Pre, fluent_class, hpn
+from hpn import Choose, ClearX, Domain, Fluent, FunctionWorld, Goal, In, ObjLoc, Operator, Pre, fluent_class, hpn
 from hpn.checks import NoPassing
 from hpn.fluents.placement import PICKPLACE_REGRESSORS, PLACEMENTS, pickplace_touches
 from hpn.geometry.line import Interval, Line, Obj, swept_volume
-from hpn.operators.base import Choose
 from hpn.operators.kitchen import kitchen_operators
 
 SHELF = Line("shelf", tol=0.1, clear=0.4)  # centimetres: 1 mm pose tolerance, 4 mm contact

@@ -53,7 +53,7 @@ class Space(Protocol):
     set of poses that put an object inside a region (``None`` if it cannot
     fit). "Overlaps by more than t" is the space's penetration measure (a length
     on the line, a depth on the plane): two footprints overlapping by at most
-    :data:`CLEAR` are touching, not colliding. Moving an object by ``d`` (in
+    the space's ``clear`` are touching, not colliding. Moving an object by ``d`` (in
     ``pose_gap``) must change any overlap by at most ``d``.
 
     Optional members: ``snap_pose(pose)`` (the canonical pose an ``ObjLoc``
@@ -153,12 +153,12 @@ def check_space(space: Any) -> str | None:
 
 def _tol(space: Any) -> float:
     """The space's pose tolerance (``space.tol``, default TOL)."""
-    return getattr(space, "tol", TOL)  # type: ignore[no-any-return]
+    return getattr(space, "tol", TOL)
 
 
 def _clear(space: Any) -> float:
     """The space's contact tolerance (``space.clear``, default CLEAR)."""
-    return getattr(space, "clear", CLEAR)  # type: ignore[no-any-return]
+    return getattr(space, "clear", CLEAR)
 
 
 def _check(obj: object, span: object, who: str) -> None:

@@ -81,7 +81,7 @@ class Line:
                                  f"got {self.reachieve_poses!r}")
 
     def pose(self, state: Any, name: str) -> float:
-        return state[name].x  # type: ignore[no-any-return]
+        return state[name].x
 
     def snap_pose(self, pose: Any) -> float:
         return snap(pose)
@@ -130,7 +130,7 @@ class Line:
     def offenders(self, state: Any, span: Interval, more_than: float) -> list[str]:
         layout = getattr(state, "layout", None)
         if layout is not None:
-            return layout().overlapping(span.lo, span.hi, more_than)  # type: ignore[no-any-return]
+            return layout().overlapping(span.lo, span.hi, more_than)
         return [o.name for o in state.objects if span.overlap(o.x, o.x + o.width) > more_than]
 
     def in_order(self, state: Any) -> list[Any]:

@@ -14,8 +14,8 @@ import pytest
 
 from hpn import ClearX, Domain, Goal, In, InconsistentGoal, InvalidDomain, InvalidProblem, ObjLoc, Operator, Overlaps
 from hpn.checks import NoPassing
-from hpn.fluents.placement import SPACE_MEMBERS, SPACE_OPTIONAL, Space, check_space
 from hpn.fluents.kitchen_1d import OrderingChecker
+from hpn.fluents.placement import SPACE_MEMBERS, SPACE_OPTIONAL, Space, check_space
 from hpn.geometry.line import LINE, Interval, Line, Obj
 from hpn.geometry.plane import PLANE
 from hpn.numbers import CLEAR, TOL
@@ -92,8 +92,8 @@ def test_optional_members_may_be_missing() -> None:
 
 
 def test_a_line_checks_its_fields() -> None:
-    for bad, says in ((dict(name=""), "name"), (dict(tol=-0.1), "tol"), (dict(clear="4 mm"), "clear"),
-                      (dict(reachieve_poses=1), "reachieve_poses")):
+    for bad, says in (({"name": ""}, "name"), ({"tol": -0.1}, "tol"), ({"clear": "4 mm"}, "clear"),
+                      ({"reachieve_poses": 1}, "reachieve_poses")):
         with pytest.raises(InvalidProblem, match=says):
             Line(**bad)  # type: ignore[arg-type]
 

@@ -11,7 +11,7 @@ from hpn import Goal, In, InconsistentGoal, hpn, plan
 from hpn.geometry.line import Line
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples" / "library_shelving"))
-import shelving  # noqa: E402
+import shelving
 
 sys.path.pop(0)
 
