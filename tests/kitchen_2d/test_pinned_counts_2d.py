@@ -44,7 +44,7 @@ KINEMATIC: dict[Key, tuple[int, int, int, int]] = {
     ("pass", ()): (9, 34, 12, 6),
     ("obstructed_grasp", ()): (6, 25, 10, 3),
     ("doorway_grasp", ()): (3, 11, 5, 3),
-    ("corner_grasp", ()): (3, 14, 8, 3),
+    ("corner_grasp", ()): (3, 9, 5, 3),
     ("cook", (("objects", 16), ("cook", 8))): (144, 870, 205, 24),
 }
 
