@@ -1,16 +1,18 @@
-"""Movies of rendered frames for every kitchen: GIF (Pillow), MP4 (ffmpeg), an inline HTML player.
+"""Pictures and movies of rendered frames for every domain: PNG, GIF (Pillow), MP4 (ffmpeg), an inline HTML player.
 
-A kitchen's replay module draws its frames; this module turns them into a
-movie. It takes the frames and a function rendering one of them as an RGB
-array (``height × width × 3``, ``uint8``; all of one size), or the arrays
-themselves. Long runs are evenly subsampled to ``max_frames`` (the first and
-the last kept) before anything is rendered, so only the frames shown are
-drawn.
+A kitchen's replay module draws its frames; your domain's are drawn by a
+:class:`~hpn.replay.generic.Drawing` (your ``draw(state, ax)`` and legend).
+This module turns them into pictures and movies. It takes the frames and
+how to render them: a Drawing, a function rendering one frame as an RGB
+array (``height × width × 3``, ``uint8``; all of one size), or None when
+the frames are such arrays. Long runs are evenly subsampled to
+``max_frames`` (the first and the last kept) before anything is rendered,
+so only the frames shown are drawn.
 
 MP4 is encoded by the ffmpeg binary that imageio-ffmpeg ships (the ``video``
 extra: ``pip install 'hpn-kitchen[video]'``), else by an ``ffmpeg`` on the
 PATH. Bad arguments raise :class:`~hpn.errors.InvalidConfig` (file suffix,
-fps, ``max_frames``) or :class:`~hpn.errors.InvalidInput` (no frames, a
+fps, ``max_frames``, a Drawing's fields) or :class:`~hpn.errors.InvalidInput` (no frames, a
 malformed picture) before any frame is drawn; a missing or failing encoder
 raises :class:`~hpn.errors.ReplayError`.
 
@@ -37,12 +39,14 @@ from typing import Any, Generic, TypeVar
 import numpy as np
 from matplotlib.animation import FuncAnimation
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import to_hex
 from matplotlib.figure import Figure
 from PIL import Image
 
 from hpn.errors import InvalidConfig, InvalidInput, ReplayError
+from hpn.replay.generic import Drawing, Scene, as_frames, pixels
 
-__all__ = ["ffmpeg_exe", "html_animation", "pick", "png_data_uri", "save_movie"]
+__all__ = ["Render", "ffmpeg_exe", "html_animation", "pick", "pixels", "png_data_uri", "save_movie", "save_png"]
 
 F = TypeVar("F")
 
@@ -51,19 +55,15 @@ LAST_FRAME_MS = 2000
 #: Colours in a GIF's palette (one palette for the whole movie, so colours do not flicker).
 GIF_COLOURS = 64
 
+#: How frames become pictures: a Drawing, a function frame -> RGB array, or None (the frames are arrays).
+Render = Drawing | Callable[[Any], np.ndarray] | None
+
 
 def pick(count: int, max_frames: int) -> list[int]:
     """Return the indices of at most ``max_frames`` of ``count`` frames, evenly spread, first and last kept."""
     if count <= max_frames:
         return list(range(count))
     return [int(i) for i in np.unique(np.linspace(0, count - 1, max_frames).round().astype(int))]
-
-
-def pixels(fig: Any) -> np.ndarray:
-    """A drawn matplotlib figure (with an Agg canvas) as an RGB image array (height × width × 3)."""
-    canvas = fig.canvas
-    canvas.draw()
-    return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
 
 def ffmpeg_exe() -> str | None:
@@ -79,14 +79,22 @@ def ffmpeg_exe() -> str | None:
 class _Pictures(Generic[F]):
     """The chosen frames' pictures, rendered on demand and checked to be RGB arrays of one size."""
 
-    def __init__(self, frames: Sequence[F], render: Callable[[F], np.ndarray] | None, max_frames: int) -> None:
+    def __init__(self, frames: Sequence[F], render: Render, max_frames: int) -> None:
         if isinstance(max_frames, bool) or not isinstance(max_frames, int) or max_frames < 2:
             raise InvalidConfig(f"max_frames must be an integer of at least 2 (the first and last frames), "
                                 f"got {max_frames!r}")
+        if not (render is None or callable(render) or isinstance(render, Drawing)):
+            raise InvalidConfig(f"render must be a hpn.replay.generic.Drawing, a function frame -> RGB array, "
+                                f"or None, got {render!r}")
+        if isinstance(render, Drawing):
+            frames = as_frames(frames)  # plain states numbered before subsampling: their captions say which
         self.frames = [frames[i] for i in pick(len(frames), max_frames)]
         if not self.frames:
-            raise InvalidInput("no frames to write (was the world run with frame_rate=0?)")
-        self.render = render
+            raise InvalidInput("no frames to write (was the world run with frame_rate=0, or without "
+                               "record_frames=True?)")
+        # A Drawing's scene fixes its view to the frames shown, and draws its background once.
+        self.scene = Scene(render, self.frames) if isinstance(render, Drawing) else None
+        self.render = self.scene.picture if self.scene is not None else render
         self.shape: tuple[int, ...] | None = None
 
     def __len__(self) -> int:
@@ -108,22 +116,47 @@ class _Pictures(Generic[F]):
     def __iter__(self) -> Iterator[np.ndarray]:
         return (self[i] for i in range(len(self)))
 
+    def close(self) -> None:
+        """Release a Drawing's figure."""
+        if self.scene is not None:
+            self.scene.close()
+
 
 def _check_fps(fps: float) -> None:
     if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not math.isfinite(fps) or fps <= 0:
         raise InvalidConfig(f"fps must be a positive number, got {fps!r}")
 
 
-def save_movie(path: str | Path, frames: Sequence[F], render: Callable[[F], np.ndarray] | None = None, *,
+def save_png(path: str | Path, frame: Any, render: Render = None) -> Path:
+    """Write one frame as a PNG; return the path.
+
+    ``render`` is as for :func:`save_movie`: with a Drawing, ``frame`` is a
+    recorded :class:`~hpn.world.generic.StateFrame` or a state.
+    """
+    path = Path(path)
+    if path.suffix.lower() != ".png":
+        raise InvalidConfig(f"cannot write {path.name}: use a .png file name")
+    pictures = _Pictures([frame], render, 2)
+    try:
+        Image.fromarray(pictures[0]).save(path, format="PNG")
+    finally:
+        pictures.close()
+    return path
+
+
+def save_movie(path: str | Path, frames: Sequence[F], render: Render = None, *,
                fps: float = 15.0, max_frames: int = 240, colours: Sequence[str] = ()) -> Path:
     """Write a GIF (Pillow) or an MP4 (ffmpeg) of the frames, chosen by the file's suffix; return the path.
 
-    ``render`` draws one frame as an RGB array (None: the frames are such
-    arrays). Long runs are evenly subsampled to ``max_frames``. A GIF has
-    one palette, taken from the first, middle and last pictures and the
-    ``colours`` given (``"#rrggbb"``: colours that may appear only mid-run),
-    no dithering, and lingers on its last frame. An MP4 is H.264 (yuv420p,
-    so an odd width or height loses its last pixel row or column).
+    ``render`` draws the frames: a :class:`~hpn.replay.generic.Drawing` (the
+    frames are a world's recorded :class:`~hpn.world.generic.StateFrame`
+    list, or states), a function drawing one frame as an RGB array, or None
+    (the frames are such arrays). Long runs are evenly subsampled to
+    ``max_frames``. A GIF has one palette, taken from the first, middle and
+    last pictures, the ``colours`` given (``"#rrggbb"``: colours that may
+    appear only mid-run) and a Drawing's legend colours, no dithering, and
+    lingers on its last frame. An MP4 is H.264 (yuv420p, so an odd width or
+    height loses its last pixel row or column).
     """
     path = Path(path)
     suffix = path.suffix.lower()
@@ -131,14 +164,19 @@ def save_movie(path: str | Path, frames: Sequence[F], render: Callable[[F], np.n
         raise InvalidConfig(f"cannot write {path.name}: use a .gif or .mp4 file name")
     _check_fps(fps)
     pictures = _Pictures(frames, render, max_frames)
-    if suffix == ".mp4":
-        exe = ffmpeg_exe()
-        if exe is None:
-            raise ReplayError("writing MP4 needs ffmpeg: pip install 'hpn-kitchen[video]' (imageio-ffmpeg ships "
-                              "one), or put an ffmpeg on the PATH, or write a .gif (Pillow is enough)")
-        _encode_mp4(exe, path, pictures, fps)
-    else:
-        _save_gif(path, pictures, fps, colours)
+    try:
+        if suffix == ".mp4":
+            exe = ffmpeg_exe()
+            if exe is None:
+                raise ReplayError("writing MP4 needs ffmpeg: pip install 'hpn-kitchen[video]' (imageio-ffmpeg "
+                                  "ships one), or put an ffmpeg on the PATH, or write a .gif (Pillow is enough)")
+            _encode_mp4(exe, path, pictures, fps)
+        else:
+            if isinstance(render, Drawing):
+                colours = (*colours, *(to_hex(c) for c in render.legend.values() if isinstance(c, str)))
+            _save_gif(path, pictures, fps, colours)
+    finally:
+        pictures.close()
     return path
 
 
@@ -191,7 +229,7 @@ def _encode_mp4(exe: str, path: Path, pictures: _Pictures, fps: float) -> None:
                               f"{message[-1] if message else 'no message'}")
 
 
-def html_animation(frames: Sequence[F], render: Callable[[F], np.ndarray] | None = None, *,
+def html_animation(frames: Sequence[F], render: Render = None, *,
                    fps: float = 15.0, max_frames: int = 150) -> str:
     """Return an inline HTML/JavaScript player of the frames (for notebooks: ``IPython.display.HTML``).
 
@@ -201,6 +239,14 @@ def html_animation(frames: Sequence[F], render: Callable[[F], np.ndarray] | None
     """
     _check_fps(fps)
     pictures = _Pictures(frames, render, max_frames)
+    try:
+        return _player(pictures, fps)
+    finally:
+        pictures.close()
+
+
+def _player(pictures: _Pictures, fps: float) -> str:
+    """The HTML of matplotlib's player showing the pictures at ``fps``."""
     first = pictures[0]
     # A figure exactly the pictures' size, one axes filling it: each picture is shown pixel for pixel.
     dpi = 100
