@@ -50,8 +50,9 @@ from hpn.world.generic import StateFrame
 
 __all__ = ["Drawing", "Scene", "as_frames", "caption", "draw_frame", "pixels", "render"]
 
-#: Where the axes sit in the figure (left, bottom, width, height): room above for the caption and legend.
-AXES_RECT = (0.07, 0.12, 0.9, 0.66)
+#: The margins around the axes in inches (left, bottom, right, top): ticks and an axis label below,
+#: three caption lines and the legend's row above.
+MARGINS = (0.6, 0.5, 0.15, 0.85)
 #: The caption's font size (points; monospace, about 0.6 of that wide a character).
 CAPTION_POINTS = 9
 
@@ -188,7 +189,9 @@ class Scene:
         self.drawing = drawing
         self.fig = Figure(figsize=drawing.figsize, dpi=drawing.dpi)
         FigureCanvasAgg(self.fig)  # its own canvas: no pyplot, no global backend
-        ax = self.ax = self.fig.add_axes(AXES_RECT)
+        (w, h), (left, bottom, right, top) = drawing.figsize, MARGINS
+        ax = self.ax = self.fig.add_axes((left / w, bottom / h, max(0.1, 1 - (left + right) / w),
+                                          max(0.1, 1 - (bottom + top) / h)))
         ax.set_aspect(drawing.aspect)
         if drawing.background is not None:
             drawing.background(ax)
