@@ -16,7 +16,9 @@ Drawing where they take a render function.
 
 Every frame of one movie has the same view: ``xlim`` / ``ylim`` if given,
 else fitted (with matplotlib's margins) to everything the background and the
-frames shown draw; so ``draw`` should not set the limits itself. Figures are
+frames shown draw; so ``draw`` should not set the limits itself. A frame's artists are drawn
+above the background's (whatever their zorder; among themselves, in their
+zorder). Figures are
 :class:`matplotlib.figure.Figure` objects on their own Agg canvas: no pyplot,
 no window, the backend is never switched.
 
@@ -53,6 +55,9 @@ __all__ = ["Drawing", "Scene", "as_frames", "caption", "draw_frame", "pixels", "
 #: The margins around the axes in inches (left, bottom, right, top): ticks and an axis label below,
 #: three caption lines and the legend's row above.
 MARGINS = (0.6, 0.5, 0.15, 0.85)
+#: Added to the zorder of a frame's artists: they are drawn above the background (in a movie the
+#: background is one picture, drawn first), in their own order among themselves.
+FRAME_ZORDER = 10
 #: The caption's font size (points; monospace, about 0.6 of that wide a character).
 CAPTION_POINTS = 9
 
@@ -222,7 +227,10 @@ class Scene:
         if returned is not None:
             for artist in [returned] if isinstance(returned, Artist) else list(returned):
                 _attach(self.ax, artist)
-        return [a for a in self.ax.get_children() if id(a) not in before]
+        new = [a for a in self.ax.get_children() if id(a) not in before]
+        for artist in new:
+            artist.set_zorder(artist.get_zorder() + FRAME_ZORDER)
+        return new
 
     def _text(self, frame: StateFrame[Any]) -> str:
         if self.drawing.caption is None:
