@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from matplotlib.artist import Artist
@@ -94,8 +94,8 @@ class Drawing:
     ylim:
         The y range shown; None fits it likewise.
     aspect:
-        ``"auto"`` (the default: the axes fill their box), ``"equal"`` (a metre
-        is as long across as up, for a floor plan) or a positive number (y to x).
+        ``"auto"`` (the default), the axes fill their box; ``"equal"``, a metre
+        is as long across as up (for a floor plan); or a positive number (y to x).
     figsize:
         The figure's size in inches (width, height).
     dpi:
@@ -110,7 +110,7 @@ class Drawing:
     background: Callable[[Axes], Any] | None = None
     xlim: tuple[float, float] | None = None
     ylim: tuple[float, float] | None = None
-    aspect: str | float = "auto"
+    aspect: Literal["auto", "equal"] | float = "auto"
     figsize: tuple[float, float] = (8.0, 4.0)
     dpi: int = 100
     caption: Callable[[StateFrame[Any]], str] | None = None

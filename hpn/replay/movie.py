@@ -86,15 +86,16 @@ class _Pictures(Generic[F]):
         if not (render is None or callable(render) or isinstance(render, Drawing)):
             raise InvalidConfig(f"render must be a hpn.replay.generic.Drawing, a function frame -> RGB array, "
                                 f"or None, got {render!r}")
-        if isinstance(render, Drawing):
-            frames = as_frames(frames)  # plain states numbered before subsampling: their captions say which
-        self.frames = [frames[i] for i in pick(len(frames), max_frames)]
+        # A Drawing's plain states are numbered before subsampling: their captions say which they were.
+        every: Sequence[Any] = as_frames(frames) if isinstance(render, Drawing) else frames
+        self.frames = [every[i] for i in pick(len(every), max_frames)]
         if not self.frames:
             raise InvalidInput("no frames to write (was the world run with frame_rate=0, or without "
                                "record_frames=True?)")
         # A Drawing's scene fixes its view to the frames shown, and draws its background once.
         self.scene = Scene(render, self.frames) if isinstance(render, Drawing) else None
-        self.render = self.scene.picture if self.scene is not None else render
+        self.render: Callable[[Any], np.ndarray] | None = (
+            self.scene.picture if self.scene is not None else render)  # type: ignore[assignment]
         self.shape: tuple[int, ...] | None = None
 
     def __len__(self) -> int:

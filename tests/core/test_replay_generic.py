@@ -24,8 +24,8 @@ from hpn.world.generic import StateFrame, command_label
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 sys.path.insert(0, str(EXAMPLES))
 sys.path.insert(0, str(EXAMPLES / "dish_rack"))
-import dish_rack  # noqa: E402
-import replay_custom as boxes  # noqa: E402
+import dish_rack
+import replay_custom as boxes
 
 del sys.path[:2]
 
