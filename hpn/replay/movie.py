@@ -39,7 +39,6 @@ from typing import Any, Generic, TypeVar
 import numpy as np
 from matplotlib.animation import FuncAnimation
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.colors import to_hex
 from matplotlib.figure import Figure
 from PIL import Image
 
@@ -154,9 +153,9 @@ def save_movie(path: str | Path, frames: Sequence[F], render: Render = None, *,
     list, or states), a function drawing one frame as an RGB array, or None
     (the frames are such arrays). Long runs are evenly subsampled to
     ``max_frames``. A GIF has one palette, taken from the first, middle and
-    last pictures, the ``colours`` given (``"#rrggbb"``: colours that may
-    appear only mid-run) and a Drawing's legend colours, no dithering, and
-    lingers on its last frame. An MP4 is H.264 (yuv420p, so an odd width or
+    last pictures and the ``colours`` given (``"#rrggbb"``: colours that may
+    appear only mid-run; a Drawing's legend, in every picture, is sampled
+    anyway), no dithering, and lingers on its last frame. An MP4 is H.264 (yuv420p, so an odd width or
     height loses its last pixel row or column).
     """
     path = Path(path)
@@ -173,8 +172,6 @@ def save_movie(path: str | Path, frames: Sequence[F], render: Render = None, *,
                                   "ships one), or put an ffmpeg on the PATH, or write a .gif (Pillow is enough)")
             _encode_mp4(exe, path, pictures, fps)
         else:
-            if isinstance(render, Drawing):
-                colours = (*colours, *(to_hex(c) for c in render.legend.values() if isinstance(c, str)))
             _save_gif(path, pictures, fps, colours)
     finally:
         pictures.close()

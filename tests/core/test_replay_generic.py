@@ -147,6 +147,8 @@ def test_each_box_is_drawn_where_its_frame_puts_it_and_nothing_is_left_of_the_fr
     r, c = _pixel(scene, 1.7 - 0.4 * 0.3, 0.3 * 0.8)  # where c stood at the start
     assert np.abs(first[r, c].astype(int) - _hex(boxes.COLOURS["elsewhere"])).max() <= 3
     assert (moved[r, c] > 240).all()  # background now: the start's rectangle is gone
+    # the axes hold the background and one frame: the places dashed, then the three boxes and their names
+    assert len(scene.ax.patches) == len(boxes.PLACES) + len(boxes.START) and len(scene.ax.texts) == len(boxes.START)
     # a blitted picture is the fully drawn frame, pixel for pixel
     assert (render(w.frames[1], boxes.drawing()) == moved).all()
     scene.close()
