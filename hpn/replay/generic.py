@@ -149,7 +149,11 @@ class Drawing:
 def as_frames(frames: Sequence[Any]) -> list[StateFrame[Any]]:
     """The frames as :class:`~hpn.world.generic.StateFrame` objects: a plain state ``s`` at index ``i``
     becomes ``StateFrame(i, "", s)``; recorded frames are kept as they are."""
-    return [f if isinstance(f, StateFrame) else StateFrame(i, "", f) for i, f in enumerate(frames)]
+    return [_frame(f, i) for i, f in enumerate(frames)]
+
+
+def _frame(frame: Any, index: int = 0) -> StateFrame[Any]:
+    return frame if isinstance(frame, StateFrame) else StateFrame(index, "", frame)
 
 
 def caption(frame: StateFrame[Any], width: int = 100) -> str:
@@ -237,16 +241,18 @@ class Scene:
             return caption(frame, self.width)
         return str(self.drawing.caption(frame))
 
-    def show(self, frame: StateFrame[Any]) -> list[Artist]:
-        """Draw ``frame`` on the figure in place of the one shown before; return its artists and the caption."""
+    def show(self, frame: Any) -> list[Artist]:
+        """Draw ``frame`` (a StateFrame, or a state) in place of the one shown before; return its artists
+        and the caption."""
         for artist in self._shown:
             artist.remove()
-        self._shown = self._draw(frame)
-        self.caption.set_text(self._text(frame))
+        self._shown = self._draw(_frame(frame))
+        self.caption.set_text(self._text(_frame(frame)))
         return [*self._shown, self.caption]
 
-    def picture(self, frame: StateFrame[Any]) -> np.ndarray:
-        """Return ``frame`` as RGB pixels, the background rendered only once (blitting)."""
+    def picture(self, frame: Any) -> np.ndarray:
+        """Return ``frame`` (a StateFrame, or a state) as RGB pixels, the background rendered only once
+        (blitting)."""
         canvas: FigureCanvasAgg = self.fig.canvas  # type: ignore[assignment]
         if self._background is None:
             for artist in self._shown:
@@ -269,9 +275,8 @@ class Scene:
 
 def draw_frame(frame: Any, drawing: Drawing) -> Figure:
     """Return a figure showing one frame (a recorded StateFrame, or a state): a plain Figure, nothing to close."""
-    (one,) = as_frames([frame])
-    scene = Scene(drawing, [one])
-    scene.show(one)
+    scene = Scene(drawing, [frame])
+    scene.show(frame)
     return scene.fig
 
 
