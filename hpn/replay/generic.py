@@ -168,13 +168,17 @@ def _handle(value: Any) -> Artist:
                                                               lw=0.5)
 
 
-def _attach(ax: Axes, artist: Any) -> None:
-    """Put an artist that ``draw`` returned on ``ax`` unless it is on a figure already."""
+def _attach(ax: Axes, artist: Any, fitting: bool) -> None:
+    """Put an artist that ``draw`` returned on ``ax`` unless it is on a figure already; only while the view
+    is being ``fitting`` to the frames do patches, lines and collections update the data limits (a
+    curved patch's limits cost more than drawing it)."""
     if not isinstance(artist, Artist):
         raise InvalidConfig(f"Drawing draw returned {artist!r}; expected None, an artist or artists")
     if artist.figure is not None:
         return
-    if isinstance(artist, Patch):
+    if not fitting:
+        ax.add_artist(artist)
+    elif isinstance(artist, Patch):
         ax.add_patch(artist)
     elif isinstance(artist, Line2D):
         ax.add_line(artist)
@@ -207,11 +211,13 @@ class Scene:
         if drawing.legend:
             ax.legend([_handle(v) for v in drawing.legend.values()], list(drawing.legend), loc="lower right",
                       bbox_to_anchor=(1.0, 1.0), ncol=min(len(drawing.legend), 4), fontsize=8, frameon=False)
-        if drawing.xlim is None or drawing.ylim is None:
+        self._fitting = drawing.xlim is None or drawing.ylim is None
+        if self._fitting:
             for frame in as_frames(frames):  # the data limits grow to hold every frame's artists
                 for artist in self._draw(frame):
                     artist.remove()
             ax.autoscale_view()
+            self._fitting = False
         ax.set_xlim(drawing.xlim or ax.get_xlim())
         ax.set_ylim(drawing.ylim or ax.get_ylim())
         self.width = max(20, int(drawing.figsize[0] * 72 / (0.6 * CAPTION_POINTS)) - 2)
@@ -230,7 +236,7 @@ class Scene:
             raise
         if returned is not None:
             for artist in [returned] if isinstance(returned, Artist) else list(returned):
-                _attach(self.ax, artist)
+                _attach(self.ax, artist, self._fitting)
         new = [a for a in self.ax.get_children() if id(a) not in before]
         for artist in new:
             artist.set_zorder(artist.get_zorder() + FRAME_ZORDER)
