@@ -39,6 +39,7 @@ from typing import Any, Generic, TypeVar
 import numpy as np
 from matplotlib.animation import FuncAnimation
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import to_hex
 from matplotlib.figure import Figure
 from PIL import Image
 
@@ -153,9 +154,9 @@ def save_movie(path: str | Path, frames: Sequence[F], render: Render = None, *,
     list, or states), a function drawing one frame as an RGB array, or None
     (the frames are such arrays). Long runs are evenly subsampled to
     ``max_frames``. A GIF has one palette, taken from the first, middle and
-    last pictures and the ``colours`` given (``"#rrggbb"``: colours that may
-    appear only mid-run; a Drawing's legend, in every picture, is sampled
-    anyway), no dithering, and lingers on its last frame. An MP4 is H.264 (yuv420p, so an odd width or
+    last pictures, the ``colours`` given (``"#rrggbb"``: colours that may
+    appear only mid-run) and a Drawing's legend colours, no dithering, and
+    lingers on its last frame. An MP4 is H.264 (yuv420p, so an odd width or
     height loses its last pixel row or column).
     """
     path = Path(path)
@@ -172,6 +173,8 @@ def save_movie(path: str | Path, frames: Sequence[F], render: Render = None, *,
                                   "ships one), or put an ffmpeg on the PATH, or write a .gif (Pillow is enough)")
             _encode_mp4(exe, path, pictures, fps)
         else:
+            if isinstance(render, Drawing):  # a colour mid-run only, or in a small area, keeps its palette entry
+                colours = (*colours, *(to_hex(c) for c in render.legend.values() if isinstance(c, str)))
             _save_gif(path, pictures, fps, colours)
     finally:
         pictures.close()
@@ -181,17 +184,24 @@ def save_movie(path: str | Path, frames: Sequence[F], render: Render = None, *,
 def _save_gif(path: Path, pictures: _Pictures, fps: float, colours: Sequence[str]) -> None:
     # The palette is fixed before the frames are rendered in turn, so each is kept
     # paletted (one byte a pixel) rather than as RGB.
-    first = pictures[0]
-    width = first.shape[1]
-    swatch = np.zeros((8, width, 3), dtype=np.uint8)
-    for i, col in enumerate(colours):
-        swatch[:, i * 40:(i + 1) * 40] = [int(col[k:k + 2], 16) for k in (1, 3, 5)]
-    sample = np.vstack([first, pictures[len(pictures) // 2], pictures[-1], swatch])
-    palette = Image.fromarray(sample).quantize(colors=GIF_COLOURS, method=Image.Quantize.MEDIANCUT)
+    palette = _palette(pictures, colours)
     images = [Image.fromarray(px).quantize(palette=palette, dither=Image.Dither.NONE) for px in pictures]
     durations = [round(1000.0 / fps)] * len(images)
     durations[-1] = LAST_FRAME_MS
     images[0].save(path, save_all=True, append_images=images[1:], duration=durations, loop=0, optimize=False)
+
+
+def _palette(pictures: _Pictures, colours: Sequence[str]) -> Image.Image:
+    """A palette of GIF_COLOURS entries: ``colours`` exactly (half of them at most), the rest median-cut
+    from the first, middle and last pictures; so a colour covering a few pixels (a legend's swatch, one
+    small box) keeps its own entry."""
+    exact = [[int(c[k:k + 2], 16) for k in (1, 3, 5)] for c in list(dict.fromkeys(colours))[:GIF_COLOURS // 2]]
+    sample = np.vstack([pictures[0], pictures[len(pictures) // 2], pictures[-1]])
+    cut = Image.fromarray(sample).quantize(colors=GIF_COLOURS - len(exact), method=Image.Quantize.MEDIANCUT)
+    entries = (cut.getpalette() or [])[:3 * (GIF_COLOURS - len(exact))] + [v for rgb in exact for v in rgb]
+    palette = Image.new("P", (1, 1))
+    palette.putpalette(entries + entries[:3] * (256 - len(entries) // 3))  # the unused entries: its first colour
+    return palette
 
 
 def _encode_mp4(exe: str, path: Path, pictures: _Pictures, fps: float) -> None:

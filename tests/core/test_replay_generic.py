@@ -238,6 +238,9 @@ def test_the_dish_rack_replays_a_run_in_which_a_stored_dish_is_borrowed(tmp_path
     gif = movie.save_movie(tmp_path / "dishes.gif", w.frames, dish_rack.drawing(n))
     with Image.open(gif) as im:
         assert im.n_frames == len(w.frames) == r.primitive_steps + 1
+        seen = {tuple(int(v) for v in rgb) for rgb in np.asarray(im.convert("RGB")).reshape(-1, 3)}
+    # the legend's colours keep their palette entries, though their swatches are a few pixels
+    assert all(tuple(_hex(c)) in seen for c in dish_rack.LOOKS.values()), sorted(seen)[:8]
     fig = draw_frame(w.frames[19], dish_rack.drawing(n))
     (legend,) = [a.get_legend() for a in fig.axes]
     assert [t.get_text() for t in legend.get_texts()] == list(dish_rack.LOOKS)
