@@ -164,3 +164,37 @@ def test_every_carry_is_a_move_a_pick_and_a_place(name: str) -> None:
         if k == "Place":
             assert motions[i - 1] == "Pick"
     assert motions.count("Pick") == motions.count("Place") and "Carry" not in motions
+
+
+def test_a_box_no_single_grasp_can_carry_is_set_down_and_grasped_again() -> None:
+    """An L-shaped corridor: the box starts against the wall at the end of one arm (graspable from its
+    left or top), its goal is at the dead end of the other (graspable from below only): one carry brings
+    it to where both grasps have room, a second takes it on (a regrasp)."""
+    import shapely
+
+    from hpn.fluents.base import Goal
+    from hpn.fluents.placement import ObjLoc
+
+    floor = Area(shapely.Polygon([(0, 0), (0, 3.183), (0.722, 3.183), (0.722, 0.901), (4.373, 0.901), (4.373, 0)]),
+                 "floor")
+    s = State(FloorPlan(floor, (), ()), (Thing("box", 4.177, 0.247, 0.392, 0.494),), (2.052, 0.44))
+    goal = Goal.of(ObjLoc(s["box"].obj, (0.43, 2.92)))
+    w = KinematicWorld(s)
+    from hpn.operators.kitchen_2d import domain
+
+    r = hpn(w, goal, domain(s))
+    assert r.solved and goal.holds(w.observe()), r.failure
+    sides = [e.command.side for e in w.trace if isinstance(e.command, Pick)]
+    assert len(sides) == 2 and sides[0] != sides[1] and sides[-1] == "below"
+    assert all(e.outcome.ok for e in w.trace)
+
+
+def test_a_nudge_stops_at_the_robot() -> None:
+    from hpn.world.kitchen_2d.kinematic import Faults, Nudge
+
+    # The robot stands 0.3 m right of a; a nudge of 1 m to the right stops a against the robot's base.
+    s = room(Thing("a", 2.0, 1.5, 0.4, 0.4), robot=(2.62, 1.5))
+    w = KinematicWorld(s, Faults(nudges=(Nudge(1, "a", 1.0, 0.0),)))
+    assert w.execute(Move(((2.62, 1.5), (2.62, 1.6)))).ok
+    a = w.observe()["a"]
+    assert a.x + 0.2 <= 2.62 - 0.12 + 1e-6 and a.x > 2.2  # moved, up to the base and no further
