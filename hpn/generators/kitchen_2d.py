@@ -388,7 +388,9 @@ def _ways_in(span: Area, obj: Box, state: State, goal: Iterable[Any]) -> list[Ar
 
 def regrasp_places(obj: Box, state: State, goal: Iterable[Any], here: Pose, loc: Pose, want: int = 2) -> list[Pose]:
     """Places where the arm robot can set ``obj`` down coming from ``here`` with one grasp and pick it up
-    again with another to carry it to ``loc``, nearest ``loc`` first.
+    again with another to carry it to ``loc``, nearest ``loc`` first (if there are none, places from
+    which a carry reaches ``loc``, nearest ``here``: getting there is then planned, with a regrasp of its
+    own).
 
     For each pair of sides (s1 to bring it, s2 to take it on) the candidates are the vertices of the
     set of box poses where the robot has room for both grasps (each side's free configuration space of
@@ -424,6 +426,23 @@ def regrasp_places(obj: Box, state: State, goal: Iterable[Any], here: Pose, loc:
                     return out
         if out:
             return out
+    # No place one carry from here reaches: one from which the last carry goes on, nearest here, so that
+    # the carry there is planned (and regrasped for) in turn: a box taken round a U-shaped corridor
+    # changes grasps twice.
+    room = shapely.difference(roadmap(state.plan, obj.w, obj.h).space(SEP), _blocked(obj, state, goal, SEP))
+    for s2 in SIDES:
+        for s1 in SIDES:
+            if s1 == s2:
+                continue
+            both = shapely.intersection(shapely.intersection(stand[s1], stand[s2]), room)
+            for p in _order(_candidates(both, here), here)[:4]:
+                if p in out or PLANE.pose_gap(p, here) <= TOL or PLANE.pose_gap(p, loc) <= TOL:
+                    continue
+                if carry_routes(state, obj, p, loc, s2) and _walks_round(state, obj, p, s1, s2):
+                    out.append(p)
+                    break
+            if len(out) >= want:
+                return out
     return out
 
 
