@@ -35,7 +35,7 @@ from hpn.geometry.minkowski import dilate_box, erode_box
 from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect, sweep
 from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.operators.base import Bindings
-from hpn.generators.kitchen_2d_arm import carry_routes
+from hpn.generators.kitchen_2d_arm import avoid_for, carry_routes
 from hpn.world.kitchen_2d.arm import SIDES
 from hpn.world.kitchen_2d.roadmap import new_memo, roadmap, vertices
 from hpn.world.kitchen_2d.state import FloorPlan, State
@@ -487,7 +487,8 @@ def generate_start_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose
     # The arm robot may have no grasp that carries the box from here to there (each side is blocked at
     # one end, as a box against a wall at the start and at the end of a dead-end corridor): put it
     # down somewhere in between and grasp it from another side (a regrasp).
-    if state.arm is not None and not any(carry_routes(state, obj, here, b.loc, side) for side in SIDES):
+    if state.arm is not None and not any(carry_routes(state, obj, here, b.loc, side, avoid_for(obj, goal))
+                                         for side in SIDES):  # (the routes the grasp generator asks for next)
         for p in regrasp_places(obj, state, rest, here, b.loc):
             if p not in out:
                 out.append(p)

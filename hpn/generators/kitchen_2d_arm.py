@@ -37,7 +37,8 @@ from hpn.world.kitchen_2d.arm import SIDES, Arm
 from hpn.world.kitchen_2d.roadmap import new_memo, roadmap
 from hpn.world.kitchen_2d.state import State
 
-__all__ = ["carry_routes", "generate_carry_routes", "generate_grasps", "generate_moves", "generate_pick_poses"]
+__all__ = ["avoid_for", "carry_routes", "generate_carry_routes", "generate_grasps", "generate_moves",
+           "generate_pick_poses"]
 
 
 def _arm(state: State) -> Arm:
@@ -81,7 +82,7 @@ def _robot_fits(state: State, rects: Iterable[tuple[float, float, float, float]]
     return all(free.covers(shapely.box(x0 + CLEAR, y0 + CLEAR, x1 - CLEAR, y1 - CLEAR)) for x0, y0, x1, y1 in rects)
 
 
-def _avoid(obj: Box, goal: Goal) -> tuple[Any, ...]:
+def avoid_for(obj: Box, goal: Goal) -> tuple[Any, ...]:
     """Where the goal wants other boxes to end up: no way through (they cannot be cleared away)."""
     return tuple(sorted(f.footprint for f in goal if isinstance(f, ObjLoc) and f.obj != obj))
 
@@ -102,7 +103,7 @@ def generate_grasps(b: Bindings, state: State, goal: Goal) -> Iterable[str]:
     only as the planner asks for them, was measured worse: pass 16 primitives instead of 9, mirror(4)
     21 instead of 18.)"""
     obj: Box = b.obj
-    avoid = _avoid(obj, goal)
+    avoid = avoid_for(obj, goal)
     scored = []
     for i, side in enumerate(SIDES):
         routes = carry_routes(state, obj, b.l_start, b.loc, side, avoid)
@@ -113,7 +114,7 @@ def generate_grasps(b: Bindings, state: State, goal: Goal) -> Iterable[str]:
 
 def generate_carry_routes(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Pose, ...]]:
     """Choose ``path`` for PickPlace(obj → loc) gripped from ``side``: a clear route first, then fewest hits."""
-    return carry_routes(state, b.obj, b.l_start, b.loc, b.side, _avoid(b.obj, goal))
+    return carry_routes(state, b.obj, b.l_start, b.loc, b.side, avoid_for(b.obj, goal))
 
 
 def generate_moves(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Pose, ...]]:
