@@ -225,7 +225,7 @@ class RigidBodyWorld(ABC):
         planned = [sh for sh in d.shoves if sh.after_step == self._steps and sh.obj in self._bodies]
         if planned:
             for sh in planned:
-                self._bodies[sh.obj].velocity = sh.velocity
+                self._shove(self._bodies[sh.obj], sh.velocity)
             self._settle()
             return tuple(sh.obj for sh in planned)
         if d.shove_rate <= 0 or self._rng.random() >= d.shove_rate:
@@ -233,16 +233,22 @@ class RigidBodyWorld(ABC):
         names = sorted(self._bodies)
         name = names[self._rng.randrange(len(names))]
         ux, uy = self._heading()
-        self._bodies[name].velocity = (d.shove_speed * ux, d.shove_speed * uy)
+        self._shove(self._bodies[name], (d.shove_speed * ux, d.shove_speed * uy))
         self._settle()
         return (name,)
 
-    def _hold(self, body: pymunk.Body) -> None:
-        """Keep the carrier still until the held box has caught up with it (half a second at most)."""
+    def _shove(self, body: pymunk.Body, velocity: tuple[float, float]) -> None:
+        """Give ``body`` (a box) the ``velocity`` of a shove; a kitchen whose hand a shove can open overrides this."""
+        body.velocity = velocity
+
+    def _hold(self, body: pymunk.Body, target: Callable[[], pymunk.Vec2d] | None = None) -> None:
+        """Keep the carrier still until ``body`` has caught up with ``target()`` (the carrier's position when
+        not given) and come to rest (half a second at most)."""
         c = self._carrier
+        at = target if target is not None else (lambda: c.position)
         for _ in range(round(0.5 / self.config.dt)):
             self._step()
-            if (body.position - c.position).length < 1e-4 and body.velocity.length < self.config.settle_speed:
+            if (body.position - at()).length < 1e-4 and body.velocity.length < self.config.settle_speed:
                 return
 
     def _contacts(self, body: pymunk.Body, out: list[str]) -> float | None:

@@ -26,6 +26,23 @@ against a wall or a box may leave it, slide along it or be set down against
 it. Washing and cooking act only on boxes in the sink / on the stove, as in
 the kinematic world.
 
+**The arm robot** (``initial.arm`` an :class:`~hpn.world.kitchen_2d.arm.Arm`)
+is a dynamic body, its square base (and, while it grips, its gripper on the
+grasp side) colliding with walls and boxes. A kinematic control body runs
+the same bounded-speed, bounded-acceleration controller along the robot's
+poses of a ``Move`` or a ``Place`` and pulls the robot after it through a
+pivot joint of bounded force; between primitives the motor is off and the
+robot stands on floor friction like a box, so a shove (``robot_shove_rate``)
+leaves it where physics does. A ``Pick`` from the grasping pose, with the
+gripper's rectangle clear, joins the box to the robot (a pivot at the box's
+place beside the gripper and a gear); a ``Place`` carries it along the route
+and lets it go. The contact rule is the carrier's, applied to base, gripper
+and box: pressed more than CLEAR into a wall, a box pushed more than
+CLEAR + TOL, or the robot or its box held back, stops the primitive; the
+robot backs off to its last clear pose and (in a ``Place``) sets the box
+down. A slip drops the box part-way along the route, a shove of the robot
+or of the box it grips opens the hand.
+
 Perception (:meth:`PhysicsWorld.observe`) reads the bodies, never the
 commanded targets; what it cannot map onto the model (a box turned, off the
 floor, pressed into another) is a ``State.faults`` entry, a
@@ -37,6 +54,7 @@ both kitchens share (:class:`~hpn.world.kitchen.rigid.RigidBodyWorld`).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -44,19 +62,23 @@ import pymunk
 
 from hpn.checks import check_real
 from hpn.errors import InvalidInput
-from hpn.geometry.plane import PLANE, sweep
+from hpn.geometry.plane import PLANE, Area, Pose, snap_pose, sweep
 from hpn.numbers import CLEAR, EPS, TOL, snap
 from hpn.world.base import Fault
 from hpn.world.commands import Outcome
 from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled
 from hpn.world.kitchen.rigid import RigidBodyWorld, new_space
-from hpn.world.kitchen_2d.kinematic import TraceEntry, blockers
+from hpn.world.kitchen_2d.arm import Arm
+from hpn.world.kitchen_2d.kinematic import TraceEntry, arm_blockers, blockers, on_free_floor
 from hpn.world.kitchen_2d.state import (
     ROBOT_RADIUS,
     Carry,
     Drive,
     FloorPlan,
     Frame,
+    Move,
+    Pick,
+    Place,
     State,
     Thing,
     check_layout,
@@ -83,6 +105,15 @@ _TURNED = 0.05
 _G = 9.81
 #: Fastest shove (m/s).
 _MAX_SHOVE_SPEED = 5.0
+#: The arm robot's mass (kg): a dozen boxes' worth, so a box it bumps gives way and it does not.
+_ROBOT_MASS = 40.0
+#: The arm robot's motor force bound, in units of its weight: it accelerates the robot with its box at
+#: the controller's bound many times over, and pushing a wall or a box it is held back (a collision).
+_MOTOR = 4.0
+#: The collision group of the arm robot's shapes and of the box it grips (they do not collide).
+_ARM_GROUP = 1
+#: Where along a Place's route a slip drops the box: a uniform fraction of the route's length in this range.
+_SLIP_AT = (0.2, 0.8)
 
 
 #: Ranges of the PhysicsConfig fields: (name, lowest, highest). The slow ends bound one primitive's
@@ -164,10 +195,15 @@ class Disturbances(DisturbanceConfig):
     per coordinate) of each placement; ``shove_rate`` the probability after
     each primitive that a random box is shoved, at ``shove_speed`` (m/s) in a
     random direction; ``slip_rate`` the probability that a grasp slips (the
-    carry fails, nothing moves); ``seed`` the random stream's seed.
+    carrier's carry fails and nothing moves; the arm drops the box part-way
+    along a Place's route); ``seed`` the random stream's seed;
+    ``robot_shove_rate`` the probability after each primitive that the arm
+    robot is shoved (at ``shove_speed``, in a random direction, drawn after
+    the box shove; the carrier, a kinematic base, is never shoved).
     ``Disturbances.default(seed)`` is the documented profile: 0.5 mm placement
-    noise (the planner's tolerance is 1 mm), a shove after 15% of primitives
-    (0.6 m/s, random direction), 5% grasp slips.
+    noise (the planner's tolerance is 1 mm), a shove of a box after 15% of
+    primitives (0.6 m/s, random direction), 5% grasp slips, and a shove of the
+    arm robot after 5% of primitives.
     """
 
     shoves: tuple[Shove, ...] = ()
@@ -176,12 +212,14 @@ class Disturbances(DisturbanceConfig):
     shove_speed: float = 0.5
     slip_rate: float = 0.0
     seed: int = 0
+    robot_shove_rate: float = 0.0
 
     SCHEDULE = "shoves"
     ITEM = Shove
     RANGES = (("place_noise", 0.0, 0.1), ("shove_rate", 0.0, 1.0), ("shove_speed", 0.0, _MAX_SHOVE_SPEED),
-              ("slip_rate", 0.0, 1.0))
-    DEFAULT = (("place_noise", 0.0005), ("shove_rate", 0.15), ("shove_speed", 0.6), ("slip_rate", 0.05))
+              ("slip_rate", 0.0, 1.0), ("robot_shove_rate", 0.0, 1.0))
+    DEFAULT = (("place_noise", 0.0005), ("shove_rate", 0.15), ("shove_speed", 0.6), ("slip_rate", 0.05),
+               ("robot_shove_rate", 0.05))
 
 
 @dataclass
@@ -213,6 +251,13 @@ class PhysicsWorld(RigidBodyWorld):
     def _build(self) -> pymunk.Space:
         cfg, s = self.config, self.initial
         self._sizes = {o.name: (o.w, o.h) for o in s.objects}
+        self._shapes: dict[str, pymunk.Shape] = {}
+        # The arm robot (None: the carrier), the box it grips and from which side, the grasp's joints and
+        # gripper shape, and the motor joint pulling it after the control body while a primitive drives it.
+        self._arm: Arm | None = s.arm
+        self._grip: tuple[str, str] | None = None
+        self._grasp_parts: tuple[Any, ...] = ()
+        self._motor: pymunk.PivotJoint | None = None
         # The running carry's route and swept volume, drawn in frames (none while no carry runs).
         self._path: tuple[tuple[float, float], ...] = ()
         self._sweep: tuple[tuple[float, float], ...] = ()
@@ -234,7 +279,7 @@ class PhysicsWorld(RigidBodyWorld):
             shape = pymunk.Poly.create_box(body, (o.w, o.h), 0.0)
             shape.friction = 0.4
             shape.elasticity = 0.0
-            shape.filter = pymunk.ShapeFilter(categories=_BOX, mask=_BOX | _WALL)
+            shape.filter = pymunk.ShapeFilter(categories=_BOX, mask=_BOX | _WALL | (_ROBOT if s.arm else 0))
             slide = pymunk.PivotJoint(static, body, (0.0, 0.0), (0.0, 0.0))
             slide.max_bias = 0.0
             slide.max_force = cfg.mu * m * _G
@@ -244,13 +289,36 @@ class PhysicsWorld(RigidBodyWorld):
             space.add(body, shape, slide, turn)
             self._bodies[o.name] = body
             self._friction[o.name] = (slide, turn)
-        # The robot base: a kinematic disc that meets walls only (it drives under boxes).
+            self._shapes[o.name] = shape
+        # The carrier's base, or the arm robot's control body: kinematic, driven by the controller.
         self._carrier = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self._carrier.position = s.robot
-        disc = pymunk.Circle(self._carrier, ROBOT_RADIUS)
-        disc.filter = pymunk.ShapeFilter(categories=_ROBOT, mask=_WALL)
-        space.add(self._carrier, disc)
+        if s.arm is None:
+            # The carrier: a disc that meets walls only (it drives under boxes).
+            disc = pymunk.Circle(self._carrier, ROBOT_RADIUS)
+            disc.filter = pymunk.ShapeFilter(categories=_ROBOT, mask=_WALL)
+            space.add(self._carrier, disc)
+        else:
+            space.add(self._carrier)
+            self._add_arm(space, s.arm)
         return space
+
+    def _add_arm(self, space: pymunk.Space, arm: Arm) -> None:
+        """The arm robot: a dynamic square base that does not turn, on floor friction (its motor is off)."""
+        cfg, s = self.config, self.initial
+        robot = pymunk.Body(_ROBOT_MASS, math.inf)
+        robot.position = s.robot
+        base = pymunk.Poly.create_box(robot, (arm.size, arm.size), 0.0)
+        grip = pymunk.ShapeFilter(group=_ARM_GROUP, categories=_ROBOT, mask=_WALL | _BOX)
+        base.filter, base.friction, base.elasticity = grip, 0.0, 0.0
+        slide = pymunk.PivotJoint(space.static_body, robot, (0.0, 0.0), (0.0, 0.0))
+        slide.max_bias = 0.0
+        slide.max_force = cfg.mu * _ROBOT_MASS * _G
+        space.add(robot, base, slide)
+        self._robot, self._robot_slide, self._robot_filter = robot, slide, grip
+        if s.grip is not None:
+            self._space = space
+            self._grasp(*s.grip)
 
     # ------------------------------------------------------------------ protocol
     def observe(self) -> State:
@@ -285,15 +353,26 @@ class PhysicsWorld(RigidBodyWorld):
                     deep = PLANE.footprints_overlap(a.rect, b.rect, _DEEP)
                     faults.append(Fault(f"{a.name} and {b.name} are pressed into each other", (a.name, b.name),
                                         usable=not deep))
+        if self._arm is not None:
+            rx, ry = float(self._robot.position.x), float(self._robot.position.y)
+            robot = (snap(rx), snap(ry)) if math.isfinite(rx) and math.isfinite(ry) else self.initial.robot
+            return State(self.initial.plan, tuple(things), robot, self._held, tuple(faults), self._arm, self._grip)
         rx, ry = float(self._carrier.position.x), float(self._carrier.position.y)
         return State(self.initial.plan, tuple(things), (rx, ry), self._held, tuple(faults))
 
     def _act(self, command: Any) -> Outcome:
+        if isinstance(command, (Move, Pick, Place)):
+            if self._arm is None:
+                return Outcome(False, "no arm", f"this robot is the carrier; it runs Carry and Drive, not {command!r}")
+            return self._arm_act(command)
+        if isinstance(command, (Carry, Drive)) and self._arm is not None:
+            return Outcome(False, "no carrier", f"this robot is the arm; it runs Move, Pick and Place, not {command!r}")
         if isinstance(command, Carry):
             return self._carry(command)
         if isinstance(command, Drive):
             return self._drive_to(command.target)
-        raise InvalidInput(f"the 2-D physics world runs Carry, Drive, RunWash and RunCook, not {command!r}")
+        raise InvalidInput(f"the 2-D physics world runs Carry, Drive, Move, Pick, Place, RunWash and RunCook, "
+                           f"not {command!r}")
 
     # ------------------------------------------------------------------ primitives
     def _base_route(self, goal: tuple[float, float]) -> list[tuple[float, float]]:
@@ -350,9 +429,14 @@ class PhysicsWorld(RigidBodyWorld):
         # what counts is pressing in deeper than it already was.
         self._start_depth = self._contacts(body, []) or 0.0
         stop: _Stop | None = None
+
+        def check(late: bool, behind: float) -> _Stop | None:
+            lag = (body.position - self._carrier.position).length > behind
+            return self._stopped((body,), before, late, lag, "being carried", lambda: self._walls_at(body))
+
         try:
             for p in path[1:]:
-                stop = self._move(p, cfg.carry_speed, watch=body, before=before)
+                stop = self._move(p, cfg.carry_speed, check=check, clear=lambda: _at(body))
                 if stop is not None:
                     break
             self._hold(body)
@@ -375,25 +459,208 @@ class PhysicsWorld(RigidBodyWorld):
         a = self._rng.uniform(0.0, 2 * math.pi)
         return (math.cos(a), math.sin(a))
 
-    # ------------------------------------------------------------------ controller
-    def _move(self, goal: tuple[float, float], speed: float, *, watch: pymunk.Body | None = None,
-              before: dict[str, tuple[float, float]] | None = None) -> _Stop | None:
-        """Drive the base to ``goal`` in a straight line (bounded speed, braking before the goal).
+    # ------------------------------------------------------------------ the arm robot
+    def _robot_pose(self) -> Pose:
+        return (snap(float(self._robot.position.x)), snap(float(self._robot.position.y)))
 
-        With ``watch`` (the carried box) and ``before`` (every box's pose when
-        the carry began), the carry stops at a collision: the box pushed into a
-        wall or fixed furniture by more than the contact tolerance CLEAR, a box
-        it touches pushed by more than ``_PUSHED``, or the box left behind the
-        base (stopped). A resting contact the box moves away from or slides
-        along is none of these. On a stop the base backs off, box in hand, to
-        where the box was last clear, and the stop is returned; None when the
-        base got to ``goal``.
+    def _arm_act(self, command: Move | Pick | Place) -> Outcome:
+        """Run a Move, Pick or Place of the arm robot, refusing as the kinematic world's ``_arm_act`` does."""
+        if isinstance(command, Pick):
+            return self._pick(command)
+        path = tuple(snap_pose(p, "path point") for p in command.path)
+        here = self._robot_pose()
+        if len(path) < 2 or PLANE.pose_gap(path[0], here) > TOL + EPS:
+            return Outcome(False, "not at start", f"the robot is at ({here[0]:g}, {here[1]:g}), not at the "
+                           "path's start")
+        if isinstance(command, Move):
+            if self._grip is not None:
+                return Outcome(False, "hand full", f"the robot grips {self._grip[0]}: a Place moves it")
+            self._show(path)
+            stop = self._drive_arm((here, *path[1:]), None)
+            self._show(())
+            return Outcome(True) if stop is None else Outcome(False, "collision", f"the robot {stop.what}", stop.boxes)
+        if self._grip is None or self._grip[0] != command.obj:
+            return Outcome(False, "not gripped", f"the robot does not grip {command.obj}")
+        return self._place(command.obj, here, path)
+
+    def _pick(self, cmd: Pick) -> Outcome:
+        """Grasp ``cmd.obj`` from ``cmd.side``: the robot at its grasping pose, the gripper's rectangle clear."""
+        arm = self._arm
+        assert arm is not None
+        if cmd.obj not in self._bodies:
+            return Outcome(False, "unknown object", cmd.obj)
+        if self._grip is not None:
+            return Outcome(False, "hand full", f"the robot already grips {self._grip[0]}")
+        s = self.observe()
+        o = s[cmd.obj]
+        gp = arm.grasp_pose(o.pose, o.w, o.h, cmd.side)
+        if PLANE.pose_gap(gp, s.robot) > TOL + EPS:
+            return Outcome(False, "not at grasp",
+                           f"to pick {o.name} from its {cmd.side} side the robot must stand at "
+                           f"({gp[0]:g}, {gp[1]:g}), not ({s.robot[0]:g}, {s.robot[1]:g})")
+        gripper = arm.parts(s.robot, o.w, o.h, cmd.side)[1]
+        (x0, y0, x1, y1), centre = gripper, ((gripper[0] + gripper[2]) / 2, (gripper[1] + gripper[3]) / 2)
+        walls = "" if on_free_floor(s.plan, x1 - x0, y1 - y0, (centre,), CLEAR) else blockers(s.plan, gripper, CLEAR)
+        hit = tuple(n for n in PLANE.offenders(s, arm.sweeps((s.robot,), o.w, o.h, cmd.side)[1], CLEAR + EPS)
+                    if n != o.name)
+        if walls or hit:
+            return Outcome(False, "obstructed", f"the gripper cannot reach {o.name}'s {cmd.side} side: "
+                           f"{', '.join(([walls] if walls else []) + list(hit))} in the way", hit)
+        self._grasp(o.name, cmd.side)
+        robot, (ox, oy) = self._robot, arm.offset(o.w, o.h, cmd.side)
+        self._hold(self._bodies[o.name], lambda: robot.position + (ox, oy))  # the fingers close: the box aligns
+        return Outcome(True)
+
+    def _place(self, name: str, here: Pose, path: tuple[Pose, ...]) -> Outcome:
+        """Carry the gripped ``name`` along the robot's ``path`` (from ``here``) and let it go; a slip drops it
+        part-way; a collision backs off and sets it down."""
+        d = self.disturb
+        route = [here, *path[1:]]
+        slipped = d.slip_rate > 0 and self._rng.random() < d.slip_rate
+        if slipped:
+            route = _cut(route, self._rng.uniform(*_SLIP_AT))
+        elif d.place_noise > 0:
+            ex, ey = route[-1]
+            route[-1] = (ex + self._rng.gauss(0.0, d.place_noise), ey + self._rng.gauss(0.0, d.place_noise))
+        self._show(path, name)
+        self._held = name
+        stop = self._drive_arm(tuple(route), name)
+        self._release()
+        self._show(())
+        self._settle()
+        if stop is not None:
+            return Outcome(False, "collision", f"the robot with {name} {stop.what}", stop.boxes)
+        if slipped:
+            return Outcome(False, "grasp slipped", f"the grasp on {name} slipped part-way along the route")
+        return Outcome(True)
+
+    def _drive_arm(self, route: tuple[Pose, ...], carried: str | None) -> _Stop | None:
+        """Drive the robot (with the gripped box ``carried``) along ``route``: its motor on, the box's floor
+        friction released, stopping at a collision (see :meth:`_move`) after backing off to its last clear pose."""
+        arm, robot, c = self._arm, self._robot, self._carrier
+        assert arm is not None
+        before = {n: _at(b) for n, b in self._bodies.items()}
+        parts: tuple[pymunk.Body, ...] = (robot,)
+        offset = pymunk.Vec2d(0.0, 0.0)
+        if carried is not None:
+            assert self._grip is not None and self._grip[0] == carried
+            offset = pymunk.Vec2d(*arm.offset(*self._sizes[carried], self._grip[1]))
+            parts = (robot, self._bodies[carried])
+        c.position, c.velocity = robot.position, (0.0, 0.0)
+        motor = pymunk.PivotJoint(c, robot, (0.0, 0.0), (0.0, 0.0))
+        motor.max_force, motor.error_bias = _MOTOR * _ROBOT_MASS * _G, _GRIP_BIAS
+        self._robot_slide.max_force = 0.0
+        self._space.add(motor)
+        self._start_depth = max((d for b in parts if (d := self._contacts(b, [])) is not None), default=0.0)
+
+        def check(late: bool, behind: float) -> _Stop | None:
+            lag = (robot.position - c.position).length > behind or (
+                carried is not None and (parts[1].position - robot.position - offset).length > behind)
+            return self._stopped(parts, before, late, lag, "moving", lambda: self._arm_walls(carried))
+
+        stop: _Stop | None = None
+        speed = self.config.drive_speed if carried is None else self.config.carry_speed
+        try:
+            for p in route[1:]:
+                stop = self._move(p, speed, check=check, clear=lambda: _at(robot))
+                if stop is not None:
+                    break
+            self._hold(robot)
+            if carried is not None:
+                self._hold(parts[1], lambda: robot.position + offset)
+        finally:
+            self._space.remove(motor)
+            self._robot_slide.max_force = self.config.mu * _ROBOT_MASS * _G
+            robot.velocity = (0.0, 0.0)
+        return stop
+
+    def _arm_walls(self, carried: str | None) -> str:
+        """Name the walls and fixed furniture the robot (and the box it carries) presses into now."""
+        s = self.observe()
+        side = self._grip[1] if carried is not None and self._grip else None
+        walls, _ = arm_blockers(s, (s.robot,), carried, side)
+        return walls or "a wall or fixed furniture"
+
+    def _grasp(self, name: str, side: str) -> None:
+        """Join box ``name`` to the robot, gripped from ``side``: the gripper's shape, a pivot and a gear."""
+        arm, robot = self._arm, self._robot
+        assert arm is not None
+        w, h = self._sizes[name]
+        x0, y0, x1, y1 = arm.parts((0.0, 0.0), w, h, side)[1]
+        gripper = pymunk.Poly(robot, [(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+        gripper.filter, gripper.friction, gripper.elasticity = self._robot_filter, 0.0, 0.0
+        body = self._bodies[name]
+        pivot = pymunk.PivotJoint(robot, body, arm.offset(w, h, side), (0.0, 0.0))
+        pivot.error_bias = _GRIP_BIAS
+        gear = pymunk.GearJoint(robot, body, 0.0, 1.0)
+        self._shapes[name].filter = pymunk.ShapeFilter(group=_ARM_GROUP, categories=_BOX, mask=_BOX | _WALL | _ROBOT)
+        self._space.add(gripper, pivot, gear)
+        self._grasp_parts = (gripper, pivot, gear)
+        self._grip = (name, side)
+        slide, turn = self._friction[name]
+        slide.max_force, turn.max_force = 0.0, 0.0  # the box rides on the gripper now
+
+    def _release(self) -> None:
+        """Let go of the gripped box (if any): it stands on the floor again, at rest where it is."""
+        if self._grip is None:
+            return
+        name = self._grip[0]
+        self._space.remove(*self._grasp_parts)
+        body = self._bodies[name]
+        slide, turn = self._friction[name]
+        slide.max_force, turn.max_force = self.config.mu * body.mass * _G, 1e4 * body.mass
+        body.velocity, body.angular_velocity = (0.0, 0.0), 0.0
+        self._shapes[name].filter = pymunk.ShapeFilter(categories=_BOX, mask=_BOX | _WALL | _ROBOT)
+        self._grip, self._grasp_parts, self._held = None, (), None
+
+    def _show(self, path: tuple[Pose, ...], carried: str | None = None) -> None:
+        """Draw ``path`` (the robot's poses) and its swept volume in the frames from now (none: ``()``)."""
+        arm = self._arm
+        assert arm is not None
+        self._path = tuple(path)
+        if not path:
+            self._sweep = ()
+            return
+        w, h = self._sizes[carried] if carried is not None else (None, None)
+        side = self._grip[1] if carried is not None and self._grip else None
+        self._sweep = _outline(arm.swept(path, w, h, side))
+
+    def _shove(self, body: pymunk.Body, velocity: tuple[float, float]) -> None:
+        """A shove of the box the arm grips opens the hand first."""
+        if self._grip is not None and body is self._bodies[self._grip[0]]:
+            self._release()
+        body.velocity = velocity
+
+    def _disturb(self) -> tuple[str, ...]:
+        """The box shoves, then (the arm robot only, drawn after them) a shove of the robot: ``"robot"``."""
+        shoved = super()._disturb()
+        d = self.disturb
+        if self._arm is None or d.robot_shove_rate <= 0 or self._rng.random() >= d.robot_shove_rate:
+            return shoved
+        self._release()
+        ux, uy = self._heading()
+        self._robot.velocity = (d.shove_speed * ux, d.shove_speed * uy)
+        self._settle()
+        return (*shoved, "robot")
+
+    # ------------------------------------------------------------------ controller
+    def _move(self, goal: tuple[float, float], speed: float, *,
+              check: Callable[[bool, float], _Stop | None] | None = None,
+              clear: Callable[[], tuple[float, float]] | None = None) -> _Stop | None:
+        """Drive the base (the arm's control body) to ``goal`` in a straight line (bounded speed, braking
+        before the goal).
+
+        With ``check`` (given whether a minute has passed and how far, in m, the
+        load may lag) and ``clear`` (the carrier's pose now), the move stops at
+        a collision that ``check`` reports (see :meth:`_stopped`): the base backs
+        off to where ``clear`` last said, box in hand, and the stop is
+        returned; None when the base got to ``goal``.
         """
         r, dt, acc = self._carrier, self.config.dt, self.config.accel
         v_now = 0.0
         limit = self._t + 60.0
         # Where the carried box was last clear (the base backs off to put it there again).
-        clear_at = (float(watch.position.x), float(watch.position.y)) if watch is not None else goal
+        clear_at = clear() if clear is not None else goal
         while True:
             dx, dy = goal[0] - r.position.x, goal[1] - r.position.y
             dist = math.hypot(dx, dy)
@@ -408,34 +675,41 @@ class PhysicsWorld(RigidBodyWorld):
                 return None
             r.velocity = (dx / dist * v_now, dy / dist * v_now)
             self._step()
-            if watch is not None and before is not None:
-                stop = self._stopped(watch, before, self._t > limit, _STUCK + v_now * dt)
+            if check is not None and clear is not None:
+                stop = check(self._t > limit, _STUCK + v_now * dt)
                 if stop is not None:
                     r.velocity = (0.0, 0.0)
                     self._move(clear_at, speed)
                     return stop
-                clear_at = (float(watch.position.x), float(watch.position.y))
+                clear_at = clear()
             elif self._t > limit:
                 r.velocity = (0.0, 0.0)
                 return _Stop("did not get there in a minute")
 
-    def _stopped(self, body: pymunk.Body, before: dict[str, tuple[float, float]], late: bool,
-                 behind: float) -> _Stop | None:
-        """Whether the carried ``body`` just collided (see :meth:`_move`), and with what.
+    def _stopped(self, parts: tuple[pymunk.Body, ...], before: dict[str, tuple[float, float]], late: bool,
+                 lag: bool, doing: str, walls: Callable[[], str]) -> _Stop | None:
+        """Whether the moving ``parts`` (the carried box; the arm robot and the box it carries) just collided,
+        and with what.
 
-        The box rides about one step behind the base; ``behind`` (m) farther is stopped.
+        A collision: pressed into a wall or fixed furniture by more than the
+        contact tolerance CLEAR (deeper than at the start), a box they touch
+        pushed by more than ``_PUSHED`` since ``before`` (every box's pose when
+        the primitive began), or held back (``lag``: the box rides about one
+        step behind the base, the robot behind its control body) or ``late``.
+        A resting contact they move away from or slide along is none of
+        these. ``walls()`` names what they press into.
         """
         now: list[str] = []
-        depth = self._contacts(body, now)
+        depth = max((d for b in parts if (d := self._contacts(b, now)) is not None), default=None)
         if depth is not None and depth > max(CLEAR, self._start_depth + TOL):
-            return _Stop(f"hit {self._walls_at(body)} (pressed {1000 * depth:.1f} mm into it)")
+            return _Stop(f"hit {walls()} (pressed {1000 * depth:.1f} mm into it)")
         # Pushed while touching it: a box grazed within CLEAR may slide on a little once it is left.
         pushed = tuple(n for n in now if _displaced(before[n], self._bodies[n]) > _PUSHED)
         if pushed:
-            return _Stop(f"hit {', '.join(pushed)} while being carried", pushed)
-        if late or (body.position - self._carrier.position).length > behind:
-            what = ", ".join(now) if now else self._walls_at(body)
-            return _Stop(f"was stopped by {what} while being carried", tuple(now))
+            return _Stop(f"hit {', '.join(pushed)} while {doing}", pushed)
+        if late or lag:
+            what = ", ".join(now) if now else walls()
+            return _Stop(f"was stopped by {what} while {doing}", tuple(now))
         return None
 
     def _walls_at(self, body: pymunk.Body) -> str:
@@ -450,18 +724,23 @@ class PhysicsWorld(RigidBodyWorld):
         limit = self._t + cfg.max_settle
         for _ in range(3):
             self._step()
+        moving = [*self._bodies.values(), *([self._robot] if self._arm is not None else [])]
         while self._t < limit:
             if all(b.velocity.length < cfg.settle_speed and abs(b.angular_velocity) < cfg.settle_speed
-                   for b in self._bodies.values()):
+                   for b in moving):
                 return
             self._step()
 
     def _snapshot(self) -> Frame:
         bodies = tuple(Body(n, float(b.position.x), float(b.position.y), *self._sizes[n], float(b.angle),
                             *self._attrs[n]) for n, b in self._bodies.items())
-        rp = self._carrier.position
+        if self._arm is None:
+            rp = self._carrier.position
+            return Frame(self._t, self._steps, self._label, bodies, (float(rp.x), float(rp.y)), self._held,
+                         self._path, self._sweep)
+        rp, (gripped, side) = self._robot.position, self._grip or ("", "")
         return Frame(self._t, self._steps, self._label, bodies, (float(rp.x), float(rp.y)), self._held,
-                     self._path, self._sweep)
+                     self._path, self._sweep, self._arm.base, side, gripped)
 
 
 @dataclass(frozen=True, slots=True)
@@ -470,6 +749,31 @@ class _Stop:
 
     what: str
     boxes: tuple[str, ...] = ()
+
+
+def _at(body: pymunk.Body) -> tuple[float, float]:
+    return (float(body.position.x), float(body.position.y))
+
+
+def _cut(route: list[Pose], frac: float) -> list[Pose]:
+    """The first ``frac`` of ``route`` (by length), ending at the point that far along it."""
+    legs = [math.dist(a, b) for a, b in zip(route, route[1:])]
+    left = frac * sum(legs)
+    out = [route[0]]
+    for (a, b), leg in zip(zip(route, route[1:]), legs):
+        if leg >= left:
+            t = left / leg if leg > 0 else 0.0
+            out.append((a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])))
+            return out
+        left -= leg
+        out.append(b)
+    return out
+
+
+def _outline(area: Area) -> tuple[tuple[float, float], ...]:
+    """A swept volume's outline as points (its convex hull's, if it is not one polygon)."""
+    g = area.geom if area.geom.geom_type == "Polygon" else area.geom.convex_hull
+    return tuple((float(x), float(y)) for x, y in g.exterior.coords)
 
 
 def _displaced(start: tuple[float, float], body: pymunk.Body) -> float:
