@@ -225,7 +225,7 @@ class RigidBodyWorld(ABC):
         planned = [sh for sh in d.shoves if sh.after_step == self._steps and sh.obj in self._bodies]
         if planned:
             for sh in planned:
-                self._shove(self._bodies[sh.obj], sh.velocity)
+                self._bodies[sh.obj].velocity = sh.velocity
             self._settle()
             return tuple(sh.obj for sh in planned)
         if d.shove_rate <= 0 or self._rng.random() >= d.shove_rate:
@@ -233,13 +233,9 @@ class RigidBodyWorld(ABC):
         names = sorted(self._bodies)
         name = names[self._rng.randrange(len(names))]
         ux, uy = self._heading()
-        self._shove(self._bodies[name], (d.shove_speed * ux, d.shove_speed * uy))
+        self._bodies[name].velocity = (d.shove_speed * ux, d.shove_speed * uy)
         self._settle()
         return (name,)
-
-    def _shove(self, body: pymunk.Body, velocity: tuple[float, float]) -> None:
-        """Give ``body`` (a box) the ``velocity`` of a shove; a kitchen whose hand a shove can open overrides this."""
-        body.velocity = velocity
 
     def _hold(self, body: pymunk.Body, target: Callable[[], pymunk.Vec2d] | None = None) -> None:
         """Keep the carrier still until ``body`` has caught up with ``target()`` (the carrier's position when

@@ -40,8 +40,8 @@ and lets it go. The contact rule is the carrier's, applied to base, gripper
 and box: pressed more than CLEAR into a wall, a box pushed more than
 CLEAR + TOL, or the robot or its box held back, stops the primitive; the
 robot backs off to its last clear pose and (in a ``Place``) sets the box
-down. A slip drops the box part-way along the route, a shove of the robot
-or of the box it grips opens the hand.
+down. A slip drops the box part-way along the route; a shove of the robot
+or of the box it grips moves both (the grasp holds).
 
 Perception (:meth:`PhysicsWorld.observe`) reads the bodies, never the
 commanded targets; what it cannot map onto the model (a box turned, off the
@@ -69,7 +69,7 @@ from hpn.world.commands import Outcome
 from hpn.world.kitchen.disturbances import DisturbanceConfig, Scheduled
 from hpn.world.kitchen.rigid import RigidBodyWorld, new_space
 from hpn.world.kitchen_2d.arm import Arm
-from hpn.world.kitchen_2d.kinematic import TraceEntry, arm_blockers, blockers, on_free_floor
+from hpn.world.kitchen_2d.kinematic import TraceEntry, blockers, on_free_floor
 from hpn.world.kitchen_2d.state import (
     ROBOT_RADIUS,
     Carry,
@@ -575,11 +575,18 @@ class PhysicsWorld(RigidBodyWorld):
         return stop
 
     def _arm_walls(self, carried: str | None) -> str:
-        """Name the walls and fixed furniture the robot (and the box it carries) presses into now."""
-        s = self.observe()
+        """Name the walls and fixed furniture the robot (and the box it carries) touches now (within CLEAR / 2:
+        a robot held back by a wall is against it, not pressed into it)."""
+        arm, plan = self._arm, self.initial.plan
+        assert arm is not None
+        w, h = self._sizes[carried] if carried is not None else (None, None)
         side = self._grip[1] if carried is not None and self._grip else None
-        walls, _ = arm_blockers(s, (s.robot,), carried, side)
-        return walls or "a wall or fixed furniture"
+        names = []
+        for r in arm.parts(_at(self._robot), w, h, side):
+            centre = ((r[0] + r[2]) / 2, (r[1] + r[3]) / 2)
+            if not on_free_floor(plan, r[2] - r[0], r[3] - r[1], (centre,), -CLEAR / 2):
+                names.append(blockers(plan, r, -CLEAR / 2))
+        return ", ".join(dict.fromkeys(names)) or "a wall or fixed furniture"
 
     def _grasp(self, name: str, side: str) -> None:
         """Join box ``name`` to the robot, gripped from ``side``: the gripper's shape, a pivot and a gear."""
@@ -625,19 +632,15 @@ class PhysicsWorld(RigidBodyWorld):
         side = self._grip[1] if carried is not None and self._grip else None
         self._sweep = _outline(arm.swept(path, w, h, side))
 
-    def _shove(self, body: pymunk.Body, velocity: tuple[float, float]) -> None:
-        """A shove of the box the arm grips opens the hand first."""
-        if self._grip is not None and body is self._bodies[self._grip[0]]:
-            self._release()
-        body.velocity = velocity
-
     def _disturb(self) -> tuple[str, ...]:
-        """The box shoves, then (the arm robot only, drawn after them) a shove of the robot: ``"robot"``."""
+        """The box shoves, then (the arm robot only, drawn after them) a shove of the robot: ``"robot"``.
+
+        The grasp holds: a box shoved in the hand drags the robot a little, a
+        robot shoved slides with its box."""
         shoved = super()._disturb()
         d = self.disturb
         if self._arm is None or d.robot_shove_rate <= 0 or self._rng.random() >= d.robot_shove_rate:
             return shoved
-        self._release()
         ux, uy = self._heading()
         self._robot.velocity = (d.shove_speed * ux, d.shove_speed * uy)
         self._settle()
