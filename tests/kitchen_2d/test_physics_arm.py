@@ -57,7 +57,8 @@ def test_a_move_into_a_box_is_a_collision_naming_it_and_the_robot_backs_off(worl
     out = w.execute(Move(((1.0, 2.0), (1.0, 0.9))))
     assert not out.ok and out.fault == "collision" and out.contacts == ("c",), out
     s = w.observe()
-    assert not PLANE.footprints_overlap(robot_rect(s), s["c"].rect, CLEAR)  # backed off (or never left)
+    assert not PLANE.footprints_overlap(robot_rect(s), s["c"].rect, CLEAR)
+    assert robot_rect(s)[1] >= 1.0 - 0.015  # backed off to its last clear pose (or never left)
     bumped(world, s, "c", (1.0, 0.8))
     if world is PhysicsWorld:
         assert 1.0 < s.robot[1] < 1.5  # it got part of the way, and backed off to where it was clear
@@ -154,6 +155,8 @@ def test_a_place_carries_the_box_and_lets_go(world: type) -> None:
     s = w.observe()
     assert PLANE.pose_gap(s["a"].pose, ARM.box_pose(end, 0.4, 0.4, "left")) <= TOL
     assert PLANE.pose_gap(s.robot, end) <= TOL and s.grip is None and s.held is None and not s.faults
+    through = w.execute(Move((s.robot, (end[0] + 0.6, end[1]))))  # the robot cannot drive through the box it let go
+    assert not through.ok and through.fault == "collision" and through.contacts == ("a",), through
 
 
 @pytest.mark.parametrize("world", WORLDS)
@@ -200,7 +203,7 @@ def test_the_physics_placement_noise_is_seen() -> None:
     end = (GRASP_A[0], 1.0)
     assert w.execute(Place("a", (GRASP_A, end))).ok
     seen, meant = w.observe()["a"].pose, ARM.box_pose(end, 0.4, 0.4, "left")
-    assert 0 < PLANE.pose_gap(seen, meant) < 0.01
+    assert 2e-4 < PLANE.pose_gap(seen, meant) < 0.01  # undisturbed, a place is within 0.03 mm
 
 
 # ------------------------------------------------------------------ shoves

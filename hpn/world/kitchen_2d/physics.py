@@ -252,12 +252,11 @@ class PhysicsWorld(RigidBodyWorld):
         cfg, s = self.config, self.initial
         self._sizes = {o.name: (o.w, o.h) for o in s.objects}
         self._shapes: dict[str, pymunk.Shape] = {}
-        # The arm robot (None: the carrier), the box it grips and from which side, the grasp's joints and
-        # gripper shape, and the motor joint pulling it after the control body while a primitive drives it.
+        # The arm robot (None: the carrier), the box it grips and from which side, and the grasp's gripper
+        # shape and joints.
         self._arm: Arm | None = s.arm
         self._grip: tuple[str, str] | None = None
         self._grasp_parts: tuple[Any, ...] = ()
-        self._motor: pymunk.PivotJoint | None = None
         # The running carry's route and swept volume, drawn in frames (none while no carry runs).
         self._path: tuple[tuple[float, float], ...] = ()
         self._sweep: tuple[tuple[float, float], ...] = ()
@@ -316,8 +315,8 @@ class PhysicsWorld(RigidBodyWorld):
         slide.max_force = cfg.mu * _ROBOT_MASS * _G
         space.add(robot, base, slide)
         self._robot, self._robot_slide, self._robot_filter = robot, slide, grip
-        if s.grip is not None:
-            self._space = space
+        if s.grip is not None:  # a state that starts gripping a box
+            self._space = space  # (_grasp adds to it; the base class keeps the same space)
             self._grasp(*s.grip)
 
     # ------------------------------------------------------------------ protocol
@@ -355,7 +354,11 @@ class PhysicsWorld(RigidBodyWorld):
                                         usable=not deep))
         if self._arm is not None:
             rx, ry = float(self._robot.position.x), float(self._robot.position.y)
-            robot = (snap(rx), snap(ry)) if math.isfinite(rx) and math.isfinite(ry) else self.initial.robot
+            robot = self.initial.robot
+            if math.isfinite(rx) and math.isfinite(ry):
+                robot = (snap(rx), snap(ry))
+            else:
+                faults.append(Fault("the robot: the simulation diverged", ()))
             return State(self.initial.plan, tuple(things), robot, self._held, tuple(faults), self._arm, self._grip)
         rx, ry = float(self._carrier.position.x), float(self._carrier.position.y)
         return State(self.initial.plan, tuple(things), (rx, ry), self._held, tuple(faults))
@@ -535,8 +538,8 @@ class PhysicsWorld(RigidBodyWorld):
         return Outcome(True)
 
     def _drive_arm(self, route: tuple[Pose, ...], carried: str | None) -> _Stop | None:
-        """Drive the robot (with the gripped box ``carried``) along ``route``: its motor on, the box's floor
-        friction released, stopping at a collision (see :meth:`_move`) after backing off to its last clear pose."""
+        """Drive the robot (with the gripped box ``carried``) along ``route``, its motor on, stopping at a
+        collision (see :meth:`_stopped`) after backing off to its last clear pose; the motor is off again after."""
         arm, robot, c = self._arm, self._robot, self._carrier
         assert arm is not None
         before = {n: _at(b) for n, b in self._bodies.items()}
