@@ -199,7 +199,8 @@ class Disturbances(DisturbanceConfig):
     along a Place's route); ``seed`` the random stream's seed;
     ``robot_shove_rate`` the probability after each primitive that the arm
     robot is shoved (at ``shove_speed``, in a random direction, drawn after
-    the box shove; the carrier, a kinematic base, is never shoved).
+    the box shove; the trace entry's ``disturbed`` names ``"robot"``; the
+    carrier, a kinematic base, is never shoved).
     ``Disturbances.default(seed)`` is the documented profile: 0.5 mm placement
     noise (the planner's tolerance is 1 mm), a shove of a box after 15% of
     primitives (0.6 m/s, random direction), 5% grasp slips, and a shove of the
