@@ -316,9 +316,10 @@ def test_hpn_solves_in_the_arm_physics_world(name: str, kw: dict) -> None:
 
 
 #: swap, seed 1: a shove leaves box a resting against the wall (0.1 mm in, the solver's slop), and the arm's
-#: grasp generator finds no carry from there: ``carry_routes`` gates the start on ``Roadmap.reachable``
-#: (touching allowed, never in), while ``Roadmap.routes`` itself lets a carry leave a box pressed in up to 2 cm.
-_PRESSED = pytest.mark.xfail(strict=True, reason="the arm's carry_routes refuses a start pressed 0.1 mm into a wall")
+#: grasp generator of this branch's base finds no carry from there: ``carry_routes`` gates the start on
+#: ``Roadmap.reachable`` (touching allowed, never in), while ``Roadmap.routes`` itself lets a carry leave a box
+#: pressed in up to 2 cm. Main's ``carry_routes`` no longer gates the start (it passes there): drop the mark then.
+_PRESSED = pytest.mark.xfail(reason="the arm's carry_routes refuses a start pressed 0.1 mm into a wall")
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
