@@ -138,7 +138,7 @@ def test_a_pick_of_an_unknown_box_or_from_an_unknown_side_is_refused() -> None:
 
 
 # ------------------------------------------------------------------ Place
-def gripped(*extra: Thing, world: type = PhysicsWorld, disturb: Disturbances | None = None):  # noqa: ANN201
+def gripped(*extra: Thing, world: type = PhysicsWorld, disturb: Disturbances | None = None):
     """A world where the robot has just picked a from its left side."""
     s = state(*extra, robot=GRASP_A)
     w = PhysicsWorld(s, disturb=disturb or Disturbances()) if world is PhysicsWorld else world(s)
@@ -293,7 +293,7 @@ def test_frames_show_the_robot_its_grasp_and_the_running_sweep() -> None:
 
 
 # ------------------------------------------------------------------ HPN in the arm physics world
-def run(p: problems_2d.Problem, disturb: Disturbances | None = None):  # noqa: ANN201
+def run(p: problems_2d.Problem, disturb: Disturbances | None = None):
     w = PhysicsWorld(p.state, disturb=disturb or Disturbances())
     r = hpn(w, p.goal, p.domain(), HPNConfig())
     return r, w

@@ -56,6 +56,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from itertools import pairwise
 from typing import Any
 
 import pymunk
@@ -764,10 +765,10 @@ def _at(body: pymunk.Body) -> tuple[float, float]:
 
 def _cut(route: list[Pose], frac: float) -> list[Pose]:
     """The first ``frac`` of ``route`` (by length), ending at the point that far along it."""
-    legs = [math.dist(a, b) for a, b in zip(route, route[1:])]
+    legs = [math.dist(a, b) for a, b in pairwise(route)]
     left = frac * sum(legs)
     out = [route[0]]
-    for (a, b), leg in zip(zip(route, route[1:]), legs):
+    for (a, b), leg in zip(pairwise(route), legs):
         if leg >= left:
             t = left / leg if leg > 0 else 0.0
             out.append((a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])))
