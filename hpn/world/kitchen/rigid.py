@@ -237,12 +237,14 @@ class RigidBodyWorld(ABC):
         self._settle()
         return (name,)
 
-    def _hold(self, body: pymunk.Body) -> None:
-        """Keep the carrier still until the held box has caught up with it (half a second at most)."""
+    def _hold(self, body: pymunk.Body, target: Callable[[], pymunk.Vec2d] | None = None) -> None:
+        """Keep the carrier still until ``body`` has caught up with ``target()`` (the carrier's position when
+        not given) and come to rest (half a second at most)."""
         c = self._carrier
+        at = target if target is not None else (lambda: c.position)
         for _ in range(round(0.5 / self.config.dt)):
             self._step()
-            if (body.position - c.position).length < 1e-4 and body.velocity.length < self.config.settle_speed:
+            if (body.position - at()).length < 1e-4 and body.velocity.length < self.config.settle_speed:
                 return
 
     def _contacts(self, body: pymunk.Body, out: list[str]) -> float | None:
