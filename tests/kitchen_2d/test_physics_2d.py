@@ -206,7 +206,8 @@ def test_a_swap_through_a_closet_runs_as_in_the_kinematic_world() -> None:
     kin = hpn(KinematicWorld(p.state), p.goal, p.domain())
     r, w = run(p)
     assert kin.solved and r.solved, r.failure
-    assert r.primitive_steps == kin.primitive_steps == 3  # out of the closet, b in, a to b's place
+    # Out of the closet, b in, a to b's place: three carries, each a move, a pick and a place of the arm.
+    assert r.primitive_steps == kin.primitive_steps == 9
     assert all(e.outcome.ok for e in w.trace), [e.outcome for e in w.trace if not e.outcome.ok]
     assert not w.observe().faults
 

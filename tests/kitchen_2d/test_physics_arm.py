@@ -315,18 +315,10 @@ def test_hpn_solves_in_the_arm_physics_world(name: str, kw: dict) -> None:
     assert {"Move", "Pick", "Place"} <= kinds and not kinds & {"Carry", "Drive"}
 
 
-#: swap, seed 1: a shove leaves box a resting against the wall (0.1 mm in, the solver's slop), and the arm's
-#: grasp generator of this branch's base finds no carry from there: ``carry_routes`` gates the start on
-#: ``Roadmap.reachable`` (touching allowed, never in), while ``Roadmap.routes`` itself lets a carry leave a box
-#: pressed in up to 2 cm. Main's ``carry_routes`` no longer gates the start (it passes there): drop the mark then.
-_PRESSED = pytest.mark.xfail(reason="the arm's carry_routes refuses a start pressed 0.1 mm into a wall")
-
-
 @pytest.mark.parametrize("seed", [0, 1, 2])
 @pytest.mark.parametrize(("name", "kw"), PROBLEMS, ids=[n for n, _ in PROBLEMS])
-def test_hpn_recovers_from_the_default_disturbances(name: str, kw: dict, seed: int, request) -> None:  # type: ignore[no-untyped-def]
-    if name == "swap" and seed == 1:
-        request.applymarker(_PRESSED)
+def test_hpn_recovers_from_the_default_disturbances(name: str, kw: dict, seed: int) -> None:
+    """(swap, seed 1: a shove leaves box a 0.1 mm into the wall; its carry leaves that contact.)"""
     p = problems_2d.make(name, seed=seed, **kw)
     r, w = run(p, Disturbances.default(seed))
     assert r.solved, r.failure

@@ -66,26 +66,27 @@ CARRIER: dict[Key, tuple[int, int, int, int]] = {
     ("cook", (("objects", 16), ("cook", 8))): (52, 211, 101, 24),
 }
 
-#: The same in the physics world without disturbances, for PHYSICS_ROBOT: the kinematic world's counts on
-#: every problem (routes leave a contact without pressing into it, so no box is nudged out of its place).
+#: The same in the physics world without disturbances, for PHYSICS_ROBOT (the arm): the kinematic world's
+#: counts on every problem but cook(16, 8), which expands 4 nodes more for the same primitives (routes leave
+#: a contact without pressing into it, so no box is nudged out of its place).
 PHYSICS: dict[Key, tuple[int, int, int, int]] = {
-    ("swap", ()): (3, 12, 6, 4),
-    ("wash", ()): (5, 23, 12, 3),
-    ("wash_all", ()): (11, 44, 22, 6),
-    ("clean_house", ()): (14, 58, 28, 5),
-    ("clean_and_tidy", ()): (24, 104, 49, 13),
-    ("cook", ()): (25, 99, 48, 12),
-    ("mirror", ()): (6, 28, 11, 8),
-    ("pass", ()): (5, 22, 8, 6),
-    ("obstructed_grasp", ()): (2, 10, 6, 2),
-    ("doorway_grasp", ()): (1, 4, 3, 2),
-    ("corner_grasp", ()): (1, 4, 3, 2),
-    ("cook", (("objects", 16), ("cook", 8))): (52, 211, 101, 24),
+    ("swap", ()): (9, 35, 12, 4),
+    ("wash", ()): (12, 51, 19, 3),
+    ("wash_all", ()): (25, 102, 36, 6),
+    ("clean_house", ()): (28, 104, 42, 5),
+    ("clean_and_tidy", ()): (55, 278, 80, 13),
+    ("cook", ()): (59, 239, 82, 12),
+    ("mirror", ()): (18, 84, 23, 8),
+    ("pass", ()): (9, 34, 12, 6),
+    ("obstructed_grasp", ()): (6, 25, 10, 3),
+    ("doorway_grasp", ()): (3, 11, 5, 3),
+    ("corner_grasp", ()): (3, 9, 5, 3),
+    ("cook", (("objects", 16), ("cook", 8))): (144, 874, 205, 24),
 }
 
 #: Physics with ``Disturbances.default(0)``: (steps, expansions, PLAN calls, longest plan, shoves).
 DISTURBED: dict[Key, tuple[int, int, int, int, int]] = {
-    ("clean_and_tidy", ()): (25, 105, 50, 13, 4),
+    ("clean_and_tidy", ()): (60, 310, 91, 13, 11),
 }
 
 #: Each problem's goal, its fluents as strings (sorted).
@@ -140,7 +141,7 @@ def _id(key: Key) -> str:
 
 
 #: The robot each physics table is measured with.
-PHYSICS_ROBOT = "carrier"
+PHYSICS_ROBOT = "arm"
 
 
 def measure(key: Key, world: str = "kinematic", disturb: bool = False,

@@ -95,6 +95,8 @@ _WALL, _BOX, _ROBOT = 0b001, 0b010, 0b100
 _PUSHED = CLEAR + TOL
 #: A carried box this far (m) behind where it rides (one step behind the base's centre) was stopped.
 _STUCK = 0.05
+#: The arm robot's longest stride per physics step (m): its speed is bounded by ``_ARM_STRIDE / dt`` too.
+_ARM_STRIDE = 0.03
 #: The grasp's error bias (the fraction of a box's drift from the base left after a second): pymunk's
 #: default (0.18%) corrects 10% a step, so a box braked against a wall rode 5 mm ahead of the base, into it.
 _GRIP_BIAS = 1e-12
@@ -565,6 +567,10 @@ class PhysicsWorld(RigidBodyWorld):
 
         stop: _Stop | None = None
         speed = self.config.drive_speed if carried is None else self.config.carry_speed
+        # The arm robot is a dynamic body: a stride longer than _ARM_STRIDE per physics step runs it into
+        # walls it should slide along (at the largest dt and speeds, 0.5 m a step); at the defaults
+        # (1.5 m/s, 1/60 s) the stride is 2.5 cm and the bound does not bite.
+        speed = min(speed, _ARM_STRIDE / self.config.dt)
         try:
             for p in route[1:]:
                 stop = self._move(p, speed, check=check, clear=lambda: _at(robot))
