@@ -31,11 +31,11 @@ import shapely.ops
 from hpn.fluents.base import Goal
 from hpn.fluents.kitchen import Clean, Cooked
 from hpn.fluents.placement import ClearX, In, ObjLoc
+from hpn.generators.kitchen_2d_arm import avoid_for, carry_routes
 from hpn.geometry.minkowski import dilate_box, erode_box
 from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect, sweep
 from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
 from hpn.operators.base import Bindings
-from hpn.generators.kitchen_2d_arm import avoid_for, carry_routes
 from hpn.world.kitchen_2d.arm import SIDES
 from hpn.world.kitchen_2d.roadmap import new_memo, roadmap, vertices
 from hpn.world.kitchen_2d.state import FloorPlan, State

@@ -33,16 +33,16 @@ from hpn.generators.kitchen_2d import (
     generate_routes,
     generate_start_poses,
 )
-from hpn.geometry.plane import PLANE, Area, Box, sweep
-from hpn.numbers import CLEAR, EPS, TOL
-from hpn.operators.base import REJECT, Bindings, Choose, Operator, Pre, Reject
-from hpn.operators.kitchen import kitchen_operators, work_visits
 from hpn.generators.kitchen_2d_arm import (
     generate_carry_routes,
     generate_grasps,
     generate_moves,
     generate_pick_poses,
 )
+from hpn.geometry.plane import PLANE, Area, Box, sweep
+from hpn.numbers import CLEAR, EPS, TOL
+from hpn.operators.base import REJECT, Bindings, Choose, Operator, Pre, Reject
+from hpn.operators.kitchen import kitchen_operators, work_visits
 from hpn.world.kitchen_2d.arm import SIDES
 from hpn.world.kitchen_2d.state import Carry, Drive, FloorPlan, Move, Pick, Place, State, base_fits, check_layout
 
@@ -205,10 +205,13 @@ def _arm_operators(state: State) -> tuple[Operator, ...]:
 
 
 def domain(state: State) -> Domain:
-    """Build the 2-D kitchen domain for the floor plan of ``state``.
+    """Build the 2-D kitchen domain for the floor plan and robot of ``state`` (the arm's operators, or the carrier's).
 
     >>> from hpn.problems import kitchen_2d as problems_2d
     >>> d = domain(problems_2d.make("wash").state)
+    >>> " ".join(op.name for op in d.operators)
+    'PickPlace Pick In Clear Park Overlap Wash Cook Move'
+    >>> d = domain(problems_2d.make("wash", robot="carrier").state)
     >>> " ".join(op.name for op in d.operators)
     'PickPlace In Clear Park Overlap Wash Cook Drive'
     """

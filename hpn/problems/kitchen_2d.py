@@ -48,7 +48,7 @@ from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent, Goal
 from hpn.fluents.kitchen import Clean, Cooked
 from hpn.fluents.placement import ClearX, In, ObjLoc
-from hpn.geometry.plane import PLANE, Area, Box
+from hpn.geometry.plane import Area, Box
 from hpn.numbers import snap
 from hpn.operators.kitchen_2d import domain as kitchen_2d_domain
 from hpn.problems import check_count, check_seed

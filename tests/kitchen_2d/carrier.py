@@ -7,7 +7,7 @@ from typing import Any
 from hpn.world.kitchen_2d.state import State as _State
 
 
-def State(*args: Any, **kw: Any) -> _State:  # noqa: N802 - stands in for the State constructor
+def State(*args: Any, **kw: Any) -> _State:
     """``hpn.world.kitchen_2d.state.State`` with ``arm=None`` (the carrier) unless another is given."""
     kw.setdefault("arm", None)
     return _State(*args, **kw)

@@ -51,7 +51,7 @@ from hpn.world.kitchen_2d.state import State as _State
 TOL_IN = 1e-3 + 1e-9  # the pose tolerance In / ObjLoc are judged with
 
 
-def State(*args: Any, **kw: Any) -> _State:  # noqa: N802 - the State constructor, for the carrier
+def State(*args: Any, **kw: Any) -> _State:
     """The fuzz draws carrier states (its witnesses are the carrier's carries); ``--robot arm`` converts."""
     kw.setdefault("arm", None)
     return _State(*args, **kw)
@@ -569,7 +569,7 @@ def run_case(args: tuple[int, int, float, str]) -> dict[str, Any]:
         r = hpn(KinematicWorld(case.state), goal, domain(case.state), HPNConfig(max_seconds=budget))
     except HPNError as e:
         rec.update(kind="error", detail=f"{type(e).__name__}: {e}")
-    except Exception as e:  # noqa: BLE001 - a raw exception is a library bug
+    except Exception as e:
         rec.update(kind="crash", detail=f"{type(e).__name__}: {e}", tb=traceback.format_exc()[-1500:])
     else:
         ok = goal.holds(r.state)
@@ -747,7 +747,7 @@ def malformed() -> list[dict[str, Any]]:
             r = make()
         except HPNError as e:
             res = {"kind": "error", "detail": f"{type(e).__name__}: {e}"}
-        except Exception as e:  # noqa: BLE001
+        except Exception as e:
             res = {"kind": "crash", "detail": f"{type(e).__name__}: {e}"}
         else:
             if hasattr(r, "solved"):

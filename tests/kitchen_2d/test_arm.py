@@ -112,7 +112,7 @@ def test_holding_and_hand_empty_contradict() -> None:
         Holding("a", "sideways")
 
 
-def solve(name: str, **kw: object):  # noqa: ANN201
+def solve(name: str, **kw: object):
     p = problems_2d.make(name, **kw)  # type: ignore[arg-type]
     w = KinematicWorld(p.state, hidden=p.hidden)
     r = hpn(w, p.goal, p.domain())

@@ -24,14 +24,13 @@ the robot can carry it through, grasped from behind.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-from hpn.checks import check_real
-from hpn.errors import InvalidProblem
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import shapely
 
+from hpn.checks import check_real
+from hpn.errors import InvalidProblem
 from hpn.geometry.plane import Area, Pose, Rect, sweep
 from hpn.numbers import snap
 
