@@ -19,6 +19,7 @@ for ``In``, places needing clutter moved come after the free ones.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterable
 from functools import lru_cache
@@ -188,8 +189,9 @@ def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose,
             continue
         planned = shapely.difference(space, _blocked(obj, state, goal, gap, now=False))
         free_set = shapely.difference(planned, _blocked(obj, state, goal, gap))
-        free = [p for p in _packing(free_set, near, depth) if _fits(obj, area, p, inside)
-                and _allowed(obj, p, goal) and _placeable(obj, state, p)][:want]
+        # The first ``want`` that pass (lazily: a crowded region's set has many vertices).
+        free = list(itertools.islice((p for p in _packing(free_set, near, depth) if _fits(obj, area, p, inside)
+                                      and _allowed(obj, p, goal) and _placeable(obj, state, p)), want))
         if not free and gap != GAPS[-1]:
             continue
         taken = set(free)
