@@ -22,7 +22,7 @@ from hpn.numbers import CLEAR, TOL
 from hpn.problems import kitchen_2d as problems_2d
 from hpn.world.kitchen_2d.arm import ARM
 from hpn.world.kitchen_2d.kinematic import KinematicWorld
-from hpn.world.kitchen_2d.physics import Disturbances, PhysicsWorld, Shove
+from hpn.world.kitchen_2d.physics import Disturbances, PhysicsConfig, PhysicsWorld, Shove
 from hpn.world.kitchen_2d.state import Carry, Drive, FloorPlan, Move, Pick, Place, State, Thing
 
 WORLDS = [KinematicWorld, PhysicsWorld]
@@ -49,6 +49,16 @@ def test_a_move_takes_the_robot_along_its_path(world: type) -> None:
     s = w.observe()
     assert PLANE.pose_gap(s.robot, GRASP_A) <= TOL and s.grip is None and s.arm == ARM
     assert PLANE.pose_gap(s["a"].pose, (2.0, 2.0)) <= TOL  # flush beside a, and a did not move
+
+
+def test_the_motor_keeps_up_with_the_fastest_controller() -> None:
+    """At the fast end of the config ranges (20 Hz steps, 10 m/s, 100 m/s²) the robot follows its course: a
+    motor bounded by four times its weight alone fell behind and every move was reported held back."""
+    fast = PhysicsConfig(dt=0.05, drive_speed=10.0, carry_speed=10.0, accel=100.0, frame_rate=0.0)
+    w = PhysicsWorld(state(robot=(1.0, 1.0)), fast)
+    out = w.execute(Move(((1.0, 1.0), (1.0, 3.5), (4.5, 3.5))))
+    assert out.ok, out
+    assert PLANE.pose_gap(w.observe().robot, (4.5, 3.5)) <= TOL
 
 
 @pytest.mark.parametrize("world", WORLDS)

@@ -108,8 +108,9 @@ _G = 9.81
 _MAX_SHOVE_SPEED = 5.0
 #: The arm robot's mass (kg): a dozen boxes' worth, so a box it bumps gives way and it does not.
 _ROBOT_MASS = 40.0
-#: The arm robot's motor force bound, in units of its weight: it accelerates the robot with its box at
-#: the controller's bound many times over, and pushing a wall or a box it is held back (a collision).
+#: The arm robot's motor force bound, in units of its weight, or (if more) of its mass times the controller's
+#: acceleration bound: it keeps the robot with its box on the controller's course many times over, and
+#: pushing a wall or a box it is held back (a collision).
 _MOTOR = 4.0
 #: The collision group of the arm robot's shapes and of the box it grips (they do not collide).
 _ARM_GROUP = 1
@@ -553,7 +554,8 @@ class PhysicsWorld(RigidBodyWorld):
             parts = (robot, self._bodies[carried])
         c.position, c.velocity = robot.position, (0.0, 0.0)
         motor = pymunk.PivotJoint(c, robot, (0.0, 0.0), (0.0, 0.0))
-        motor.max_force, motor.error_bias = _MOTOR * _ROBOT_MASS * _G, _GRIP_BIAS
+        motor.max_force = _MOTOR * _ROBOT_MASS * max(_G, self.config.accel)
+        motor.error_bias = _GRIP_BIAS
         self._robot_slide.max_force = 0.0
         self._space.add(motor)
         self._start_depth = max((d for b in parts if (d := self._contacts(b, [])) is not None), default=0.0)
@@ -570,7 +572,9 @@ class PhysicsWorld(RigidBodyWorld):
                 stop = self._move(p, speed, check=check, clear=lambda: _at(robot))
                 if stop is not None:
                     break
-            self._hold(robot)
+                # The robot answers its motor a step late: at the fastest settings (20 Hz, 10 m/s) it
+                # overshot a corner by half a metre, so the controller waits for it at every waypoint.
+                self._hold(robot)
             if carried is not None:
                 self._hold(parts[1], lambda: robot.position + offset)
         finally:
