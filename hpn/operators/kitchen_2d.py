@@ -135,7 +135,7 @@ def _purpose(state: State, pose: tuple[float, float]) -> str:
 
 
 def _arm_operators(state: State) -> tuple[Operator, ...]:
-    """PickPlace, Pick and Move for the arm robot (see :mod:`hpn.world.kitchen_2d.arm`).
+    """PickPlace, Pick, Move and Release for the arm robot (see :mod:`hpn.world.kitchen_2d.arm`).
 
     PickPlace(o → loc) is the carry the task is planned with: level 0, the
     destination clear; level 1, o at its start and the carry's swept volume
@@ -201,7 +201,23 @@ def _arm_operators(state: State) -> tuple[Operator, ...]:
         primitive=lambda b: Move(b.path),
         cost=1.0,
     )
-    return pick_place, pick, move
+    def gripped(b: Bindings, now: State, goal: Goal) -> list[tuple[str, tuple[float, float]]]:
+        """Choose ``held`` for Release: the box the robot grips now and where the robot stands (none: nothing
+        to let go of)."""
+        return [(now.grip[0], now.robot)] if now.grip is not None else []
+
+    release = Operator(
+        name="Release",
+        target=HandEmpty,
+        # A robot left gripping a box (a shove moved another box before the carry; a refused place) lets
+        # go of it where it is: the one way to an empty hand but a whole carry.
+        choose=(Choose("held", gripped, limit=1),),
+        pre=(Pre(0, lambda b: Holding(b.held[0], None), "gripping it"),
+             Pre(0, lambda b: RobotAt(b.held[1]), "where it grips it")),
+        primitive=lambda b: Place(b.held[0], (b.held[1], b.held[1])),
+        cost=1.0,
+    )
+    return pick_place, pick, move, release
 
 
 def domain(state: State) -> Domain:
@@ -210,7 +226,7 @@ def domain(state: State) -> Domain:
     >>> from hpn.problems import kitchen_2d as problems_2d
     >>> d = domain(problems_2d.make("wash").state)
     >>> " ".join(op.name for op in d.operators)
-    'PickPlace Pick In Clear Park Overlap Wash Cook Move'
+    'PickPlace Pick In Clear Park Overlap Wash Cook Move Release'
     >>> d = domain(problems_2d.make("wash", robot="carrier").state)
     >>> " ".join(op.name for op in d.operators)
     'PickPlace In Clear Park Overlap Wash Cook Drive'
@@ -220,11 +236,11 @@ def domain(state: State) -> Domain:
     sink = state.region("sink") if "sink" in state.region_names else None
     stove = state.region("stove") if "stove" in state.region_names else None
     if state.arm is not None:
-        pick_place, pick, move = _arm_operators(state)
+        pick_place, pick, move, release = _arm_operators(state)
         shared = kitchen_operators(places=generate_poses_in_region, parking=generate_park_poses,
                                    overlapping=generate_overlapping_poses, offenders=_offenders, sink=sink,
                                    stove=stove, work_disturbs=ARM_MOVES, step_disturbs=(RobotAt, Holding))
-        return Domain("kitchen_2d", (pick_place, pick, *shared, move), validate_goal=validate_kitchen_2d_goal,
+        return Domain("kitchen_2d", (pick_place, pick, *shared, move, release), validate_goal=validate_kitchen_2d_goal,
                       validate_state=validate_kitchen_2d_state, explain=explain_arm)
 
     pick_place = Operator(

@@ -198,3 +198,17 @@ def test_a_nudge_stops_at_the_robot() -> None:
     assert w.execute(Move(((2.62, 1.5), (2.62, 1.6)))).ok
     a = w.observe()["a"]
     assert a.x + 0.2 <= 2.62 - 0.12 + 1e-6 and a.x > 2.2  # moved, up to the base and no further
+
+
+def test_a_robot_left_gripping_a_box_can_let_go_where_it_is() -> None:
+    from hpn.fluents.base import Goal
+    from hpn.operators.kitchen_2d import domain
+
+    gp = ARM.grasp_pose((2.0, 1.5), 0.4, 0.4, "left")
+    s = room(Thing("a", 2.0, 1.5, 0.4, 0.4), robot=gp)
+    s = State(s.plan, s.objects, gp, arm=ARM, grip=("a", "left"))
+    w = KinematicWorld(s)
+    r = hpn(w, Goal.of(HandEmpty()), domain(s))
+    assert r.solved and [type(e.command).__name__ for e in w.trace] == ["Place"]
+    end = w.observe()
+    assert end.grip is None and end["a"].pose == (2.0, 1.5) and end.robot == gp
