@@ -154,15 +154,7 @@ def mouth(plan: FloorPlan, region: Area, w: float, h: float) -> Any:
 def _placeable(obj: Box, state: State, p: Pose) -> bool:
     """Whether the robot can set ``obj`` down at ``p``: always for the carrier; for the arm robot, when
     some grasp has room for the robot beside it (its carry footprint on the free floor)."""
-    arm = state.arm
-    if arm is None:
-        return True
-    for side in SIDES:
-        w, h, cx, cy = arm.carry_box(obj.w, obj.h, side)
-        g = arm.grasp_pose(p, obj.w, obj.h, side)
-        if roadmap(state.plan, w, h).reachable((g[0] + cx, g[1] + cy)):
-            return True
-    return False
+    return state.arm is None or any(_stands(state, obj, p, side) for side in SIDES)
 
 
 def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose, *, inside: bool,
@@ -411,6 +403,8 @@ def regrasp_places(obj: Box, state: State, goal: Iterable[Any], here: Pose, loc:
         room = shapely.difference(roadmap(state.plan, obj.w, obj.h).space(max(gap, 0.0)),
                                   _blocked(obj, state, goal, gap))
         for s1 in SIDES:
+            # s1 must grasp the box here: room for the robot, or (a box shoved a little into a wall, off
+            # the free configuration space) a carry that leaves the contact.
             if not _stands(state, obj, here, s1) and not carry_routes(state, obj, here, here, s1):
                 continue
             for s2 in SIDES:
