@@ -55,6 +55,7 @@ from hpn.fluents.base import Fluent, Goal, as_goal, check_evaluable
 from hpn.fluents.base import truth as truth_of
 from hpn.heuristic import CountFalse
 from hpn.hierarchy import Levels, next_level
+from hpn.intent import running
 from hpn.memory import Failure, Memory
 from hpn.operators.base import OperatorInstance
 from hpn.plan_tree import PlanRecord, PlanTree
@@ -223,7 +224,8 @@ def hpn(world: World, goal: Goal | Fluent, domain: Domain, config: HPNConfig = H
     for method in ("observe", "execute"):
         if not callable(getattr(world, method, None)):
             raise InvalidProblem(f"the world ({type(world).__name__}) has no {method}() method")
-    return _Executive(world, goal, domain, config).run()
+    with running(goal):  # generators may read the run's goal (hpn.intent)
+        return _Executive(world, goal, domain, config).run()
 
 
 class _Executive:

@@ -32,7 +32,8 @@ import shapely.ops
 from hpn.fluents.base import Goal
 from hpn.fluents.kitchen import Clean, Cooked
 from hpn.fluents.placement import ClearX, In, ObjLoc
-from hpn.generators.kitchen_2d_arm import avoid_for, carry_routes
+from hpn.generators.kitchen_2d_arm import avoid_for, carry_routes, clear_carry
+from hpn.intent import run_goal
 from hpn.geometry.minkowski import dilate_box, erode_box
 from hpn.geometry.plane import PLANE, Area, Box, Pose, Rect, sweep
 from hpn.numbers import CLEAR, EPS, SEP, TOL, snap
@@ -160,7 +161,8 @@ def _placeable(obj: Box, state: State, p: Pose) -> bool:
 def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose, *, inside: bool,
             want: int = 3) -> tuple[list[Pose], list[Pose]]:
     """Poses for ``obj`` in ``area`` (inside it, or else clearly overlapping it): (free now, needing
-    clutter moved). Inside a region, the deepest places first (see :func:`mouth`), then nearest
+    clutter moved; for the arm robot a free place is also one a carry from ``near``, where the box is,
+    reaches without hitting a box). Inside a region, the deepest places first (see :func:`mouth`), then nearest
     ``near``; over an area, nearest first."""
     depth = mouth(state.plan, area, obj.w, obj.h) if inside else None
     rm = roadmap(state.plan, obj.w, obj.h)
@@ -183,7 +185,8 @@ def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose,
         free_set = shapely.difference(planned, _blocked(obj, state, goal, gap))
         # The first ``want`` that pass (lazily: a crowded region's set has many vertices).
         free = list(itertools.islice((p for p in _packing(free_set, near, depth) if _fits(obj, area, p, inside)
-                                      and _allowed(obj, p, goal) and _placeable(obj, state, p)), want))
+                                      and _allowed(obj, p, goal) and _placeable(obj, state, p)
+                                      and (state.arm is None or _clear_carry(obj, state, goal, near, p))), want))
         if not free and gap != GAPS[-1]:
             continue
         taken = set(free)
@@ -243,7 +246,8 @@ def _allowed(obj: Box, p: Pose, goal: Iterable[Any]) -> bool:
 
     Fluents about other objects can only object when their geometry's bounding
     box meets the footprint (grown by the contact tolerance), so only those are
-    asked; the goal's split is memoised per goal and object.
+    asked (one about other objects and no place, as ``Cooked(b2)``, never);
+    the goal's split is memoised per goal and object.
     """
     key = (goal if isinstance(goal, Goal) else tuple(goal), obj)
     rules = _RULES.get(key)
@@ -252,7 +256,10 @@ def _allowed(obj: Box, p: Pose, goal: Iterable[Any]) -> bool:
             _RULES.clear()
         own, others = [], []
         for g in key[0]:
-            b = None if obj.name in g.objects() and not isinstance(g, ClearX) else _bounds_of(g)
+            names = g.objects()
+            b = None if obj.name in names and not isinstance(g, ClearX) else _bounds_of(g)
+            if b is None and names and obj.name not in names:
+                continue  # about other objects only, and no place (Cooked(b2)): it forbids no place of obj
             if b is None:
                 own.append(g)
             else:
@@ -346,6 +353,7 @@ def generate_park_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]
     """
     obj: Box = b.obj
     here = state[obj.name].pose
+    home = _home_places(obj, b.span, state, goal, here)
     reserved = sorted({f.region for f in goal if isinstance(f, In) and f.obj != obj}, key=lambda r: r.name)
     work = [r for r in state.plan.regions if r.name in SURFACE_EXCLUDED]
     surfaces = [r for r in state.plan.regions if r.name not in SURFACE_EXCLUDED and r not in reserved]
@@ -356,8 +364,57 @@ def generate_park_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]
     if ways:
         out = _waiting_places(obj, state, goal, here, shapely.union(keep_out, _kept_out(obj, ways)), surfaces, 3)
         if out:
-            return out
-    return _waiting_places(obj, state, goal, here, keep_out, surfaces, 3)
+            return [*home, *(p for p in out if p not in home)]
+    return [*home, *(p for p in _waiting_places(obj, state, goal, here, keep_out, surfaces, 3) if p not in home)]
+
+
+def _home_places(obj: Box, span: Area, state: State, goal: Goal, here: Pose) -> list[Pose]:
+    """A place out of ``span`` in the region the *run* wants ``obj`` to end in (``In(obj, region)`` in
+    :func:`~hpn.intent.run_goal`), free now and reached by a carry that hits nothing: a box that must make
+    way and is to be put away anyway (a cooked box taken off the stove for the next) is put away now,
+    which saves a carry and keeps the floor by the sink and stove clear for the boxes that come after.
+    Empty outside an HPN run, when the region is where it is now, or when no such place is free."""
+    intent = run_goal()
+    if intent is None:
+        return []
+    regions = sorted({f.region for f in intent if isinstance(f, In) and f.obj == obj and f.region.name not in
+                      SURFACE_EXCLUDED and f.region != span}, key=lambda r: r.name)
+    out: list[Pose] = []
+    for region in regions:
+        if PLANE.inside(region, state[obj.name].rect, EPS):
+            continue
+        span_out = _kept_out(obj, [span])
+        free, _ = _places(obj, region, state, goal, here, inside=True)
+        for p in free:
+            if not span_out.contains(shapely.Point(p)) and _clear_carry(obj, state, goal, here, p):
+                out.append(p)
+                break
+    return out
+
+
+def _clear_carry(obj: Box, state: State, goal: Goal, here: Pose, p: Pose) -> bool:
+    """Whether some carry of ``obj`` from ``here`` to ``p`` may hit no other box (its ends in one part of
+    the clear space: :meth:`~hpn.world.kitchen_2d.roadmap.Roadmap.clear_connected`)."""
+    avoid = avoid_for(obj, goal)
+    if state.arm is None:
+        return roadmap(state.plan, obj.w, obj.h).clear_connected(state, obj.name, here, p, avoid)
+    return any(clear_carry(state, obj, here, p, side, avoid) and _leaves(state, obj, p, side) for side in SIDES)
+
+
+def _leaves(state: State, obj: Box, p: Pose, side: str) -> bool:
+    """Whether the arm robot, having set ``obj`` down at ``p`` from ``side``, can drive back to where it
+    stands now without hitting a box (``obj`` at ``p`` among them): not, when it carried the box in
+    ahead of itself into a place the box then walls off. Cached per state."""
+    memo = state.memo("leaves", new_memo)
+    key = (obj, p, side)
+    hit = memo.get(key)
+    if hit is None:
+        arm = state.arm
+        assert arm is not None
+        there = state.with_object(state[obj.name].at(p))
+        g = arm.grasp_pose(p, obj.w, obj.h, side)
+        hit = memo[key] = roadmap(state.plan, arm.size, arm.size).clear_connected(there, "", g, state.robot)
+    return hit
 
 
 def _ways_in(span: Area, obj: Box, state: State, goal: Iterable[Any]) -> list[Area]:

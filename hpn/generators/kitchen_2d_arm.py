@@ -37,7 +37,7 @@ from hpn.world.kitchen_2d.arm import SIDES, Arm
 from hpn.world.kitchen_2d.roadmap import new_memo, roadmap
 from hpn.world.kitchen_2d.state import State
 
-__all__ = ["avoid_for", "carry_routes", "generate_carry_routes", "generate_grasps", "generate_moves",
+__all__ = ["avoid_for", "carry_hits", "carry_routes", "clear_carry", "generate_carry_routes", "generate_grasps", "generate_moves",
            "generate_pick_poses"]
 
 
@@ -87,7 +87,7 @@ def avoid_for(obj: Box, goal: Goal) -> tuple[Any, ...]:
     return tuple(sorted(f.footprint for f in goal if isinstance(f, ObjLoc) and f.obj != obj))
 
 
-def _hits(state: State, obj: Box, side: str, path: tuple[Pose, ...]) -> int:
+def carry_hits(state: State, obj: Box, side: str, path: tuple[Pose, ...]) -> int:
     w, h, cx, cy = _arm(state).carry_box(obj.w, obj.h, side)
     vol = sweep(w, h, _shift(path, cx, cy))
     return sum(1 for n in PLANE.offenders(state, vol, CLEAR + EPS) if n != obj.name)
@@ -104,12 +104,34 @@ def generate_grasps(b: Bindings, state: State, goal: Goal) -> Iterable[str]:
     21 instead of 18.)"""
     obj: Box = b.obj
     avoid = avoid_for(obj, goal)
+    # Sides whose carry can hit nothing (a cheap connectivity test) are scored first; when two are clear
+    # (the PickPlace tries two grasps), the others' routes, the costly searches, are not needed to order
+    # the first two, and are searched only if a later choice asks for them.
+    clear = [i for i, side in enumerate(SIDES) if clear_carry(state, obj, b.l_start, b.loc, side, avoid)]
     scored = []
-    for i, side in enumerate(SIDES):
+    for i in clear if len(clear) >= 2 else range(len(SIDES)):
+        side = SIDES[i]
         routes = carry_routes(state, obj, b.l_start, b.loc, side, avoid)
         if routes:
-            scored.append((_hits(state, obj, side, routes[0]), round(_length(routes[0]), 3), i, side))
-    return [s for *_, s in sorted(scored)]
+            scored.append((carry_hits(state, obj, side, routes[0]), round(_length(routes[0]), 3), i, side))
+    out = [s for *_, s in sorted(scored)]
+    return out + [side for side in SIDES if side not in out] if len(clear) >= 2 else out
+
+
+def clear_carry(state: State, obj: Box, start: Pose, loc: Pose, side: str, avoid: tuple[Any, ...] = ()) -> bool:
+    """Whether a carry of ``obj`` gripped from ``side`` from ``start`` to ``loc`` may hit no other box: its
+    two ends in one part of the space of carries clear of every box
+    (:meth:`~hpn.world.kitchen_2d.roadmap.Roadmap.clear_connected`). Cached per state."""
+    memo = state.memo("clear carries", new_memo)
+    key = (obj, start, loc, side, avoid)
+    hit = memo.get(key)
+    if hit is None:
+        arm = _arm(state)
+        w, h, cx, cy = arm.carry_box(obj.w, obj.h, side)
+        a, b = arm.grasp_pose(start, obj.w, obj.h, side), arm.grasp_pose(loc, obj.w, obj.h, side)
+        hit = memo[key] = roadmap(state.plan, w, h).clear_connected(state, obj.name, (a[0] + cx, a[1] + cy),
+                                                                    (b[0] + cx, b[1] + cy), avoid)
+    return hit
 
 
 def generate_carry_routes(b: Bindings, state: State, goal: Goal) -> Iterable[tuple[Pose, ...]]:

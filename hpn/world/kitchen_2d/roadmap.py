@@ -84,6 +84,13 @@ class _Space:
         self._vis: dict[int, np.ndarray] = {}
         self._pts = np.array(self.vertices, dtype=float).reshape(-1, 2)
 
+    def parts(self) -> Any:
+        """An STRtree of the space's connected parts (polygons), built once; None for an empty space."""
+        if not hasattr(self, "_parts"):
+            g = self.geom
+            self._parts = None if g.is_empty else shapely.STRtree(list(getattr(g, "geoms", [g])))
+        return self._parts
+
     def covers_point(self, p: Pose) -> bool:
         return not self.geom.is_empty and bool(self.test.covers(shapely.Point(p)))
 
@@ -231,6 +238,19 @@ class Roadmap:
                 return out
         return out
 
+
+    def clear_connected(self, state: State, name: str, a: Pose, b: Pose, avoid: tuple[Rect, ...] = ()) -> bool:
+        """Whether ``a`` and ``b`` lie in one connected part of the space a carry of ``name`` may run in
+        without hitting another box (either end within the contact tolerance of it): the cheap test of
+        whether :meth:`routes` has a clear route, for ordering candidates (a route found by search may
+        still differ at the ends, where a box may leave a contact)."""
+        tree = self._clear_space(state, name, self._tight, MARGIN, avoid).parts()
+        if tree is None:
+            return False
+        near = CLEAR + MARGIN + EPS
+        pa = tree.query(shapely.Point(a), predicate="dwithin", distance=near)
+        return len(pa) > 0 and bool(set(pa.tolist()) & set(tree.query(shapely.Point(b), predicate="dwithin",
+                                                                        distance=near).tolist()))
 
     def _clear_space(self, state: State, name: str, space: _Space, gap: float, avoid: tuple[Rect, ...]) -> _Space:
         """``space`` minus every other box and ``avoid`` footprint dilated by the box plus ``gap``: where a
