@@ -1,0 +1,111 @@
+"""Where the arm robot puts things: a box that must make way goes where the run wants it anyway, a free place
+is one a clear carry reaches and the robot can leave, and the run's goal is what generators may read."""
+
+from __future__ import annotations
+
+from hpn import hpn
+from hpn.domain import Domain
+from hpn.fluents.base import Fluent, Goal, fluent_class
+from hpn.fluents.placement import In
+from hpn.generators.kitchen_2d import _clear_carry, _leaves, generate_park_poses
+from hpn.geometry.plane import PLANE, Area
+from hpn.intent import run_goal, running
+from hpn.operators.base import Bindings, Choose, Operator
+from hpn.problems import kitchen_2d as problems_2d
+from hpn.world.generic import FunctionWorld
+from hpn.world.kitchen_2d.arm import ARM
+from hpn.world.kitchen_2d.kinematic import KinematicWorld
+from hpn.world.kitchen_2d.state import FloorPlan, Place, State, Thing
+
+
+@fluent_class
+class Lit(Fluent):
+    lamp: str
+
+    def holds(self, state: dict) -> bool:
+        return bool(state[self.lamp])
+
+
+def test_generators_read_the_goal_of_the_run_and_nothing_outside_one() -> None:
+    assert run_goal() is None
+    seen: list[object] = []
+
+    def how(b: Bindings, state: dict, goal: Goal) -> list[str]:
+        seen.append(run_goal())
+        return ["switch"]
+
+    def switch(state: dict, lamp: str) -> None:
+        state[lamp] = True
+
+    op = Operator(name="Switch", target=Lit, choose=(Choose("how", how),), primitive=lambda b: ("switch", b.lamp))
+    goal = Goal.of(Lit("a"), Lit("b"))
+    w = FunctionWorld({"a": False, "b": False}, {"switch": switch})
+    r = hpn(w, goal, Domain("lamps", (op,)))
+    assert r.solved and seen and all(g == goal for g in seen)
+    assert run_goal() is None  # restored after the run
+    with running(goal):
+        with running(Goal.of()):
+            assert run_goal() == Goal.of()
+        assert run_goal() == goal
+
+
+def _places_of(trace: list, names: set[str], state: State) -> list[str]:
+    """The region (or "floor") each Place of one of ``names`` ends in."""
+    out = []
+    for e in trace:
+        c = e.command
+        if isinstance(c, Place) and c.obj in names:
+            rect = e.state[c.obj].rect
+            out.append(next((r.name for r in state.plan.regions if PLANE.inside(r, rect, 1e-6)), "floor"))
+    return out
+
+
+def test_a_cooked_box_that_must_make_way_is_put_away_not_parked() -> None:
+    # cook(8, 4): each box goes pantry -> sink -> stove; when the next box needs the stove the cooked one
+    # must leave it, and it goes straight back to the pantry (the run's goal), never to a counter.
+    p = problems_2d.make("cook", objects=8, cook=4, seed=0)
+    w = KinematicWorld(p.state)
+    r = hpn(w, p.goal, p.domain())
+    assert r.solved and p.goal.holds(w.observe())
+    targets = {f"t{i}" for i in range(4)}
+    ends = _places_of(w.trace, targets, p.state)
+    assert set(ends) <= {"sink", "stove", "pantry"}, ends
+    assert len(ends) == 3 * len(targets)  # three carries each: to the sink, to the stove, home
+
+
+def test_outside_a_run_a_box_making_way_is_parked_nearby() -> None:
+    p = problems_2d.make("cook", objects=8, cook=4, seed=0)
+    s = p.state
+    stove = s.region("stove")
+    # c0 stands on the stove: what the planner asks when a target needs the stove.
+    b = Bindings.of(obj=s["c0"].obj, span=stove, value=False)
+    pantry = s.region("pantry")
+    outside = list(generate_park_poses(b, s, Goal.of()))
+    with running(Goal.of(In(s["c0"].obj, pantry))):
+        inside = list(generate_park_poses(b, s, Goal.of()))
+    box = s["c0"]
+    assert outside and not any(PLANE.inside(pantry, box.at(q).rect, 1e-6) for q in outside)
+    assert PLANE.inside(pantry, box.at(inside[0]).rect, 1e-6)  # put where the run wants it, first
+    assert inside[1:] == outside  # then the same parking places
+
+
+def _corridor(*things: Thing, robot: tuple[float, float]) -> State:
+    # A dead-end corridor 0.5 m wide, open to a room on its right.
+    walls = (Area.rect(0.0, 0.0, 2.0, 1.0, "w1"), Area.rect(0.0, 1.5, 2.0, 3.0, "w2"))
+    plan = FloorPlan(Area.rect(0, 0, 4, 3, "floor"), walls, (Area.rect(0.0, 1.0, 2.0, 1.5, "closet"),))
+    return State(plan, things, robot, arm=ARM)
+
+
+def test_a_free_place_is_one_the_robot_can_leave() -> None:
+    # Carried in ahead of the robot (grasped from the right), a box set at the corridor's end leaves the
+    # robot room to back out; carried in behind it (grasped from the left, the robot leading), the box
+    # would wall the robot in at the end.
+    s = _corridor(Thing("a", 3.0, 2.2, 0.4, 0.4), robot=(3.0, 0.6))
+    box = s["a"].obj
+    end = (0.25, 1.25)
+    assert _leaves(s, box, end, "right")
+    assert not _leaves(s, box, end, "left")
+    assert _clear_carry(box, s, Goal.of(), (3.0, 2.2), end)  # the right grasp does it
+    # With a second box in the corridor's mouth no carry reaches the end without moving it.
+    blocked = _corridor(Thing("a", 3.0, 2.2, 0.4, 0.4), Thing("b", 1.75, 1.25, 0.4, 0.4), robot=(3.0, 0.6))
+    assert not _clear_carry(blocked["a"].obj, blocked, Goal.of(), (3.0, 2.2), end)
