@@ -52,10 +52,11 @@ from hpn.geometry.plane import Area, Box
 from hpn.numbers import snap
 from hpn.operators.kitchen_2d import domain as kitchen_2d_domain
 from hpn.problems import check_count, check_seed
+from hpn.problems.kitchen_2d_bound import lower_bound
 from hpn.world.kitchen_2d.arm import ARM
 from hpn.world.kitchen_2d.state import FloorPlan, State, Thing, check_layout
 
-__all__ = ["Problem", "PROBLEMS", "SIZED", "make", "names", "PAPER", "kitchen_plan", "describe"]
+__all__ = ["Problem", "PROBLEMS", "SIZED", "make", "names", "PAPER", "kitchen_plan", "describe", "lower_bound"]
 
 #: The ICRA 2011 paper's figures per problem: (plans, longest plan, primitive steps). Its
 #: primitives are separate move, pick and place actions, as the arm robot's (the carrier's carry a box in one).
