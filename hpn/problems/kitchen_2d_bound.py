@@ -22,6 +22,7 @@ from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent
 from hpn.fluents.kitchen import Clean, Cooked
 from hpn.fluents.placement import ClearX, In, ObjLoc, Overlaps
+from hpn.geometry.minkowski import erode_box
 from hpn.geometry.plane import PLANE, Area
 from hpn.numbers import CLEAR, EPS, TOL
 from hpn.world.kitchen_2d.arm import SIDES
@@ -48,6 +49,8 @@ class Bound:
     clutter: tuple[str, ...] = ()
     #: Boxes that must move twice because boxes that move once each wait for one another (a cycle).
     cycles: tuple[tuple[str, ...], ...] = ()
+    #: (box, boxes around it): the box (or the robot, to grasp it) is shut in by them, one of which must move.
+    shut_in: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
     @property
     def total(self) -> int:
@@ -106,8 +109,31 @@ def bound_parts(p: Any) -> Bound:
     overlap each other by at most CLEAR, so, each shrunk by CLEAR + EPS on
     every side, they are disjoint and lie in the region grown by EPS: one
     wash cleans at most the largest number of those boxes whose smallest
-    shrunk areas fit in that area, and the washes are at least the count
-    divided by that number, rounded up. Likewise the cooks.
+    shrunk areas fit in that area; and two disjoint boxes in a region lie
+    side by side along x or along y, so two whose shrunk widths and heights
+    both add up to more than the region's are never in it together. The
+    washes are at least the count over that number, rounded up, and at least
+    the size of a set of boxes no two of which are ever in the sink together.
+    Take such a set among the boxes whose counted carries may leave them in
+    the sink to the end (its set is in their last group) and to which no
+    argument above added a carry (nor could have: none on a cycle). Ordered
+    by when each first enters the sink, each but the last must leave before
+    the next enters; leaving is a set the box's own sets do not serve (the
+    sink's follows it, or it follows the sink's), so each of them makes one
+    carry more than counted. Likewise the stove, for boxes not in that set.
+
+    **Shut in.** If a box ``t`` must reach a set its start is not in, and
+    the boxes ``S`` around it, standing where they are, leave its centre no
+    way there (its carries keep it on the free floor and out of each box of
+    ``S`` beyond CLEAR: the exact sets, grown by SLACK, in which the
+    component of its start misses the set), then a box of ``S`` moves
+    first. The same holds for the arm robot's base (an obstacle, on the
+    floor, moved only by Moves and Places avoiding every other box) and the
+    four grasp poses of a box it must pick, its hand empty at the start:
+    until a box of ``S`` moves, the box is never picked. Counted when every
+    box of ``S`` has no carry counted and is on no cycle and in no set of
+    the sink or stove argument, and only for sets ``S`` disjoint from each
+    other: each adds one carry of a different box.
 
     **The carrier** has no other primitive the bound counts (its ``Drive``
     is never forced: a ``Carry`` starts wherever the base is).
@@ -138,23 +164,30 @@ def bound_parts(p: Any) -> Bound:
     cycles = _disjoint_cycles(edges)
     for c in cycles:
         places[c[0]] += 1
-    # Boxes whose count is still that of their own sets, and may end in the sink (the stove) with it.
-    untouched = {o.name for o in s.objects if places[o.name] == needs[o.name].groups()[0]}
+    # Boxes whose count is still that of their own sets (no argument above may have added a carry to
+    # them: not on a cycle, whichever of it carries twice), and may end in the sink (the stove) with it.
+    shared = {n for c in cycles for n in c}
+    untouched = {o.name for o in s.objects if places[o.name] == needs[o.name].groups()[0] and o.name not in shared}
     washing = [o for o in s.objects if needs[o.name].wash]
     cooking = [o for o in s.objects if needs[o.name].cook]
-    washes, leave_sink = _region_use(s, "sink", washing, [o for o in washing if o.name in untouched
-                                                          and needs[o.name].may_end_in("sink")])
-    untouched -= set(leave_sink)
-    cooks, leave_stove = _region_use(s, "stove", cooking, [o for o in cooking if o.name in untouched
-                                                           and needs[o.name].may_end_in("stove")])
-    for name in (*leave_sink, *leave_stove):
+    washes, in_turn = _region_use(s, "sink", washing, [o for o in washing if o.name in untouched
+                                                       and needs[o.name].may_end_in("sink")])
+    shared |= set(in_turn)
+    cooks, on_stove = _region_use(s, "stove", cooking, [o for o in cooking if o.name in untouched - shared
+                                                        and needs[o.name].may_end_in("stove")])
+    shared |= set(on_stove)
+    for name in (*in_turn[:-1], *on_stove[:-1]):
         places[name] += 1
+    free = [o for o in s.objects if places[o.name] == 0 and o.name not in shared]
+    shut = _shut_in(s, needs, places, free)
+    for _, around in shut:
+        places[around[0]] += 1
     if s.arm is None:
-        return Bound("carrier", places, washes=washes, cooks=cooks, clutter=clutter, cycles=cycles)
+        return Bound("carrier", places, washes=washes, cooks=cooks, clutter=clutter, cycles=cycles, shut_in=shut)
     gripped = s.grip[0] if s.grip is not None else None
     picks = sum(max(0, n - (name == gripped)) for name, n in places.items())
     moves = int(picks > 0 and gripped is None and not _at_a_grasp(s))
-    return Bound("arm", places, picks, moves, washes, cooks, clutter, cycles)
+    return Bound("arm", places, picks, moves, washes, cooks, clutter, cycles, shut)
 
 
 @dataclass(frozen=True)
@@ -321,8 +354,8 @@ def _shortest_cycle(start: str, edges: dict[str, list[str]], alive: set[str]) ->
 
 def _region_use(s: State, region: str, boxes: list[Thing], stay: list[Thing]) -> tuple[int, tuple[str, ...]]:
     """The fewest washes (cooks) that can have every box of ``boxes`` in ``region`` during one of them, and
-    boxes of ``stay`` (those of ``boxes`` whose counted carries may leave them there) that must also leave it:
-    see :func:`bound_parts`, "Washes and cooks"."""
+    boxes of ``stay`` (those of ``boxes`` whose counted carries may leave them there) never in it together,
+    all but one of which must also leave it: see :func:`bound_parts`, "Washes and cooks"."""
     if not boxes or region not in s.region_names:
         return 0, ()
     geom = s.region(region).geom
@@ -346,9 +379,8 @@ def _region_use(s: State, region: str, boxes: list[Thing], stay: list[Thing]) ->
             break
         fit += 1
     runs = max(-(-len(boxes) // max(fit, 1)), len(_apart_set(boxes, apart)))
-    leaving = _apart_set(stay, apart)
-    # All but the last of them, in the order they first enter, must leave before the next comes in.
-    return runs, tuple(o.name for o in leaving[:-1])
+    # All but the last of these, in the order they first enter, must leave before the next comes in.
+    return runs, tuple(o.name for o in _apart_set(stay, apart))
 
 
 def _apart_set(boxes: list[Thing], apart: Callable[[Thing, Thing], bool]) -> list[Thing]:
@@ -358,6 +390,96 @@ def _apart_set(boxes: list[Thing], apart: Callable[[Thing, Thing], bool]) -> lis
         if all(apart(o, other) for other in chosen):
             chosen.append(o)
     return chosen
+
+
+def _shut_in(s: State, needs: dict[str, _Needs], places: dict[str, int],
+             free: list[Thing]) -> tuple[tuple[str, tuple[str, ...]], ...]:
+    """Boxes shut in (or, to be picked, whose grasp poses the robot cannot reach) by boxes of ``free`` alone,
+    each with those boxes, taken so that no box is in two sets: see :func:`bound_parts`, "Shut in"."""
+    movable = {o.name for o in free}
+    taken: set[str] = set()
+    out = []
+    for t in s.objects:
+        goals = [g for g, holds in needs[t.name].steps if not holds]
+        around = _enclosure(s, t.w / 2, t.h / 2, t.pose, [k for k in s.objects if k.name != t.name], goals, True)
+        if around is None and s.arm is not None and s.grip is None and places[t.name] > 0:
+            arm = s.arm
+            grasps = [shapely.Point(arm.grasp_pose(t.pose, t.w, t.h, side)) for side in SIDES]
+            around = _enclosure(s, arm.base, arm.base, s.robot, list(s.objects), grasps, False)
+            around = None if around is None else tuple(n for n in around if n != t.name)
+        if around and set(around) <= movable and not taken & set(around):
+            taken |= set(around)
+            out.append((t.name, around))
+    return tuple(out)
+
+
+def _enclosure(s: State, hx: float, hy: float, start: tuple[float, float], others: list[Thing],
+               targets: list[BaseGeometry], every: bool) -> tuple[str, ...] | None:
+    """The boxes of ``others`` that, at their poses, shut a ``2 hx`` × ``2 hy`` footprint at ``start`` away
+    from ``every`` target (``every`` False: from all of them), or None if it reaches them.
+
+    The footprint's centre moves in the free floor eroded by its half sizes less CLEAR, outside the open
+    box of centres that put it more than CLEAR into each other box: both grown by SLACK, so that a
+    component here holds the exact one."""
+    if not targets:
+        return None
+    room = _room(s.plan, hx, hy)
+    blocks = {}
+    for k in others:
+        ax, ay = hx + k.w / 2 - CLEAR - EPS - SLACK, hy + k.h / 2 - CLEAR - EPS - SLACK
+        if ax > 0 and ay > 0:
+            blocks[k.name] = shapely.box(k.x - ax, k.y - ay, k.x + ax, k.y + ay)
+
+    def reaches(names: Iterable[str]) -> tuple[bool, BaseGeometry | None]:
+        chosen = [blocks[n] for n in names]
+        space = room.difference(shapely.union_all(chosen)) if chosen else room
+        comp = _component(space, start)
+        if comp is None:
+            return True, None
+        hit = [comp.distance(g) <= SLACK for g in targets]
+        return (all(hit) if every else any(hit)), comp
+
+    ok, comp = reaches(blocks)
+    if ok or comp is None:
+        return None
+    around = tuple(sorted(n for n, b in blocks.items() if b.distance(comp) <= SLACK))
+    return None if reaches(around)[0] else around
+
+
+_ROOMS: dict[tuple[int, float, float], tuple[Any, BaseGeometry]] = {}
+
+
+def _room(plan: Any, hx: float, hy: float) -> BaseGeometry:
+    """The free floor of ``plan`` eroded by ``hx``, ``hy`` less CLEAR and SLACK (cached per plan and size)."""
+    key = (id(plan), hx, hy)
+    hit = _ROOMS.get(key)
+    if hit is not None and hit[0] is plan:
+        return hit[1]
+    g = erode_box(plan.free(), max(0.0, hx - CLEAR - SLACK), max(0.0, hy - CLEAR - SLACK))
+    if len(_ROOMS) > 256:
+        _ROOMS.clear()
+    _ROOMS[key] = (plan, g)
+    return g
+
+
+def _component(space: BaseGeometry, start: tuple[float, float]) -> BaseGeometry | None:
+    """The parts of ``space`` connected to ``start`` (parts within SLACK of each other count as one), or None
+    if ``start`` is not within SLACK of it."""
+    parts = [g for g in getattr(space, "geoms", [space]) if not g.is_empty]
+    p = shapely.Point(start)
+    comp = [g for g in parts if g.distance(p) <= SLACK]
+    if not comp:
+        return None
+    rest = [g for g in parts if all(g is not c for c in comp)]
+    grew = True
+    while grew:
+        grew = False
+        for g in list(rest):
+            if any(g.distance(c) <= SLACK for c in comp):
+                comp.append(g)
+                rest.remove(g)
+                grew = True
+    return shapely.union_all(comp)
 
 
 def _at_a_grasp(s: State) -> bool:

@@ -93,7 +93,7 @@ def test_every_witness_is_no_shorter_than_the_bound() -> None:
         bound = lower_bound(x.problem)
         assert 0 < bound <= x.hand_count, (x.name, bound, x.hand_count)
         exact += bound == x.hand_count
-    assert exact >= 140, exact
+    assert exact >= 144, exact
 
 
 def test_the_kitchen_and_the_bench_see_the_bound() -> None:
@@ -109,8 +109,8 @@ def test_the_kitchen_and_the_bench_see_the_bound() -> None:
 PINNED = {
     ("swap", "arm"): (7, 3, 3, 1, 0, 0),
     ("swap", "carrier"): (3, 3, 0, 0, 0, 0),
-    ("wash", "arm"): (8, 3, 3, 1, 1, 0),
-    ("wash", "carrier"): (4, 3, 0, 0, 1, 0),
+    ("wash", "arm"): (10, 4, 4, 1, 1, 0),
+    ("wash", "carrier"): (5, 4, 0, 0, 1, 0),
     ("wash_all", "arm"): (16, 6, 6, 1, 3, 0),
     ("wash_all", "carrier"): (9, 6, 0, 0, 3, 0),
     ("clean_house", "arm"): (24, 9, 9, 1, 5, 0),
@@ -123,8 +123,8 @@ PINNED = {
     ("mirror", "carrier"): (6, 6, 0, 0, 0, 0),
     ("pass", "arm"): (9, 3, 3, 1, 1, 1),
     ("pass", "carrier"): (5, 3, 0, 0, 1, 1),
-    ("obstructed_grasp", "arm"): (3, 1, 1, 1, 0, 0),
-    ("obstructed_grasp", "carrier"): (1, 1, 0, 0, 0, 0),
+    ("obstructed_grasp", "arm"): (5, 2, 2, 1, 0, 0),
+    ("obstructed_grasp", "carrier"): (2, 2, 0, 0, 0, 0),
     ("doorway_grasp", "arm"): (3, 1, 1, 1, 0, 0),
     ("doorway_grasp", "carrier"): (1, 1, 0, 0, 0, 0),
     ("corner_grasp", "arm"): (3, 1, 1, 1, 0, 0),
@@ -142,7 +142,8 @@ def test_the_bound_is_pinned(key: tuple[str, str]) -> None:
 def test_what_each_argument_adds() -> None:
     """The reasons are the ones the docstring proves: the swap's and the mirror's boxes wait for one another
     (one of each pair moves twice), cook's clutter on the stove and in the sink must go, clean_house's dishes
-    take the one-dish sink in turn (each but the last leaves it), wash's box e in the sink makes way."""
+    take the one-dish sink in turn (each but the last leaves it), wash's box e in the sink makes way (and
+    one of b, c, d, counted on b, lets a out)."""
     swap = bound_parts(problems.make("swap"))
     assert swap.cycles == (("a", "b"),) and sorted(swap.places.values()) == [1, 2]
     mirror = bound_parts(problems.make("mirror", objects=5))
@@ -153,7 +154,7 @@ def test_what_each_argument_adds() -> None:
     house = bound_parts(problems.make("clean_house", robot="carrier"))
     assert house.washes == 5 and sorted(house.places.values()) == [1, 2, 2, 2, 2]
     wash = bound_parts(problems.make("wash"))
-    assert wash.clutter == ("e",) and wash.places == {"a": 2, "b": 0, "c": 0, "d": 0, "e": 1}
+    assert wash.clutter == ("e",) and wash.places == {"a": 2, "b": 1, "c": 0, "d": 0, "e": 1}
 
 
 def test_the_bound_reads_the_goal_not_the_name() -> None:
@@ -218,6 +219,36 @@ def test_washes_count_what_fits_in_the_sink_together() -> None:
                carry("b0", spots[0], row[0]), carry("b1", spots[1], row[1]),
                carry("b2", row[2], spots[0]), carry("b3", row[3], spots[1]), RunWash("b2")]
     assert all(world.execute(c).ok for c in witness)
+    assert p.goal.holds(world.observe()) and b.total <= len(witness)
+
+
+def test_boxes_that_shut_a_box_in_must_let_it_out() -> None:
+    """wash: a, at the back of the pantry, cannot pass between b, c and d (nor can the robot reach a grasp
+    of it), and none of them has to move for its own sake: one of them moves (a pick and a place). In
+    obstructed_grasp, b2 stands 8 cm from b1, which cannot pass it."""
+    wash = bound_parts(problems.make("wash"))
+    assert wash.shut_in == (("a", ("b", "c", "d")),) and wash.total == 10
+    assert bound_parts(problems.make("obstructed_grasp")).shut_in == (("b1", ("b2",)),)
+
+
+def test_a_robot_shut_in_must_make_its_way_out() -> None:
+    """The robot stands in a pocket of four boxes its base cannot pass; t, in the open, must go to the
+    shelf: one of the four moves first. Six primitives do it (by hand: HPN does not find its way out)."""
+    from hpn.world.kitchen_2d.state import Move, Pick, Place
+
+    plan = FloorPlan(Area.rect(0.0, 0.0, 4.0, 4.0, "floor"), (), (Area.rect(3.0, 0.1, 3.9, 1.0, "shelf"),))
+    pocket = [Thing(n, x, y, 0.36, 0.36) for n, x, y in (("n", 2.0, 2.38), ("s", 2.0, 1.62), ("e", 2.38, 2.0),
+                                                          ("w", 1.62, 2.0))]
+    s = State(plan, (*pocket, Thing("t", 3.3, 3.3, 0.4, 0.4)), robot=(2.0, 2.0))
+    p = problems.Problem("pocket", s, Goal.of(In(s["t"].obj, s.region("shelf"))))
+    b = bound_parts(p)
+    assert b.shut_in == (("t", ("e", "n", "s", "w")),)
+    assert (b.total, sum(b.places.values()), b.picks, b.moves) == (5, 2, 2, 1)
+    world = KinematicWorld(s)
+    witness = [Move(((2.0, 2.0), (2.02, 2.0))), Pick("e", "left"), Place("e", ((2.02, 2.0), (2.82, 2.0))),
+               Move(((2.82, 2.0), (2.82, 2.92), (3.3, 2.92))), Pick("t", "below"),
+               Place("t", ((3.3, 2.92), (3.7, 2.92), (3.7, 0.17)))]
+    assert [world.execute(c).ok for c in witness] == [True] * 6
     assert p.goal.holds(world.observe()) and b.total <= len(witness)
 
 
