@@ -284,9 +284,11 @@ def _final(o: Thing, fluents: Iterable[Fluent]) -> BaseGeometry | None:
     for f in fluents:
         if isinstance(f, In):
             g = _placements(o, f.region)
-        else:
+        elif isinstance(f, ObjLoc):
             a = TOL + 2 * EPS
             g = _grow(shapely.box(f.loc[0] - a, f.loc[1] - a, f.loc[0] + a, f.loc[1] + a))
+        else:
+            continue
         if g is None:
             return None  # the goal cannot hold: nothing to prove
         cur = g if cur is None else _meet(cur, g)

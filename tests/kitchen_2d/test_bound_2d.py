@@ -284,7 +284,7 @@ def _carry(a: tuple[float, float], b: tuple[float, float]) -> Carry:
     return Carry("", (a, (a[0], LANE), (b[0], LANE), b))
 
 
-def _shortest(state: State, goal: Goal, names: tuple[str, ...], limit: int = 9) -> list | None:  # noqa: C901
+def _shortest(state: State, goal: Goal, names: tuple[str, ...], limit: int = 9) -> list | None:
     """The fewest carries (slot to empty slot), washes and cooks reaching ``goal``, or None within ``limit``."""
     start = tuple((SLOTS.index(state[n].pose), state[n].clean, state[n].cooked) for n in names)
 

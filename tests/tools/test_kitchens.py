@@ -55,7 +55,11 @@ def test_bounds_where_a_kitchen_proves_them_and_none_where_it_does_not() -> None
     one, two = kitchens.get("kitchen_1d"), kitchens.get("kitchen_2d")
     # 5 primitives per target to cook (3 targets), 1 per clutter object in the way
     assert one.lower_bound(one.make_problem("cook", objects=6, cook=3)) == 18
-    assert two.lower_bound(two.make_problem("cook", objects=6, cook=3)) is None
+    # the arm: 3 carries per target (sink, stove, pantry) and 1 per clutter box in the sink and on the stove,
+    # a pick before each, one move, 3 washes and 3 cooks (hpn.problems.kitchen_2d_bound)
+    assert two.lower_bound(two.make_problem("cook", objects=6, cook=3)) == 29
+    no_bound = replace(two, problems="hpn.problems.kitchen_2d_layouts")  # a problems module without lower_bound
+    assert no_bound.lower_bound(two.make_problem("cook", objects=6, cook=3)) is None
     assert two.paper("wash") == (14, 4, 13) and one.paper("wash") is None
 
 
