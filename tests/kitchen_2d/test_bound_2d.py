@@ -369,3 +369,15 @@ def test_the_bound_is_at_most_the_shortest_slot_plan(kitchen: tuple[State, Goal]
     assert goal.holds(world.observe())
     p = problems.Problem("small", state, goal, "")
     assert lower_bound(p) <= len(plan), (lower_bound(p), plan)
+
+
+def test_three_boxes_that_take_each_others_places_need_one_carry_more() -> None:
+    """b0 -> b1's slot, b1 -> b2's, b2 -> b0's: a cycle of three, so one of them moves twice (4 carries,
+    the shortest plan found by search; counting one more carry per box on the cycle would give 5)."""
+    things = tuple(Thing(f"b{i}", *SLOTS[i], 0.42, 0.42) for i in range(3))
+    state = State(PLAN, things, robot=(1.7, 2.2), arm=None)
+    goal = Goal.of(*(ObjLoc(state[f"b{i}"].obj, SLOTS[(i + 1) % 3]) for i in range(3)))
+    b = bound_parts(problems.Problem("rotate", state, goal))
+    assert [len(c) for c in b.cycles] == [3] and b.total == 4
+    plan = _shortest(state, goal, state.names)
+    assert plan is not None and len(plan) == 4
