@@ -1,8 +1,9 @@
 """The 2-D lower bound on primitive steps (:mod:`hpn.problems.kitchen_2d_bound`): never above a plan that works.
 
-Every named problem (small sizes, seeds 0-2) and a few drawn layouts are
-solved by HPN in the kinematic world, for the arm robot and the carrier; the
-goal must hold at the end and the bound must not exceed the primitive steps.
+Every named problem (small sizes, seeds 0-2), a few drawn layouts and two
+problem files are solved by HPN in the kinematic world (the first two for the
+arm robot and the carrier); the goal must hold at the end and the bound must
+not exceed the primitive steps.
 Every drawn layout's hand-made witness (a carrier plan) must be no shorter
 than the bound. A Hypothesis test builds small carrier kitchens (boxes in a
 row of slots, a one-slot sink and stove, a shelf) with random goals, finds
@@ -16,6 +17,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
@@ -35,6 +37,9 @@ from hpn.problems.kitchen_2d_bound import bound_parts
 from hpn.world.commands import RunCook, RunWash
 from hpn.world.kitchen_2d.kinematic import KinematicWorld
 from hpn.world.kitchen_2d.state import Carry, FloorPlan, State, Thing
+
+#: The 2-D problem file of the examples.
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "kitchen_2d" / "closet.toml"
 
 #: Small sizes of the sized problems (the others take none).
 SMALL = {"wash_all": {"objects": 3}, "clean_house": {"objects": 4}, "clean_and_tidy": {"objects": 4},
@@ -94,6 +99,48 @@ def test_every_witness_is_no_shorter_than_the_bound() -> None:
         assert 0 < bound <= x.hand_count, (x.name, bound, x.hand_count)
         exact += bound == x.hand_count
     assert exact >= 144, exact
+
+
+FILE = """kitchen = "kitchen_2d"
+name = "from_a_file"
+floor = { rect = [0.0, 0.0, 5.0, 3.0] }
+
+[regions]
+sink = { rect = [0.3, 2.3, 0.95, 2.95] }
+stove = { rect = [1.2, 2.3, 1.85, 2.95] }
+shelf = { rect = [3.5, 0.1, 4.9, 0.9] }
+
+[[objects]]
+name = "pot"
+x = 4.0
+y = 0.5
+w = 0.4
+h = 0.4
+
+[[objects]]
+name = "cup"
+x = 0.62
+y = 2.62
+w = 0.4
+h = 0.4
+
+[goal]
+cooked = ["pot"]
+in = { pot = "shelf" }
+out_of = { cup = "sink" }
+"""
+
+
+def test_problem_files_have_the_bound(tmp_path: Path) -> None:
+    """The example file (a to the closet, b to a pose on the L-shaped table: a carry each) and one with
+    a pot to cook (shelf, sink, stove, shelf: three carries) and a cup to take out of the sink."""
+    f = tmp_path / "cook_a_pot.toml"
+    f.write_text(FILE, encoding="utf-8")
+    for path, places, total in ((EXAMPLE, {"a": 1, "b": 1}, 5), (f, {"cup": 1, "pot": 3}, 11)):
+        p = kitchens.load_problem(path)
+        b = bound_parts(p)
+        assert (b.places, b.total) == (places, total)
+        assert b.total <= solve_and_check(p)
 
 
 def test_the_kitchen_and_the_bench_see_the_bound() -> None:
