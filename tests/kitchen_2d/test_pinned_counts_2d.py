@@ -36,16 +36,16 @@ CASES: tuple[Key, ...] = (*((name, ()) for name in problems.names()), ("cook", (
 KINEMATIC: dict[Key, tuple[int, int, int, int]] = {
     ("swap", ()): (9, 35, 12, 4),
     ("wash", ()): (12, 51, 19, 3),
-    ("wash_all", ()): (25, 102, 36, 6),
+    ("wash_all", ()): (18, 69, 27, 6),
     ("clean_house", ()): (28, 104, 42, 5),
-    ("clean_and_tidy", ()): (55, 278, 80, 13),
-    ("cook", ()): (59, 239, 82, 12),
+    ("clean_and_tidy", ()): (39, 179, 57, 13),
+    ("cook", ()): (50, 203, 70, 12),
     ("mirror", ()): (18, 84, 23, 8),
     ("pass", ()): (9, 34, 12, 6),
     ("obstructed_grasp", ()): (6, 25, 10, 3),
     ("doorway_grasp", ()): (3, 11, 5, 3),
     ("corner_grasp", ()): (3, 9, 5, 3),
-    ("cook", (("objects", 16), ("cook", 8))): (144, 870, 205, 24),
+    ("cook", (("objects", 16), ("cook", 8))): (100, 420, 139, 24),
 }
 
 #: The same for the carrier (one primitive per carry). Measured on the exact free space
@@ -54,16 +54,16 @@ KINEMATIC: dict[Key, tuple[int, int, int, int]] = {
 CARRIER: dict[Key, tuple[int, int, int, int]] = {
     ("swap", ()): (3, 12, 6, 4),
     ("wash", ()): (5, 23, 12, 3),
-    ("wash_all", ()): (11, 44, 22, 6),
+    ("wash_all", ()): (9, 38, 18, 6),
     ("clean_house", ()): (14, 58, 28, 5),
-    ("clean_and_tidy", ()): (24, 104, 49, 13),
-    ("cook", ()): (25, 99, 48, 12),
+    ("clean_and_tidy", ()): (18, 81, 36, 13),
+    ("cook", ()): (22, 90, 42, 12),
     ("mirror", ()): (6, 28, 11, 8),
     ("pass", ()): (5, 22, 8, 6),
     ("obstructed_grasp", ()): (2, 10, 6, 2),
     ("doorway_grasp", ()): (1, 4, 3, 2),
     ("corner_grasp", ()): (1, 4, 3, 2),
-    ("cook", (("objects", 16), ("cook", 8))): (52, 211, 101, 24),
+    ("cook", (("objects", 16), ("cook", 8))): (44, 180, 83, 24),
 }
 
 #: The same in the physics world without disturbances, for PHYSICS_ROBOT (the arm): the kinematic world's
@@ -72,21 +72,21 @@ CARRIER: dict[Key, tuple[int, int, int, int]] = {
 PHYSICS: dict[Key, tuple[int, int, int, int]] = {
     ("swap", ()): (9, 35, 12, 4),
     ("wash", ()): (12, 51, 19, 3),
-    ("wash_all", ()): (25, 102, 36, 6),
+    ("wash_all", ()): (18, 69, 27, 6),
     ("clean_house", ()): (28, 104, 42, 5),
-    ("clean_and_tidy", ()): (55, 278, 80, 13),
-    ("cook", ()): (59, 239, 82, 12),
+    ("clean_and_tidy", ()): (39, 179, 57, 13),
+    ("cook", ()): (50, 203, 70, 12),
     ("mirror", ()): (18, 84, 23, 8),
     ("pass", ()): (9, 34, 12, 6),
     ("obstructed_grasp", ()): (6, 25, 10, 3),
     ("doorway_grasp", ()): (3, 11, 5, 3),
     ("corner_grasp", ()): (3, 9, 5, 3),
-    ("cook", (("objects", 16), ("cook", 8))): (144, 874, 205, 24),
+    ("cook", (("objects", 16), ("cook", 8))): (100, 424, 139, 24),
 }
 
 #: Physics with ``Disturbances.default(0)``: (steps, expansions, PLAN calls, longest plan, shoves).
 DISTURBED: dict[Key, tuple[int, int, int, int, int]] = {
-    ("clean_and_tidy", ()): (60, 310, 91, 13, 11),
+    ("clean_and_tidy", ()): (42, 198, 68, 13, 6),
 }
 
 #: Each problem's goal, its fluents as strings (sorted).
