@@ -204,10 +204,27 @@ def _clean_house(seed: int, n: int = 5) -> Problem:
                      (("objects", n),))
 
 
+#: The most dishes the default kitchen has room for scattered (:func:`_scattered`).
+SCATTERED = 10
+
+
 def _clean_and_tidy(seed: int, n: int = 6) -> Problem:
     rng = np.random.default_rng(seed)
-    plan = kitchen_plan()
-    things = _scattered(plan, rng, n)
+    if n <= SCATTERED:
+        plan = kitchen_plan()
+        things = _scattered(plan, rng, n)
+    else:
+        # More dishes than the kitchen has room for: a longer kitchen (as cook's), a pantry deep enough for
+        # them all, and the dishes on the table and counters, then in the aisles, in a seeded order.
+        plan = kitchen_plan(width=snap(max(7.0, 4.5 + 0.6 * -(-n // 6) + 0.35 * n)), pantry_cols=max(2, -(-n // 6)))
+        spots = [_in_region(plan, "table", 3, i) for i in range(3)]
+        spots += [_in_region(plan, "counter", 2, i) for i in range(2)]
+        spots += [_in_region(plan, "counter_right", 2, i) for i in range(2)]
+        floor = _floor_spots(plan)
+        spots += [floor[int(i)] for i in rng.permutation(len(floor))]
+        if n > len(spots):
+            raise InvalidProblem(f"problem 'clean_and_tidy': this kitchen has room for {len(spots)} dishes, not {n}")
+        things = [Thing(f"d{i}", *spots[i], *wh) for i, wh in enumerate(_sizes(rng, n))]
     s = _state(plan, things)
     pantry = s.region("pantry")
     goal: list[Fluent] = []
@@ -229,15 +246,7 @@ def _cook(seed: int, n: int = 8, k: int | None = None) -> Problem:
     things = [Thing(f"t{i}", *slots[i], *sizes[i]) for i in range(k)]
     # Clutter: on the stove, in the sink, then across the floor (in the aisles), then on the table.
     spots = [_in_region(plan, "stove", 1, 0), _in_region(plan, "sink", 1, 0)]
-    x0, y0, x1, y1 = plan.floor.bounds
-    px1 = next(r for r in plan.regions if r.name == "pantry").bounds[2]
-    row_y = (0.5, 2.05, 3.3)
-    xs = [snap(px1 + 0.5 + 0.55 * i) for i in range(int((x1 - px1 - 2.2) / 0.55))]
-    spots += [(x, y) for y in row_y for x in xs]
-    island = plan.obstacles[0].bounds
-    table = next(r for r in plan.regions if r.name == "table").bounds
-    spots = [p for p in spots if not (island[0] - 0.35 < p[0] < island[2] + 0.35 and island[1] - 0.35 < p[1] < island[3] + 0.35)
-             and not (p[0] > table[0] - 0.35 and p[1] < table[3] + 0.35)]
+    spots += _floor_spots(plan)
     if n - k > len(spots):
         raise InvalidProblem(f"problem 'cook': this kitchen has room for {len(spots)} clutter boxes, not {n - k}")
     order = [0, 1, *(2 + int(i) for i in rng.permutation(len(spots) - 2))]
@@ -251,6 +260,19 @@ def _cook(seed: int, n: int = 8, k: int | None = None) -> Problem:
         goal += [Cooked(o), In(o, pantry)]
     return Problem("cook", s, Goal.of(*goal), f"cook {k} of {n} boxes and put them back in the pantry",
                      (("objects", n), ("cook", k)))
+
+
+def _floor_spots(plan: FloorPlan) -> list[tuple[float, float]]:
+    """Places in the aisles (three rows across the floor, 0.55 m apart), away from the island and the table."""
+    x0, y0, x1, y1 = plan.floor.bounds
+    px1 = next(r for r in plan.regions if r.name == "pantry").bounds[2]
+    row_y = (0.5, 2.05, 3.3)
+    xs = [snap(px1 + 0.5 + 0.55 * i) for i in range(int((x1 - px1 - 2.2) / 0.55))]
+    island = plan.obstacles[0].bounds
+    table = next(r for r in plan.regions if r.name == "table").bounds
+    return [p for p in ((x, y) for y in row_y for x in xs)
+            if not (island[0] - 0.35 < p[0] < island[2] + 0.35 and island[1] - 0.35 < p[1] < island[3] + 0.35)
+            and not (p[0] > table[0] - 0.35 and p[1] < table[3] + 0.35)]
 
 
 def _mirror(seed: int, n: int = 4) -> Problem:
@@ -364,6 +386,10 @@ def with_robot(problem: Problem, robot: str) -> Problem:
     return replace(problem, state=state)
 
 
+#: The most objects a sized 2-D problem takes (its floor grows with them: cook(128, 64) is 30 m long).
+MAX_OBJECTS = 128
+
+
 def make(name: str, *, objects: int | None = None, cook: int | None = None, seed: int = 0,
          robot: str = DEFAULT_ROBOT) -> Problem:
     """Build the named 2-D problem (sizes where the problem takes them; seeded clutter sizes) for ``robot``.
@@ -379,7 +405,7 @@ def make(name: str, *, objects: int | None = None, cook: int | None = None, seed
     if objects is not None:
         if name not in SIZED:
             raise InvalidProblem(f"problem {name!r} takes no size (sized problems: {', '.join(SIZED)})")
-        kw["n"] = check_count(name, "objects", objects, lo=2 if name in ("mirror", "cook") else 1, hi=60)
+        kw["n"] = check_count(name, "objects", objects, lo=2 if name in ("mirror", "cook") else 1, hi=MAX_OBJECTS)
     if cook is not None:
         if name != "cook":
             raise InvalidProblem(f"only 'cook' takes a number to cook, not {name!r}")
