@@ -109,3 +109,20 @@ def test_a_free_place_is_one_the_robot_can_leave() -> None:
     # With a second box in the corridor's mouth no carry reaches the end without moving it.
     blocked = _corridor(Thing("a", 3.0, 2.2, 0.4, 0.4), Thing("b", 1.75, 1.25, 0.4, 0.4), robot=(3.0, 0.6))
     assert not _clear_carry(blocked["a"].obj, blocked, Goal.of(), (3.0, 2.2), end)
+
+
+def test_the_sized_problems_grow_with_their_objects() -> None:
+    import pytest
+
+    from hpn.errors import InvalidProblem
+
+    p = problems_2d.make("cook", objects=64, cook=32)
+    assert len(p.state.objects) == 64 and p.state.plan.floor.bounds[2] > problems_2d.make("cook", objects=32).state.plan.floor.bounds[2]
+    t = problems_2d.make("clean_and_tidy", objects=18)
+    pantry = t.state.region("pantry")
+    assert len(t.state.objects) == 18 and In(t.state["d17"].obj, pantry) in t.goal
+    # The pantry has room for every dish (a slot each, 0.6 m apart).
+    assert len(problems_2d._pantry_slots(t.state.plan, 18)) >= 18
+    assert problems_2d.make("clean_and_tidy").state.plan.floor.bounds == (0.0, 0.0, 7.0, 4.5)  # as before
+    with pytest.raises(InvalidProblem, match="objects"):
+        problems_2d.make("cook", objects=problems_2d.MAX_OBJECTS + 1)
