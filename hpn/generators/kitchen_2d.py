@@ -384,12 +384,49 @@ def _home_places(obj: Box, span: Area, state: State, goal: Goal, here: Pose) -> 
         if PLANE.inside(region, state[obj.name].rect, EPS):
             continue
         span_out = _kept_out(obj, [span])
+        lanes = _lanes(state, region, intent, obj)
         free, _ = _places(obj, region, state, goal, here, inside=True)
         for p in free:
-            if not span_out.contains(shapely.Point(p)) and _clear_carry(obj, state, goal, here, p):
+            if not span_out.contains(shapely.Point(p)) and _clear_carry(obj, state, goal, here, p) \
+                    and not _in_lanes(obj, p, lanes):
                 out.append(p)
                 break
     return out
+
+
+def _lanes(state: State, region: Area, intent: Goal, obj: Box) -> Any:
+    """The ways out of ``region`` of the boxes in it that the run still has work for (a ``Clean`` or
+    ``Cooked`` of the run's goal that does not hold yet): each box's footprint swept straight to the
+    nearest point of the region's mouth (:func:`mouth`). A box put away there now would be in the way
+    when they are taken out (a cooked box put back in front of the next one to cook)."""
+    memo = state.memo("lanes", new_memo)
+    key = (region, intent, obj)
+    hit = memo.get(key)
+    if hit is None:
+        parts = []
+        for f in intent:
+            if not isinstance(f, (Clean, Cooked)) or f.obj == obj or f.obj.name not in state or f.holds(state):
+                continue
+            o = state[f.obj.name]
+            if not PLANE.inside(region, o.rect, EPS):
+                continue
+            m = mouth(state.plan, region, o.w, o.h)
+            if m.is_empty:
+                continue
+            q = shapely.ops.nearest_points(m, shapely.Point(o.pose))[0]
+            dx, dy = q.x - o.pose[0], q.y - o.pose[1]
+            r = shapely.box(*o.rect)
+            parts.append(shapely.convex_hull(shapely.union(r, shapely.affinity.translate(r, dx, dy))))
+        hit = memo[key] = shapely.union_all(parts) if parts else shapely.Polygon()
+        shapely.prepare(hit)
+    return hit
+
+
+def _in_lanes(obj: Box, p: Pose, lanes: Any) -> bool:
+    if lanes.is_empty:
+        return False
+    x0, y0, x1, y1 = PLANE.footprint(obj, p)
+    return bool(lanes.intersects(shapely.box(x0 + CLEAR, y0 + CLEAR, x1 - CLEAR, y1 - CLEAR)))
 
 
 def _clear_carry(obj: Box, state: State, goal: Goal, here: Pose, p: Pose) -> bool:

@@ -126,3 +126,20 @@ def test_the_sized_problems_grow_with_their_objects() -> None:
     assert problems_2d.make("clean_and_tidy").state.plan.floor.bounds == (0.0, 0.0, 7.0, 4.5)  # as before
     with pytest.raises(InvalidProblem, match="objects"):
         problems_2d.make("cook", objects=problems_2d.MAX_OBJECTS + 1)
+
+
+def test_a_box_is_not_put_away_in_front_of_one_still_to_be_worked_on() -> None:
+    from hpn.fluents.kitchen import Cooked
+    from hpn.generators.kitchen_2d import _in_lanes, _lanes
+
+    # A pantry against the left wall, entered from the right; b stands at its back, still to be cooked.
+    plan = FloorPlan(Area.rect(0, 0, 4, 3, "floor"), (), (Area.rect(0.0, 0.0, 1.4, 3.0, "pantry"),))
+    s = State(plan, (Thing("a", 3.0, 2.5, 0.4, 0.4), Thing("b", 0.25, 1.5, 0.4, 0.4)), (2.5, 0.6), arm=ARM)
+    a, b, pantry = s["a"].obj, s["b"].obj, s.region("pantry")
+    lanes = _lanes(s, pantry, Goal.of(In(a, pantry), Cooked(b)), a)
+    assert _in_lanes(a, (0.9, 1.5), lanes)        # between b and the way out
+    assert not _in_lanes(a, (0.25, 2.0), lanes)   # beside it, out of its way
+    # Once b is cooked (its work done) it has no lane.
+    from dataclasses import replace
+    s2 = s.with_object(replace(s["b"], cooked=True, clean=True))
+    assert _lanes(s2, pantry, Goal.of(In(a, pantry), Cooked(b)), a).is_empty
