@@ -6,9 +6,10 @@ the state a dict name -> centre x) refuses a slide that would set a box off
 the shelf or onto another one. A seeded disturbance hook nudges a box now
 and then (a few centimetres, never into another box): a box nudged off its
 place is slid back, as HPN notices (with the default seed, c is nudged as
-soon as it is placed). A slide whose box is nudged off its place again
-right after the retry counts as failing twice: HPN excludes it and stops
-unsolved (``--seed 7``). The world records a frame per step, and
+soon as it is placed). A slide undone by a nudge is not held against it:
+the world moved the box, not the slide, so HPN slides it back however often
+that happens (``--seed 7``: c is nudged off its place twice, and the run
+takes 5 slides). The world records a frame per step, and
 :func:`drawing` draws them (boxes as rectangles, green once at their place,
 the places dashed) for :mod:`hpn.replay.movie`:
 

@@ -478,6 +478,7 @@ class _Executive:
             raise
         except Exception as e:
             raise self.fault(f"the primitive of {step.op!r} raised {type(e).__name__}: {e}") from e
+        before = _trace_length(self.world)
         try:
             outcome = self.world.execute(command)
         except Exception as e:
@@ -491,11 +492,25 @@ class _Executive:
         self.observe()
         if not isinstance(outcome, Outcome):
             raise self.fault(f"world.execute({command!r}) returned {outcome!r}; a World must return an Outcome")
+        disturbed = _disturbed(self.world, before)
+        if disturbed:
+            self.world_changed()
         if outcome.ok and self._values.is_true(step.op.target):
             return False
         reason = (f"refused by the world: {outcome.fault}" + (f" ({outcome.detail})" if outcome.detail else "")
                   if not outcome.ok else f"ran, but {step.op.target} is false afterwards")
-        return self.learn(frame, j, reason, outcome=outcome)
+        return self.learn(frame, j, reason, outcome=outcome, disturbed=disturbed)
+
+    def world_changed(self) -> None:
+        """A disturbance moved things after a primitive: forget what counted towards giving up on a step.
+
+        The failure counts of the memory (:meth:`Memory.world_changed`) and how
+        often each open frame started each step: a step started again because
+        a shove undid it is not a step that makes no progress.
+        """
+        self.memory.world_changed()
+        for frame in self.stack:
+            frame.attempts.clear()
 
     def fault(self, msg: str) -> ExecutionFault:
         e = ExecutionFault(msg)
@@ -503,8 +518,11 @@ class _Executive:
         return e
 
     def learn(self, frame: _Frame, j: int, reason: str, *, outcome: Outcome | None = None,
-              exclude: bool = False, kind: str = "primitive") -> bool:
-        """Record the failure of step ``j`` of ``frame``; return True if the frame must be replanned."""
+              exclude: bool = False, kind: str = "primitive", disturbed: tuple[str, ...] = ()) -> bool:
+        """Record the failure of step ``j`` of ``frame``; return True if the frame must be replanned.
+
+        ``disturbed`` names what a disturbance moved right after the primitive: the failure is not counted.
+        """
         inst = frame.plan.steps[j].op
         if exclude:
             learned = (self.memory.refinement_failed(inst) if not inst.is_concrete
@@ -515,7 +533,7 @@ class _Executive:
             if outcome is not None and self.domain.explain is not None:
                 explained = _explained(self.domain, inst, outcome, self.state)
             why = (outcome.fault if outcome is not None and not outcome.ok else "no effect")
-            learned, again = self.memory.primitive_failed(inst, self.config.max_attempts, explained, why)
+            learned, again = self.memory.primitive_failed(inst, self.config.max_attempts, explained, why, disturbed)
         self.memory.failures.append(Failure(frame.record, j, repr(inst), reason, self.steps_run, learned, kind))
         return again
 
@@ -637,6 +655,38 @@ def _faults(state: Any, needed: frozenset[str]) -> str | None:
     if not fatal:
         return None
     return "the world reports a fault, so the goal cannot hold: " + "; ".join(map(str, faults))
+
+
+def _trace_length(world: World) -> int | None:
+    """How many entries the world's ``trace`` has (None: it keeps no list trace)."""
+    trace = getattr(world, "trace", None)
+    return len(trace) if isinstance(trace, list) else None
+
+
+def _disturbed(world: World, before: int | None) -> tuple[str, ...]:
+    """What a disturbance moved right after the primitive just run, as the world reports it (empty: nothing).
+
+    A world reports it in the entry its ``execute`` appended to ``trace``:
+    ``entry.disturbed``, the names of what was moved (the kitchens: boxes,
+    and ``"robot"``) or a bool; a :class:`~hpn.world.generic.FunctionWorld`
+    lists the step in ``disturbances``. A world that says nothing is never
+    disturbed.
+    """
+    trace = getattr(world, "trace", None)
+    if before is None or not isinstance(trace, list) or len(trace) <= before:
+        return ()
+    moved = getattr(trace[-1], "disturbed", None)
+    if moved is None:
+        steps = getattr(world, "disturbances", None)
+        moved = isinstance(steps, list) and bool(steps) and steps[-1] == len(trace)
+    if isinstance(moved, bool):
+        return ("the world",) if moved else ()
+    if isinstance(moved, str):
+        return (moved,)
+    try:
+        return tuple(sorted(map(str, moved)))
+    except TypeError:  # not a collection: the world says something, so something moved
+        return ("the world",) if moved else ()
 
 
 def _explained(domain: Domain, inst: OperatorInstance, outcome: Outcome, state: Any) -> tuple[Fluent, ...]:

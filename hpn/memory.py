@@ -23,6 +23,15 @@ constraints):
   of that ground instance, so the planner achieves them before trying again.
   An instance that fails once more with nothing new to learn is excluded.
 
+A failure is evidence against a step only if the world stood still. When the
+world reports that a disturbance followed a primitive (a shove, a nudge: see
+:func:`hpn.executive.hpn`), a failure of that primitive is **not counted**
+(the world undid the step, not the step itself; :meth:`Memory.primitive_failed`
+with ``disturbed``), and the counts of earlier failures are **forgotten**
+(:meth:`Memory.world_changed`): they were observed in a world that is gone.
+Exclusions and learned preconditions stay. A failure that repeats with no
+disturbance between is counted and excluded as before.
+
 Each failure is recorded (:class:`Failure`) in the plan tree with what was
 concluded, and an unsolved run quotes the last one.
 """
@@ -151,21 +160,31 @@ class Memory:
         return self.required.get(_key(inst), ())
 
     def primitive_failed(self, inst: OperatorInstance, max_attempts: int,
-                         explained: tuple[Fluent, ...], reason: str = "") -> tuple[str, bool]:
+                         explained: tuple[Fluent, ...], reason: str = "",
+                         disturbed: tuple[str, ...] = ()) -> tuple[str, bool]:
         """Count a failure of a primitive instance; return (what was learned, replan now?).
 
         ``explained`` are the fluents the domain says the instance needs (may
         be empty); ``reason`` is the world's (its ``Outcome.fault``): failures
         of instances within ``tol`` of each other for the same reason count
-        as one instance failing again.
+        as one instance failing again. ``disturbed`` names what a disturbance
+        moved right after the primitive: the failure is then not counted
+        (what the domain explains is still learned: it names what the world
+        saw), and earlier counts are forgotten (:meth:`world_changed`).
         """
+        if disturbed:
+            self.world_changed()
         key = _key(inst)
-        n = self.counts[self._count_key(inst, reason)] = self.counts.get(self._count_key(inst, reason), 0) + 1
         known = self.required.get(key, ())
         new = tuple(f for f in explained if f not in known)
+        if not disturbed:
+            count = self._count_key(inst, reason)
+            n = self.counts[count] = self.counts.get(count, 0) + 1
         if new:
             self.required[key] = known + new
             return "requires " + ", ".join(map(repr, new)), True
+        if disturbed:
+            return f"not counted: disturbed ({', '.join(disturbed)}) right after it", False
         if n < max_attempts:
             return f"retry (failure {n} of {max_attempts})", False
         return self.exclude(inst), True
@@ -182,6 +201,10 @@ class Memory:
                 if s2 == structure and _within(numbers, n2, self.tol):
                     return other
         return key
+
+    def world_changed(self) -> None:
+        """Forget the failure counts (not the exclusions, nor what was learned): a disturbance moved things."""
+        self.counts.clear()
 
     def exclude(self, inst: OperatorInstance) -> str:
         """Exclude a concrete instance at every level (and, with ``tol``, any within it); return what was learned."""

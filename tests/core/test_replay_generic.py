@@ -255,5 +255,7 @@ def test_the_boxes_example_writes_its_movie(tmp_path: Path, capsys: pytest.Captu
     assert "nudged after steps [1]" in out and "(5 frames)" in out
     with Image.open(tmp_path / "boxes.gif") as im:
         assert im.n_frames == 5
-    failed = boxes.main(["--seed", "7"])  # c nudged off its place twice: the slide is excluded
-    assert not failed.solved
+    # c nudged off its place twice: the nudges undid the slide, so it is not excluded, and is redone
+    again = boxes.main(["--seed", "7"])
+    assert again.solved and again.primitive_steps == 5
+    assert not any("excluded" in f.learned for f in again.failures)
