@@ -103,6 +103,9 @@ _GRIP_BIAS = 1e-12
 #: Pressed into a wall or a box by more than this (m), a box is no longer one the model can use where it
 #: is seen (its fault is not ``usable``); less, and it is still a box, a few mm out of the model's tolerance.
 _DEEP = 0.02
+#: Bodies at rest that overlap each other by more than this (m) are still being pushed apart: settling
+#: goes on (the solver leaves its slop, 0.1 mm).
+_OVERLAP = TOL / 2
 #: Turned more than this (rad) is not a pose of the model.
 _TURNED = 0.05
 _G = 9.81
@@ -738,6 +741,16 @@ class PhysicsWorld(RigidBodyWorld):
         return blockers(self.initial.plan, (x - w / 2, y - h / 2, x + w / 2, y + h / 2), CLEAR / 2)
 
     def _settle(self) -> None:
+        """Step until every box (and the arm robot) is at rest and no two of them overlap by more than
+        ``_OVERLAP`` (or the config's ``max_settle`` seconds pass).
+
+        A shove that drives one box into another leaves them interpenetrating
+        (7 mm, seen) with no velocity: the solver pushes them apart over the
+        next half second, with floor friction holding them. Observed at once
+        they were "pressed into each other", a fault of a pose they were
+        about to leave, and the planner worked (and ran out of time) to
+        separate boxes that physics was separating.
+        """
         cfg = self.config
         limit = self._t + cfg.max_settle
         for _ in range(3):
@@ -745,7 +758,7 @@ class PhysicsWorld(RigidBodyWorld):
         moving = [*self._bodies.values(), *([self._robot] if self._arm is not None else [])]
         while self._t < limit:
             if all(b.velocity.length < cfg.settle_speed and abs(b.angular_velocity) < cfg.settle_speed
-                   for b in moving):
+                   for b in moving) and _overlap(moving) <= _OVERLAP:
                 return
             self._step()
 
@@ -786,6 +799,22 @@ def _cut(route: list[Pose], frac: float) -> list[Pose]:
         left -= leg
         out.append(b)
     return out
+
+
+def _overlap(bodies: list[pymunk.Body]) -> float:
+    """The deepest penetration (m) of a contact between two of ``bodies`` (0: none)."""
+    ids = {id(b) for b in bodies}
+    deepest = 0.0
+
+    def seen(arb: pymunk.Arbiter) -> None:
+        nonlocal deepest
+        a, b = arb.shapes
+        if id(a.body) in ids and id(b.body) in ids and a.body is not b.body:
+            deepest = max(deepest, max((-p.distance for p in arb.contact_point_set.points), default=0.0))
+
+    for body in bodies:
+        body.each_arbiter(seen)
+    return deepest
 
 
 def _outline(area: Area) -> tuple[tuple[float, float], ...]:
