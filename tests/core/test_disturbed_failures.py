@@ -25,7 +25,7 @@ import replay_custom as boxes
 del sys.path[0]
 
 
-def shove_after(steps: dict[int, tuple[str, float]]):  # noqa: ANN201
+def shove_after(steps: dict[int, tuple[str, float]]):
     """A disturbance hook: after primitive ``k`` in ``steps``, put the named box at the given x."""
 
     def hook(state: dict, step: int, rng: random.Random) -> dict | None:
@@ -38,7 +38,7 @@ def shove_after(steps: dict[int, tuple[str, float]]):  # noqa: ANN201
     return hook
 
 
-def stuck(box: str):  # noqa: ANN201
+def stuck(box: str):
     """A slide that reports success but never moves ``box`` (every other box slides)."""
 
     def slide(state: dict, b: str, x: float) -> str | None:
@@ -47,7 +47,7 @@ def stuck(box: str):  # noqa: ANN201
     return slide
 
 
-def learned(result) -> list[str]:  # noqa: ANN001
+def learned(result) -> list[str]:
     return [f.learned.split(" ")[0] for f in result.failures]
 
 
