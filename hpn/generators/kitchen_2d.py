@@ -14,7 +14,11 @@ minus the other boxes dilated by it), so that boxes are packed along edges;
 inside a region deepest first (from the region's mouth), then nearest; only
 places the goal does not forbid (no goal fluent contradicts the object being
 there, which keeps it out of every swept volume the goal still needs clear);
-for ``In``, places needing clutter moved come after the free ones.
+for ``In``, places needing clutter moved come after the free ones. For the arm
+robot a free place is also one a clear carry reaches and the robot can leave.
+A box that must make way (``Park``) is first offered a place in the region the
+*run's* goal wants it in (:func:`hpn.intent.run_goal`), out of the way of the
+boxes there still to be worked on.
 """
 
 from __future__ import annotations
