@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from hpn import HPNConfig, hpn
+from hpn.planner import PlannerConfig
 from hpn.errors import InconsistentGoal, InvalidProblem
 from hpn.fluents.base import Goal
 from hpn.fluents.kitchen import Clean, Cooked
@@ -93,7 +94,14 @@ def test_random_shoves_with_monitoring(seed: int) -> None:
 
 
 def test_flat_planning_solves_swap() -> None:
-    check_solved(problems_2d.make("swap"), flat=True)
+    # One long flat search (about 600 expansions, some 10 s of CPU): a roomy time budget, so that the node
+    # budget decides and a loaded machine cannot fail it.
+    p = problems_2d.make("swap")
+    w = KinematicWorld(p.state)
+    r = hpn(w, p.goal, p.domain(), HPNConfig(flat=True, planner=PlannerConfig(max_seconds=300.0)))
+    assert r.solved, r.failure
+    assert p.goal.holds(w.observe())
+    assert all(e.outcome.ok for e in w.trace)
 
 
 # ------------------------------------------------------------------ the world's semantics
