@@ -365,11 +365,11 @@ def generate_park_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]
     # A span that is where another box is to end (PickPlace's "destination clear"): that box's way
     # there is no place to park either, when there is room elsewhere.
     ways = _ways_in(b.span, obj, state, goal)
-    if ways:
-        out = _waiting_places(obj, state, goal, here, shapely.union(keep_out, _kept_out(obj, ways)), surfaces, 3)
-        if out:
-            return [*home, *(p for p in out if p not in home)]
-    return [*home, *(p for p in _waiting_places(obj, state, goal, here, keep_out, surfaces, 3) if p not in home)]
+    out = _waiting_places(obj, state, goal, here, shapely.union(keep_out, _kept_out(obj, ways)), surfaces, 3) \
+        if ways else []
+    if not out:
+        out = _waiting_places(obj, state, goal, here, keep_out, surfaces, 3)
+    return [*home, *(p for p in out if p not in home)]
 
 
 def _home_places(obj: Box, span: Area, state: State, goal: Goal, here: Pose) -> list[Pose]:
@@ -383,11 +383,13 @@ def _home_places(obj: Box, span: Area, state: State, goal: Goal, here: Pose) -> 
         return []
     regions = sorted({f.region for f in intent if isinstance(f, In) and f.obj == obj and f.region.name not in
                       SURFACE_EXCLUDED and f.region != span}, key=lambda r: r.name)
+    if not regions:
+        return []
+    span_out = _kept_out(obj, [span])
     out: list[Pose] = []
     for region in regions:
         if PLANE.inside(region, state[obj.name].rect, EPS):
             continue
-        span_out = _kept_out(obj, [span])
         lanes = _lanes(state, region, intent, obj)
         free, _ = _places(obj, region, state, goal, here, inside=True)
         for p in free:

@@ -61,11 +61,7 @@ def carry_routes(state: State, obj: Box, start: Pose, loc: Pose, side: str,
     r = memo.get(key)
     if r is None:
         arm = _arm(state)
-        w, h, cx, cy = arm.carry_box(obj.w, obj.h, side)
-        rm = roadmap(state.plan, w, h)
-        a = arm.grasp_pose(start, obj.w, obj.h, side)
-        b = arm.grasp_pose(loc, obj.w, obj.h, side)
-        ca, cb = (a[0] + cx, a[1] + cy), (b[0] + cx, b[1] + cy)
+        rm, a, ca, cb, (cx, cy) = _carry_ends(state, obj, start, loc, side)
         r = []
         # The box at the start may be pressed a little into a wall (a shove): the roadmap's routes leave
         # such a contact; the robot's own base and gripper there must be on the free floor, and the
@@ -74,6 +70,17 @@ def carry_routes(state: State, obj: Box, start: Pose, loc: Pose, side: str,
             r = [_shift(p, -cx, -cy) for p in rm.routes(state, obj.name, ca, cb, avoid)]
         memo[key] = r
     return r
+
+
+def _carry_ends(state: State, obj: Box, start: Pose, loc: Pose,
+                side: str) -> tuple[Any, Pose, Pose, Pose, tuple[float, float]]:
+    """The roadmap of the carry footprint for ``side``, the robot's grasping pose at ``start``, the
+    footprint's centres at ``start`` and at ``loc`` (the box's poses), and that centre's offset from the
+    robot's."""
+    arm = _arm(state)
+    w, h, cx, cy = arm.carry_box(obj.w, obj.h, side)
+    a, b = arm.grasp_pose(start, obj.w, obj.h, side), arm.grasp_pose(loc, obj.w, obj.h, side)
+    return roadmap(state.plan, w, h), a, (a[0] + cx, a[1] + cy), (b[0] + cx, b[1] + cy), (cx, cy)
 
 
 def _robot_fits(state: State, rects: Iterable[tuple[float, float, float, float]]) -> bool:
@@ -126,11 +133,8 @@ def clear_carry(state: State, obj: Box, start: Pose, loc: Pose, side: str, avoid
     key = (obj, start, loc, side, avoid)
     hit = memo.get(key)
     if hit is None:
-        arm = _arm(state)
-        w, h, cx, cy = arm.carry_box(obj.w, obj.h, side)
-        a, b = arm.grasp_pose(start, obj.w, obj.h, side), arm.grasp_pose(loc, obj.w, obj.h, side)
-        hit = memo[key] = roadmap(state.plan, w, h).clear_connected(state, obj.name, (a[0] + cx, a[1] + cy),
-                                                                    (b[0] + cx, b[1] + cy), avoid)
+        rm, _, ca, cb, _ = _carry_ends(state, obj, start, loc, side)
+        hit = memo[key] = rm.clear_connected(state, obj.name, ca, cb, avoid)
     return hit
 
 

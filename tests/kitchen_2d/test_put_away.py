@@ -3,11 +3,17 @@ is one a clear carry reaches and the robot can leave, and the run's goal is what
 
 from __future__ import annotations
 
+from dataclasses import replace
+
+import pytest
+
 from hpn import hpn
 from hpn.domain import Domain
+from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent, Goal, fluent_class
+from hpn.fluents.kitchen import Cooked
 from hpn.fluents.placement import In
-from hpn.generators.kitchen_2d import _clear_carry, _leaves, generate_park_poses
+from hpn.generators.kitchen_2d import _clear_carry, _in_lanes, _lanes, _leaves, generate_park_poses
 from hpn.geometry.plane import PLANE, Area
 from hpn.intent import run_goal, running
 from hpn.operators.base import Bindings, Choose, Operator
@@ -112,10 +118,6 @@ def test_a_free_place_is_one_the_robot_can_leave() -> None:
 
 
 def test_the_sized_problems_grow_with_their_objects() -> None:
-    import pytest
-
-    from hpn.errors import InvalidProblem
-
     p = problems_2d.make("cook", objects=64, cook=32)
     assert len(p.state.objects) == 64 and p.state.plan.floor.bounds[2] > problems_2d.make("cook", objects=32).state.plan.floor.bounds[2]
     t = problems_2d.make("clean_and_tidy", objects=18)
@@ -129,9 +131,6 @@ def test_the_sized_problems_grow_with_their_objects() -> None:
 
 
 def test_a_box_is_not_put_away_in_front_of_one_still_to_be_worked_on() -> None:
-    from hpn.fluents.kitchen import Cooked
-    from hpn.generators.kitchen_2d import _in_lanes, _lanes
-
     # A pantry against the left wall, entered from the right; b stands at its back, still to be cooked.
     plan = FloorPlan(Area.rect(0, 0, 4, 3, "floor"), (), (Area.rect(0.0, 0.0, 1.4, 3.0, "pantry"),))
     s = State(plan, (Thing("a", 3.0, 2.5, 0.4, 0.4), Thing("b", 0.25, 1.5, 0.4, 0.4)), (2.5, 0.6), arm=ARM)
@@ -140,6 +139,5 @@ def test_a_box_is_not_put_away_in_front_of_one_still_to_be_worked_on() -> None:
     assert _in_lanes(a, (0.9, 1.5), lanes)        # between b and the way out
     assert not _in_lanes(a, (0.25, 2.0), lanes)   # beside it, out of its way
     # Once b is cooked (its work done) it has no lane.
-    from dataclasses import replace
     s2 = s.with_object(replace(s["b"], cooked=True, clean=True))
     assert _lanes(s2, pantry, Goal.of(In(a, pantry), Cooked(b)), a).is_empty
