@@ -90,6 +90,15 @@ class Domain:
         and the member. Declaring them is optional (nothing else reads this
         field), but without it a broken space shows only when a fluent first
         asks it.
+    reachieve_penalty:
+        Optional: the extra cost, in this domain, of planning to achieve a
+        fluent that holds now (``PlannerConfig.reachieve_penalty``, when
+        set, overrides it; with neither it is 1). Set it to what restoring
+        a fluent costs at least, in primitives: a re-achievement is only
+        worth planning when a step before it will make the fluent false and
+        another make it true again, and A* with a cheaper penalty explores
+        every deferral of a true fluent before finishing the plan that
+        keeps it (the 2-D kitchen's arm robot: a move, a pick and a place).
     """
 
     name: str
@@ -100,6 +109,7 @@ class Domain:
     goal_order: Callable[[Any], Callable[[Fluent], Any]] | None = None
     validate_state: StateValidator | None = None
     spaces: tuple[Any, ...] = ()
+    reachieve_penalty: float | None = None
     #: The validators that take the deadline (read from their signatures once).
     _takes_deadline: frozenset[str] = field(init=False, repr=False, default=frozenset())
 
@@ -122,6 +132,9 @@ class Domain:
             fn = getattr(self, hook)
             if fn is not None and not callable(fn):
                 raise InvalidDomain(f"domain {self.name!r}: {hook} must be callable")
+        r = self.reachieve_penalty
+        if r is not None and (isinstance(r, bool) or not isinstance(r, (int, float)) or not math.isfinite(r) or r < 0):
+            raise InvalidDomain(f"domain {self.name!r}: reachieve_penalty must be None or a finite number >= 0, got {r!r}")
         if isinstance(self.spaces, (str, bytes)) or not isinstance(self.spaces, Iterable):
             raise InvalidDomain(f"domain {self.name!r}: spaces must be a sequence of spaces, got {self.spaces!r}")
         object.__setattr__(self, "spaces", tuple(self.spaces))

@@ -57,7 +57,8 @@ class PlannerConfig:
         Wall-clock budget (the search also stops when the space is exhausted).
     reachieve_penalty:
         Extra cost of achieving a fluent that already holds (only allowed for
-        fluent kinds with ``reachievable = True``).
+        fluent kinds with ``reachievable = True``). None (the default): the
+        domain's (:attr:`~hpn.domain.Domain.reachieve_penalty`), else 1.
     heuristic:
         Makes the heuristic of each PLAN call: called once per call with a
         :class:`~hpn.heuristic.HeuristicInputs` (state, fluent values, domain,
@@ -77,13 +78,14 @@ class PlannerConfig:
 
     max_expansions: int = 4000
     max_seconds: float = 20.0
-    reachieve_penalty: float = 1.0
+    reachieve_penalty: float | None = None
     heuristic: HeuristicFactory | str | None = None
 
     def __post_init__(self) -> None:
         check_int("PlannerConfig.max_expansions", self.max_expansions, 1)
         check_real("PlannerConfig.max_seconds", self.max_seconds, positive=True)
-        check_real("PlannerConfig.reachieve_penalty", self.reachieve_penalty)
+        if self.reachieve_penalty is not None:
+            check_real("PlannerConfig.reachieve_penalty", self.reachieve_penalty)
         h = self.heuristic
         if isinstance(h, str):
             try:
@@ -204,6 +206,13 @@ def _out_of_time(goal: Goal, unachieved: tuple[Fluent, ...], doing: str) -> Plan
                            unachieved=unachieved, reason="time budget")
 
 
+def reachieve_penalty(config: PlannerConfig, domain: Domain) -> float:
+    """The extra cost of re-achieving a true fluent: the config's, else the domain's, else 1."""
+    if config.reachieve_penalty is not None:
+        return float(config.reachieve_penalty)
+    return float(domain.reachieve_penalty) if domain.reachieve_penalty is not None else 1.0
+
+
 def _search(state: Any, goal: Goal, domain: Domain, levels: Levels, config: PlannerConfig,
             memory: Memory | None, t0: float, deadline: float, evaluations: Evaluations) -> Plan:
     """The A* search of :func:`plan`, on a validated goal."""
@@ -244,6 +253,7 @@ class _Search:
         "levels",
         "memory",
         "open_heap",
+        "penalty",
         "rank",
         "side_effects",
         "state",
@@ -253,8 +263,9 @@ class _Search:
                  deadline: float, evaluations: Evaluations, checker: Checker | None) -> None:
         self.state, self.domain, self.levels, self.config = state, domain, levels, config
         self.memory, self.deadline, self.checker = memory, deadline, checker
+        self.penalty = reachieve_penalty(config, domain)
         self.heuristic = make_heuristic(config.heuristic, HeuristicInputs(
-            state, evaluations, domain, levels, config.reachieve_penalty, memory))
+            state, evaluations, domain, levels, self.penalty, memory))
         self.is_true = evaluations.is_true
         self.rank = domain.call("goal_order", state) if domain.goal_order is not None else None
         self.side_effects = any(op.side_effects is not None for op in domain.operators)
@@ -385,7 +396,7 @@ class _Search:
         declared side effects entail ``f`` (:meth:`credited`).
         """
         pushed = 0
-        extra = self.config.reachieve_penalty if self.is_true(f) else 0.0
+        extra = self.penalty if self.is_true(f) else 0.0
         deadline = self.deadline  # read per candidate
         for op in self.achievers(f):
             for inst in op.instances(f, self.state, node.goal, self.levels.level(f, op), deadline):

@@ -240,8 +240,9 @@ def domain(state: State) -> Domain:
         shared = kitchen_operators(places=generate_poses_in_region, parking=generate_park_poses,
                                    overlapping=generate_overlapping_poses, offenders=_offenders, sink=sink,
                                    stove=stove, work_disturbs=ARM_MOVES, step_disturbs=(RobotAt, Holding))
+        # Restoring a box's place takes the arm robot a move, a pick and a place (see Domain.reachieve_penalty).
         return Domain("kitchen_2d", (pick_place, pick, *shared, move, release), validate_goal=validate_kitchen_2d_goal,
-                      validate_state=validate_kitchen_2d_state, explain=explain_arm)
+                      validate_state=validate_kitchen_2d_state, explain=explain_arm, reachieve_penalty=3.0)
 
     pick_place = Operator(
         name="PickPlace",

@@ -34,18 +34,18 @@ CASES: tuple[Key, ...] = (*((name, ()) for name in problems.names()), ("cook", (
 #: (problem, parameters) -> (primitive steps, expansions, PLAN calls, longest plan), kinematic world,
 #: the arm robot (separate Move, Pick and Place primitives: about three per carry).
 KINEMATIC: dict[Key, tuple[int, int, int, int]] = {
-    ("swap", ()): (9, 35, 12, 4),
-    ("wash", ()): (12, 51, 19, 3),
+    ("swap", ()): (9, 33, 12, 4),
+    ("wash", ()): (12, 47, 19, 3),
     ("wash_all", ()): (18, 69, 27, 6),
     ("clean_house", ()): (28, 104, 42, 5),
-    ("clean_and_tidy", ()): (39, 179, 57, 13),
-    ("cook", ()): (50, 203, 70, 12),
-    ("mirror", ()): (18, 84, 23, 8),
+    ("clean_and_tidy", ()): (39, 159, 57, 13),
+    ("cook", ()): (50, 190, 70, 12),
+    ("mirror", ()): (18, 75, 23, 8),
     ("pass", ()): (9, 34, 12, 6),
-    ("obstructed_grasp", ()): (6, 25, 10, 3),
+    ("obstructed_grasp", ()): (6, 22, 10, 3),
     ("doorway_grasp", ()): (3, 11, 5, 3),
     ("corner_grasp", ()): (3, 9, 5, 3),
-    ("cook", (("objects", 16), ("cook", 8))): (100, 420, 139, 24),
+    ("cook", (("objects", 16), ("cook", 8))): (100, 376, 139, 24),
 }
 
 #: The same for the carrier (one primitive per carry). Measured on the exact free space
@@ -70,23 +70,23 @@ CARRIER: dict[Key, tuple[int, int, int, int]] = {
 #: counts on every problem but cook(16, 8), which expands 4 nodes more for the same primitives (routes leave
 #: a contact without pressing into it, so no box is nudged out of its place).
 PHYSICS: dict[Key, tuple[int, int, int, int]] = {
-    ("swap", ()): (9, 35, 12, 4),
-    ("wash", ()): (12, 51, 19, 3),
+    ("swap", ()): (9, 33, 12, 4),
+    ("wash", ()): (12, 47, 19, 3),
     ("wash_all", ()): (18, 69, 27, 6),
     ("clean_house", ()): (28, 104, 42, 5),
-    ("clean_and_tidy", ()): (39, 179, 57, 13),
-    ("cook", ()): (50, 203, 70, 12),
-    ("mirror", ()): (18, 84, 23, 8),
+    ("clean_and_tidy", ()): (39, 159, 57, 13),
+    ("cook", ()): (50, 190, 70, 12),
+    ("mirror", ()): (18, 75, 23, 8),
     ("pass", ()): (9, 34, 12, 6),
-    ("obstructed_grasp", ()): (6, 25, 10, 3),
+    ("obstructed_grasp", ()): (6, 22, 10, 3),
     ("doorway_grasp", ()): (3, 11, 5, 3),
     ("corner_grasp", ()): (3, 9, 5, 3),
-    ("cook", (("objects", 16), ("cook", 8))): (100, 424, 139, 24),
+    ("cook", (("objects", 16), ("cook", 8))): (100, 377, 139, 24),
 }
 
 #: Physics with ``Disturbances.default(0)``: (steps, expansions, PLAN calls, longest plan, shoves).
 DISTURBED: dict[Key, tuple[int, int, int, int, int]] = {
-    ("clean_and_tidy", ()): (42, 198, 68, 13, 6),
+    ("clean_and_tidy", ()): (42, 178, 68, 13, 6),
 }
 
 #: Each problem's goal, its fluents as strings (sorted).
