@@ -18,8 +18,7 @@ for ``In``, places needing clutter moved come after the free ones. For the arm
 robot a free place is also one a clear carry reaches and the robot can leave.
 A box that must make way (``Park``) is first offered a place in the region the
 *run's* goal wants it in (:func:`hpn.intent.run_goal`), out of the way of the
-boxes there still to be worked on; its other places, for the arm robot, leave
-every other box some grasp the robot has room for (:func:`_blocks_access`).
+boxes there still to be worked on.
 """
 
 from __future__ import annotations
@@ -218,17 +217,20 @@ def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose,
     return [], []
 
 
-def _access(state: State, obj: Box) -> dict[str, tuple[Rect, ...]]:
-    """For each box but ``obj``: where the arm robot stands, base and gripper, for each grasp it has room for
-    now (from the walls and from the boxes but ``obj``). Memoised per state."""
+def _access(state: State, obj: Box, region: Area | None) -> dict[str, tuple[Rect, ...]]:
+    """For each box but ``obj`` (in ``region``, if given): where the arm robot stands, base and gripper,
+    for each grasp it has room for now (from the walls and from the boxes but ``obj``). Memoised per state."""
     memo = state.memo("access", new_memo)
-    hit = memo.get(obj.name)
+    key = (region, obj.name)
+    hit = memo.get(key)
     if hit is None:
         arm = state.arm
         assert arm is not None
         others = [o for o in state.objects if o.name != obj.name]
         hit = {}
         for o in others:
+            if region is not None and not PLANE.inside(region, o.rect, EPS):
+                continue
             rects = []
             for side in SIDES:
                 if not _stands(state, o.obj, o.pose, side):
@@ -239,15 +241,16 @@ def _access(state: State, obj: Box) -> dict[str, tuple[Rect, ...]]:
                     rects.append(r)
             if rects:
                 hit[o.name] = tuple(rects)
-        memo[obj.name] = hit
+        memo[key] = hit
     return hit
 
 
-def _blocks_access(obj: Box, p: Pose, state: State) -> bool:
-    """Whether ``obj`` at ``p`` takes the last room the arm robot has to stand and grasp another box: a box
-    parked there walls that one in, and reaching it again needs a chain of clearing."""
+def _blocks_access(obj: Box, p: Pose, state: State, region: Area | None) -> bool:
+    """Whether ``obj`` at ``p`` takes the last room the arm robot has to stand and grasp another box (in
+    ``region``, if given): a box parked there walls that one in, and reaching it needs a chain of clearing."""
     fp = PLANE.footprint(obj, p)
-    return any(all(PLANE.footprints_overlap(fp, r, CLEAR) for r in rects) for rects in _access(state, obj).values())
+    return any(all(PLANE.footprints_overlap(fp, r, CLEAR) for r in rects)
+               for rects in _access(state, obj, region).values())
 
 
 def _depth(mouth_geom: Any, p: Pose) -> float:
@@ -371,7 +374,7 @@ def _waiting_places(obj: Box, state: State, goal: Iterable[Any], near: Pose, kee
         for _, p in sorted(cands):
             if p not in out and p not in later and rm.reachable(p) and _allowed(obj, p, goal) \
                     and _placeable(obj, state, p):
-                if state.arm is not None and _blocks_access(obj, p, state):
+                if state.arm is not None and _blocks_access(obj, p, state, None):
                     later.append(p)
                     continue
                 out.append(p)

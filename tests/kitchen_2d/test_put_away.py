@@ -158,11 +158,11 @@ def test_a_box_that_makes_way_keeps_off_the_last_room_to_grasp_another(monkeypat
     import hpn.generators.kitchen_2d as gen
 
     s, b, goal = _walled_in()
-    assert list(gen._access(s, b.obj)) == ["a"]  # a has one grasp (from above), b is not in its way
+    assert list(gen._access(s, b.obj, None)) == ["a"]  # a has one grasp (from above), b is not in its way
     places = list(generate_park_poses(b, s, goal))
-    assert places and not any(gen._blocks_access(b.obj, p, s) for p in places)
+    assert places and not any(gen._blocks_access(b.obj, p, s, None) for p in places)
     # The rule decides: without it the nearest places take the robot's room above a.
     monkeypatch.setattr(gen, "_blocks_access", lambda *a: False)
     nearest = list(generate_park_poses(b, s, goal))
     monkeypatch.undo()
-    assert any(gen._blocks_access(b.obj, p, s) for p in nearest)
+    assert any(gen._blocks_access(b.obj, p, s, None) for p in nearest)
