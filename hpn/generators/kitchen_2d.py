@@ -217,42 +217,6 @@ def _places(obj: Box, area: Area, state: State, goal: Iterable[Any], near: Pose,
     return [], []
 
 
-def _access(state: State, obj: Box, region: Area | None) -> dict[str, tuple[Rect, ...]]:
-    """For each box but ``obj`` (in ``region``, if given): where the arm robot stands, base and gripper,
-    for each grasp it has room for now (from the walls and from the boxes but ``obj``). Memoised per state."""
-    memo = state.memo("access", new_memo)
-    key = (region, obj.name)
-    hit = memo.get(key)
-    if hit is None:
-        arm = state.arm
-        assert arm is not None
-        others = [o for o in state.objects if o.name != obj.name]
-        hit = {}
-        for o in others:
-            if region is not None and not PLANE.inside(region, o.rect, EPS):
-                continue
-            rects = []
-            for side in SIDES:
-                if not _stands(state, o.obj, o.pose, side):
-                    continue
-                base, grip = arm.parts(arm.grasp_pose(o.pose, o.w, o.h, side), o.w, o.h, side)[:2]
-                r = (min(base[0], grip[0]), min(base[1], grip[1]), max(base[2], grip[2]), max(base[3], grip[3]))
-                if not any(q is not o and PLANE.footprints_overlap(r, q.rect, CLEAR) for q in others):
-                    rects.append(r)
-            if rects:
-                hit[o.name] = tuple(rects)
-        memo[key] = hit
-    return hit
-
-
-def _blocks_access(obj: Box, p: Pose, state: State, region: Area | None) -> bool:
-    """Whether ``obj`` at ``p`` takes the last room the arm robot has to stand and grasp another box (in
-    ``region``, if given): a box parked there walls that one in, and reaching it needs a chain of clearing."""
-    fp = PLANE.footprint(obj, p)
-    return any(all(PLANE.footprints_overlap(fp, r, CLEAR) for r in rects)
-               for rects in _access(state, obj, region).values())
-
-
 def _depth(mouth_geom: Any, p: Pose) -> float:
     return float(mouth_geom.distance(shapely.Point(p)))
 
@@ -370,18 +334,13 @@ def _waiting_places(obj: Box, state: State, goal: Iterable[Any], near: Pose, kee
             cands += [(math.dist(p, near), p) for p in _candidates(on, near)]
         cands += [(math.dist(p, near) + FLOOR_PENALTY, p) for p in _candidates(space, near)]
         out: list[Pose] = []
-        later: list[Pose] = []  # for the arm robot: places that take another box's last standing room
         for _, p in sorted(cands):
-            if p not in out and p not in later and rm.reachable(p) and _allowed(obj, p, goal) \
-                    and _placeable(obj, state, p):
-                if state.arm is not None and _blocks_access(obj, p, state, None):
-                    later.append(p)
-                    continue
+            if p not in out and rm.reachable(p) and _allowed(obj, p, goal) and _placeable(obj, state, p):
                 out.append(p)
                 if len(out) >= want:
                     return out
-        if out or later:
-            return (out + later)[:want]
+        if out:
+            return out
     return []
 
 

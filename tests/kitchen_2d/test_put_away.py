@@ -12,7 +12,7 @@ from hpn.domain import Domain
 from hpn.errors import InvalidProblem
 from hpn.fluents.base import Fluent, Goal, fluent_class
 from hpn.fluents.kitchen import Cooked
-from hpn.fluents.placement import In, Overlaps
+from hpn.fluents.placement import In
 from hpn.generators.kitchen_2d import _clear_carry, _in_lanes, _lanes, _leaves, generate_park_poses
 from hpn.geometry.plane import PLANE, Area
 from hpn.intent import run_goal, running
@@ -141,28 +141,3 @@ def test_a_box_is_not_put_away_in_front_of_one_still_to_be_worked_on() -> None:
     # Once b is cooked (its work done) it has no lane.
     s2 = s.with_object(replace(s["b"], cooked=True, clean=True))
     assert _lanes(s2, pantry, Goal.of(In(a, pantry), Cooked(b)), a).is_empty
-
-
-def _walled_in() -> tuple[State, Bindings, Goal]:
-    """Box a stands in a slot between two walls, against the floor's edge: the arm robot can grasp it from
-    above only. Box b must leave a span to its right; the nearest places left of the span are above a."""
-    plan = FloorPlan(Area.rect(0.0, 0.0, 3.0, 1.3, "floor"),
-                     (Area.rect(0.0, 0.0, 0.65, 0.5, "wall"), Area.rect(1.15, 0.0, 1.5, 0.5, "wall")), ())
-    s = State(plan, (Thing("a", 0.9, 0.25, 0.4, 0.4), Thing("b", 1.6, 0.9, 0.4, 0.4)), (2.6, 0.3), arm=ARM)
-    span = Area.rect(1.2, 0.55, 3.0, 1.3)
-    b = s["b"].obj
-    return s, Bindings.of(obj=b, span=span, value=False), Goal.of(Overlaps(b, span, False))
-
-
-def test_a_box_that_makes_way_keeps_off_the_last_room_to_grasp_another(monkeypatch: pytest.MonkeyPatch) -> None:
-    import hpn.generators.kitchen_2d as gen
-
-    s, b, goal = _walled_in()
-    assert list(gen._access(s, b.obj, None)) == ["a"]  # a has one grasp (from above), b is not in its way
-    places = list(generate_park_poses(b, s, goal))
-    assert places and not any(gen._blocks_access(b.obj, p, s, None) for p in places)
-    # The rule decides: without it the nearest places take the robot's room above a.
-    monkeypatch.setattr(gen, "_blocks_access", lambda *a: False)
-    nearest = list(generate_park_poses(b, s, goal))
-    monkeypatch.undo()
-    assert any(gen._blocks_access(b.obj, p, s, None) for p in nearest)
