@@ -9,7 +9,8 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
-from hpn.errors import HPNError, InvalidDomain
+from hpn.checks import check_real
+from hpn.errors import HPNError, InvalidConfig, InvalidDomain
 from hpn.fluents.base import Fluent
 from hpn.fluents.placement import check_space
 from hpn.operators.base import Operator
@@ -132,9 +133,11 @@ class Domain:
             fn = getattr(self, hook)
             if fn is not None and not callable(fn):
                 raise InvalidDomain(f"domain {self.name!r}: {hook} must be callable")
-        r = self.reachieve_penalty
-        if r is not None and (isinstance(r, bool) or not isinstance(r, (int, float)) or not math.isfinite(r) or r < 0):
-            raise InvalidDomain(f"domain {self.name!r}: reachieve_penalty must be None or a finite number >= 0, got {r!r}")
+        if self.reachieve_penalty is not None:
+            try:
+                check_real("reachieve_penalty", self.reachieve_penalty)
+            except InvalidConfig as e:
+                raise InvalidDomain(f"domain {self.name!r}: {e} (or None)") from None
         if isinstance(self.spaces, (str, bytes)) or not isinstance(self.spaces, Iterable):
             raise InvalidDomain(f"domain {self.name!r}: spaces must be a sequence of spaces, got {self.spaces!r}")
         object.__setattr__(self, "spaces", tuple(self.spaces))

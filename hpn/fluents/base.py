@@ -31,7 +31,8 @@ class Fluent:
         False for fluents the planner must never re-achieve when they already
         hold (an object's exact location, Clean, Cooked): re-achieving them is
         how an abstract search "cheats". True fluents of other kinds can be
-        re-achieved at an extra cost (``PlannerConfig.reachieve_penalty``).
+        re-achieved at an extra cost (``PlannerConfig.reachieve_penalty``, else
+        ``Domain.reachieve_penalty``, else 1).
     rivals:
         The fluent types this class's ``_contradicts`` can return True for
         (None, the default: any type). The contract: ``f._contradicts(g)`` is
