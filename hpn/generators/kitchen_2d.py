@@ -362,11 +362,18 @@ def generate_park_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]
     work = [r for r in state.plan.regions if r.name in SURFACE_EXCLUDED]
     surfaces = [r for r in state.plan.regions if r.name not in SURFACE_EXCLUDED and r not in reserved]
     keep_out = _kept_out(obj, [b.span, *work, *reserved])
-    # A span that is where another box is to end (PickPlace's "destination clear"): that box's way
-    # there is no place to park either, when there is room elsewhere.
+    # Where there is room elsewhere, a box does not wait in a region the *run* wants other boxes in (a
+    # pantry its boxes come back to: a box parked in its free corner takes the room they are put
+    # away in), nor, when the span is where another box is to end (PickPlace's "destination
+    # clear"), on that box's way there.
+    intent = run_goal()
+    later = sorted({f.region for f in intent if isinstance(f, In) and f.obj != obj and f.region not in reserved
+                    and f.region.name not in SURFACE_EXCLUDED}, key=lambda r: r.name) if intent is not None else []
     ways = _ways_in(b.span, obj, state, goal)
-    out = _waiting_places(obj, state, goal, here, shapely.union(keep_out, _kept_out(obj, ways)), surfaces, 3) \
-        if ways else []
+    out: list[Pose] = []
+    for extra in ([*later, *ways], ways if later else []):
+        if extra and not out:
+            out = _waiting_places(obj, state, goal, here, shapely.union(keep_out, _kept_out(obj, extra)), surfaces, 3)
     if not out:
         out = _waiting_places(obj, state, goal, here, keep_out, surfaces, 3)
     return [*home, *(p for p in out if p not in home)]
@@ -549,8 +556,17 @@ def _walks_round(state: State, obj: Box, p: Pose, s1: str, s2: str) -> bool:
     assert arm is not None
     there = state.with_object(state[obj.name].at(p))
     a, b = arm.grasp_pose(p, obj.w, obj.h, s1), arm.grasp_pose(p, obj.w, obj.h, s2)
+    # Every route's sweep takes the base at both ends: standing on a box there (a crowded shelf) is
+    # no way round, whatever the route (the cheap test first; the route search is the costly one).
+    t = CLEAR + EPS + _CLEAR_CUT
+    if any(PLANE.footprints_overlap(arm.parts(q)[0], o.rect, t) for q in (a, b) for o in there.objects):
+        return False
     routes = roadmap(state.plan, arm.size, arm.size).routes(there, "", a, b)
     return bool(routes) and not PLANE.offenders(there, arm.swept(routes[0]), CLEAR + EPS)
+
+
+#: Margin (m) by which a cheap overlap test must exceed a tolerance to decide what the exact test would.
+_CLEAR_CUT = 1e-6
 
 
 def _stands(state: State, obj: Box, p: Pose, side: str) -> bool:
