@@ -187,6 +187,12 @@ class HPNResult:
     def replans(self) -> int:
         return sum(1 for r in self.tree.records if r.kind == "replan")
 
+    @property
+    def timed_out(self) -> int:
+        """PLAN calls cut by their time budget. Where there are any, what the run did depends on the
+        machine's speed (a faster one might have found those plans): node budgets alone are deterministic."""
+        return sum(1 for r in self.tree.records if r.stop == "time budget")
+
 
 def _levels_summary(levels: Levels) -> tuple[tuple[str, int], ...]:
     return tuple(sorted((repr(f), n) for f, n in levels.table))
@@ -549,7 +555,7 @@ class _Executive:
             e = PlanningFailure(f"no time left in the run's budget ({self.config.max_seconds:g} s)",
                                 unachieved=self.false_in(g), reason="time budget")
             self.tree.add(PlanRecord(len(self.tree), parent, parent_step, depth, kind, g, summary,
-                                     (), 0, 0.0, False, str(e)))
+                                     (), 0, 0.0, False, str(e), e.reason))
             return e
         if left < cfg.max_seconds:
             cfg = replace(cfg, max_seconds=left)
@@ -567,7 +573,7 @@ class _Executive:
                 raise PlanningFailure(str(bad), unachieved=self.false_in(g), reason="inconsistent") from bad
         except PlanningFailure as e:
             self.tree.add(PlanRecord(len(self.tree), parent, parent_step, depth, kind, g, summary,
-                                     (), e.expansions, time.perf_counter() - t0, False, str(e)))
+                                     (), e.expansions, time.perf_counter() - t0, False, str(e), e.reason))
             return e
         self.tree.add(PlanRecord(len(self.tree), parent, parent_step, depth, kind, g, summary,
                                  tuple(repr(s.op) for s in p.steps), p.expansions, p.seconds, True, why))

@@ -34,6 +34,9 @@ class PlanRecord:
     seconds: float
     ok: bool
     reason: str = ""
+    #: Why a failed call stopped (its :class:`~hpn.errors.PlanningFailure`'s ``reason``: ``"node budget"``,
+    #: ``"time budget"``, ``"exhausted"``, ...); empty for a plan.
+    stop: str = ""
 
 
 @dataclass

@@ -589,6 +589,11 @@ def summary(rows: Sequence[Row]) -> str:
         rtf = [r.real_time_factor for r in mine if r.real_time_factor > 0]
         if rtf:
             line += f"; simulation {min(rtf):.0f}x-{max(rtf):.0f}x real time"
+        cut = [r for r in mine if r.timed_out]
+        if cut:  # these runs' outcomes depend on this machine's speed
+            line += (f"; {sum(r.timed_out for r in cut)} PLAN calls cut by their time budget in {len(cut)} "
+                     f"run{'s' if len(cut) > 1 else ''} "
+                     f"(seeds {', '.join(str(r.seed) for r in cut)}): those runs depend on the machine's speed")
         out.append(line)
     return "\n".join(out)
 

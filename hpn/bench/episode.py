@@ -50,6 +50,9 @@ class Row:
     heuristic: str | None = None
     #: The robot, when one was named (the 2-D kitchen's ``arm`` or ``carrier``; None: the kitchen's default).
     robot: str | None = None
+    #: PLAN calls cut by their time budget (:attr:`hpn.executive.HPNResult.timed_out`): where there are
+    #: any, the run's outcome depends on the machine's speed.
+    timed_out: int = 0
 
     @property
     def run_kind(self) -> str:
@@ -113,7 +116,7 @@ def run_one(name: str, objects: int | None, cook: int | None, seed: int, mode: s
     return Row(name, objects, cook, seed, mode, ok, r.plan_calls, r.longest_plan, steps, r.expansions,
                r.plan_seconds, replans=r.replans, sim_seconds=sim,
                real_time_factor=sim / wall if wall > 0 else 0.0, shoves=shoves, slips=slips, note=note,
-               **base)  # type: ignore[arg-type]
+               timed_out=r.timed_out, **base)  # type: ignore[arg-type]
 
 
 def _open_loop(p: Any, world: World, cfg: HPNConfig, retries: int = 0) -> tuple[HPNResult, bool, int]:

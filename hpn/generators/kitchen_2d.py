@@ -18,7 +18,8 @@ for ``In``, places needing clutter moved come after the free ones. For the arm
 robot a free place is also one a clear carry reaches and the robot can leave.
 A box that must make way (``Park``) is first offered a place in the region the
 *run's* goal wants it in (:func:`hpn.intent.run_goal`), out of the way of the
-boxes there still to be worked on.
+boxes there still to be worked on; otherwise it waits out of the regions the run
+wants other boxes in, when there is room elsewhere.
 """
 
 from __future__ import annotations
@@ -354,6 +355,9 @@ def generate_park_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]
     Candidates are the vertices of the free placement set on the floor (the free configuration
     space minus the span, the sink and stove, regions where the goal wants other boxes, and the
     other boxes, each dilated by the box), nearest first, places on a surface region preferred.
+    In an HPN run, places out of the regions the *run's* goal wants other boxes in come first: a
+    box left waiting in a pantry's free corner takes the room the pantry's own boxes are put back
+    in, and walls off the ones behind it (only when there is no room elsewhere does it wait there).
     """
     obj: Box = b.obj
     here = state[obj.name].pose

@@ -171,3 +171,23 @@ def test_2d_layout_check_stops_at_the_deadline_and_plan_reports_the_budget(monke
     with pytest.raises(PlanningFailure, match="time budget ran out while checking the layout") as e:
         plan(s, Goal.of(ClearX(s.region("sink"))), SWAP.domain(), config=PlannerConfig(max_seconds=0.5))
     assert e.value.expansions == 0
+
+
+def test_plan_calls_cut_by_their_time_budget_are_counted_and_named_by_the_bench(monkeypatch: Any) -> None:
+    from hpn.bench import summary
+    from hpn.bench.episode import Row
+    from hpn.world.kitchen_1d.kinematic import KinematicWorld as World1D
+
+    w = World1D(WASH.state)
+    calm = hpn(w, WASH.goal, WASH.domain())
+    assert calm.solved and calm.timed_out == 0 and all(r.stop == "" for r in calm.tree.records if r.ok)
+    monkeypatch.setattr("hpn.planner.time", FakeClock(now=1e9, tick=1.0))  # every read of the clock: 1 s
+    w = World1D(WASH.state)
+    r = hpn(w, WASH.goal, WASH.domain(), HPNConfig(planner=PlannerConfig(max_seconds=3.0), max_plan_calls=5))
+    cut = [x for x in r.tree.records if x.stop == "time budget"]
+    assert not r.solved and cut and r.timed_out == len(cut)
+    assert all(not x.ok for x in cut)
+    rows = [Row("wash", None, None, s, "hierarchical", True, 1, 1, 1, 1, 0.1, timed_out=t) for s, t in ((0, 0), (1, 2))]
+    line = summary(rows)
+    assert "2 PLAN calls cut by their time budget in 1 run (seeds 1)" in line
+    assert "cut by" not in summary(rows[:1])

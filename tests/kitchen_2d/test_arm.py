@@ -189,6 +189,30 @@ def test_a_box_no_single_grasp_can_carry_is_set_down_and_grasped_again() -> None
     assert all(e.outcome.ok for e in w.trace)
 
 
+def test_no_way_round_a_set_down_box_when_the_robot_would_stand_on_another(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The regrasp test of whether the robot can walk from one grasp of a set-down box to another refuses,
+    without a route search, when its base at either grasp would stand on a box; otherwise it searches."""
+    from hpn.generators import kitchen_2d as gen
+    from hpn.world.kitchen_2d import roadmap
+
+    # b stands just above a: grasping a from above puts the robot's base on b.
+    s = room(Thing("a", 2.0, 1.5, 0.4, 0.4), Thing("b", 2.0, 2.0, 0.4, 0.4), robot=(3.0, 0.5))
+    box = s["a"].obj
+    calls: list[object] = []
+    real = roadmap.Roadmap.routes
+
+    def counted(self: object, *args: object, **kwargs: object) -> object:
+        calls.append(args)
+        return real(self, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(roadmap.Roadmap, "routes", counted)
+    assert not gen._walks_round(s, box, s["a"].pose, "left", "above")
+    assert not gen._walks_round(s, box, s["a"].pose, "above", "right")
+    assert calls == []
+    assert gen._walks_round(s, box, s["a"].pose, "left", "below")  # round a's free side: searched
+    assert len(calls) == 1
+
+
 def test_a_nudge_stops_at_the_robot() -> None:
     from hpn.world.kitchen_2d.kinematic import Faults, Nudge
 

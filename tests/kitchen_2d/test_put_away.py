@@ -95,6 +95,34 @@ def test_outside_a_run_a_box_making_way_is_parked_nearby() -> None:
     assert inside[1:] == outside  # then the same parking places
 
 
+def _region_of(s: State, name: str, q: tuple[float, float]) -> str:
+    return next((r.name for r in s.plan.regions if PLANE.inside(r, s[name].at(q).rect, 1e-6)), "floor")
+
+
+def test_in_a_run_a_box_waits_out_of_the_regions_the_run_wants_other_boxes_in() -> None:
+    # cook(8, 4): c3 stands on the floor by the pantry. Outside a run its nearest parking places are in the
+    # pantry's free corner; in the run, which puts t0..t3 back in the pantry, it waits elsewhere.
+    p = problems_2d.make("cook", objects=8, cook=4, seed=0)
+    s = p.state
+    b = Bindings.of(obj=s["c3"].obj, span=s.region("stove"), value=False)
+    outside = list(generate_park_poses(b, s, Goal.of()))
+    with running(p.goal):
+        inside = list(generate_park_poses(b, s, Goal.of()))
+    assert outside and _region_of(s, "c3", outside[0]) == "pantry"
+    assert inside and "pantry" not in {_region_of(s, "c3", q) for q in inside}
+
+
+def test_with_no_room_elsewhere_a_box_still_waits_in_a_region_the_run_wants_other_boxes_in() -> None:
+    # A room whose right half must be cleared and whose left half is a shelf the run wants b on: the
+    # shelf is the only place left, and it is offered.
+    plan = FloorPlan(Area.rect(0, 0, 3, 1, "floor"), (), (Area.rect(0.0, 0.0, 1.5, 1.0, "shelf"),))
+    s = State(plan, (Thing("a", 2.25, 0.5, 0.3, 0.3), Thing("b", 2.7, 0.5, 0.2, 0.2)), (1.8, 0.2), arm=None)
+    bind = Bindings.of(obj=s["a"].obj, span=Area.rect(1.5, 0.0, 3.0, 1.0, "right"), value=False)
+    with running(Goal.of(In(s["b"].obj, s.region("shelf")))):
+        places = list(generate_park_poses(bind, s, Goal.of()))
+    assert places and all(_region_of(s, "a", q) == "shelf" for q in places)
+
+
 def _corridor(*things: Thing, robot: tuple[float, float]) -> State:
     # A dead-end corridor 0.5 m wide, open to a room on its right.
     walls = (Area.rect(0.0, 0.0, 2.0, 1.0, "w1"), Area.rect(0.0, 1.5, 2.0, 3.0, "w2"))
