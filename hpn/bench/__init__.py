@@ -593,9 +593,13 @@ def summary(rows: Sequence[Row]) -> str:
         if cut:  # these runs' outcomes depend on this machine's speed
             line += (f"; {sum(r.timed_out for r in cut)} PLAN calls cut by their time budget in {len(cut)} "
                      f"run{'s' if len(cut) > 1 else ''} "
-                     f"(seeds {', '.join(str(r.seed) for r in cut)}): those runs depend on the machine's speed")
+                     f"({', '.join(_run_name(r) for r in cut)}): those runs depend on the machine's speed")
         out.append(line)
     return "\n".join(out)
+
+
+def _run_name(r: Row) -> str:
+    return f"seed {r.seed}" if r.objects is None else f"n = {r.objects} seed {r.seed}"
 
 
 def _progress(total: int) -> tqdm:

@@ -189,5 +189,5 @@ def test_plan_calls_cut_by_their_time_budget_are_counted_and_named_by_the_bench(
     assert all(not x.ok for x in cut)
     rows = [Row("wash", None, None, s, "hierarchical", True, 1, 1, 1, 1, 0.1, timed_out=t) for s, t in ((0, 0), (1, 2))]
     line = summary(rows)
-    assert "2 PLAN calls cut by their time budget in 1 run (seeds 1)" in line
+    assert "2 PLAN calls cut by their time budget in 1 run (seed 1)" in line
     assert "cut by" not in summary(rows[:1])
