@@ -375,11 +375,15 @@ def generate_park_poses(b: Bindings, state: State, goal: Goal) -> Iterable[Pose]
                     and f.region.name not in SURFACE_EXCLUDED}, key=lambda r: r.name) if intent is not None else []
     ways = _ways_in(b.span, obj, state, goal)
     out: list[Pose] = []
-    for extra in ([*later, *ways], ways if later else []):
-        if extra and not out:
-            out = _waiting_places(obj, state, goal, here, shapely.union(keep_out, _kept_out(obj, extra)), surfaces, 3)
-    if not out:
-        out = _waiting_places(obj, state, goal, here, keep_out, surfaces, 3)
+    tried: list[list[Area]] = []
+    for extra in ([*later, *ways], ways, []):  # both rules, the ways alone, neither
+        if extra in tried:
+            continue
+        tried.append(extra)
+        out = _waiting_places(obj, state, goal, here,
+                              shapely.union(keep_out, _kept_out(obj, extra)) if extra else keep_out, surfaces, 3)
+        if out:
+            break
     return [*home, *(p for p in out if p not in home)]
 
 
@@ -553,6 +557,10 @@ def regrasp_places(obj: Box, state: State, goal: Iterable[Any], here: Pose, loc:
     return out
 
 
+#: Margin (m) by which a cheap overlap test must exceed a tolerance to decide what the exact test would.
+_CLEAR_CUT = 1e-6
+
+
 def _walks_round(state: State, obj: Box, p: Pose, s1: str, s2: str) -> bool:
     """Whether the arm robot, having set ``obj`` down at ``p`` from side ``s1``, can drive to its grasping
     pose from ``s2`` without hitting a box (``obj`` at ``p`` among them): not, in a dead end the box fills."""
@@ -567,10 +575,6 @@ def _walks_round(state: State, obj: Box, p: Pose, s1: str, s2: str) -> bool:
         return False
     routes = roadmap(state.plan, arm.size, arm.size).routes(there, "", a, b)
     return bool(routes) and not PLANE.offenders(there, arm.swept(routes[0]), CLEAR + EPS)
-
-
-#: Margin (m) by which a cheap overlap test must exceed a tolerance to decide what the exact test would.
-_CLEAR_CUT = 1e-6
 
 
 def _stands(state: State, obj: Box, p: Pose, side: str) -> bool:
